@@ -1,0 +1,107 @@
+// Whole loops: training frames per second (paper preset, after the replay holds a batch) and
+// evaluation episodes per second on two workers against one worker in the same run.
+#include <sys/resource.h>
+
+#include <Eigen/Core>
+
+#include "bench/bench.h"
+#include "bench/timing.h"
+#include "engine/rl/evaluator.h"
+#include "engine/rl/trainer.h"
+
+namespace bench {
+
+nlohmann::json BenchTrain(const BenchOptions& options) {
+  engine::TrainConfig config = engine::TrainPresetPaper();
+  const int64_t measured = options.quick ? 500 : options.train_frames;
+  const int64_t warmup = 200;
+  config.frames = warmup + measured;
+  config.seed = 17;
+  config.threads = 2;
+  std::unique_ptr<engine::Trainer> trainer = std::move(engine::Trainer::Create(config).value());
+  double t_warm = 0;
+  int64_t f_warm = 0;
+  engine::TrainCallbacks cb;
+  cb.on_episode = [&](const engine::TrainEvent& e) {
+    if (f_warm == 0 && e.frames >= warmup) {
+      f_warm = e.frames;
+      t_warm = NowS();
+    }
+  };
+  const double t0 = NowS();
+  (void)trainer->Run(cb);
+  const double t1 = NowS();
+  if (f_warm == 0) {  // no episode ended inside the warm-up: time the whole run
+    f_warm = 0;
+    t_warm = t0;
+  }
+  const double fps = static_cast<double>(trainer->frames() - f_warm) / (t1 - t_warm);
+  return {{"train_frames_per_s", fps},
+          {"train_frames_measured", trainer->frames() - f_warm},
+          {"train_100k_minutes_projected", 100000.0 / fps / 60.0}};
+}
+
+nlohmann::json BenchEval(const BenchOptions& options) {
+  engine::NetSpec spec;
+  engine::Model model;
+  model.info.algo = engine::Algo::kIqn;
+  model.iqn = engine::IqnNet(spec);
+  engine::Rng rng(4);
+  model.iqn.Init(&rng);
+  engine::PilotConfig pc;
+  std::vector<engine::AgentSpec> agents = {{"ART-IQN", engine::AgentKind::kArt, &model, pc}};
+  engine::EvalConfig config;
+  config.n_obs = {6};
+  config.episodes = options.quick ? 8 : 40;
+  auto run = [&](int threads) {
+    config.threads = threads;
+    const double t0 = NowS();
+    engine::StatusOr<engine::EvalResult> r = engine::RunEvaluation(config, agents);
+    const double s = NowS() - t0;
+    int64_t steps = 0;
+    for (const auto& e : r->episodes) steps += e.steps;
+    return std::pair<double, int64_t>{config.episodes / s, steps};
+  };
+  const auto [one, steps_one] = run(1);
+  const auto [two, steps_two] = run(2);
+  return {{"eval_episodes_per_s", two},
+          {"eval_episodes_per_s_1thread", one},
+          {"eval_speedup_2_vs_1_threads", two / one},
+          {"eval_steps_identical_across_threads", steps_one == steps_two},
+          {"eval_note", "untrained net: episodes end by collision/timeout; steps/episode vary"}};
+}
+
+double PeakRssMb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+nlohmann::json RunBenchmarks(const BenchOptions& options) {
+  nlohmann::json out = nlohmann::json::object();
+  auto want = [&](const char* name) { return options.only.empty() || options.only == name; };
+  auto merge = [&](const nlohmann::json& part, const char* name) {
+    out.update(part);
+    if (options.progress) options.progress(std::string(name) + ": " + part.dump());
+  };
+  double sgemm1 = 0, sgemm2 = 0;
+  if (want("sgemm") || want("decide") || want("learn")) {
+    const nlohmann::json s = BenchSgemm(options);
+    sgemm1 = s["sgemm_gflops_1t"];
+    sgemm2 = s["sgemm_gflops_2t"];
+    merge(s, "sgemm");
+  }
+  if (want("env")) merge(BenchEnv(options), "env");
+  if (want("decide")) merge(BenchDecide(options, sgemm1), "decide");
+  if (want("learn")) merge(BenchLearn(options, sgemm2), "learn");
+  if (want("eval")) merge(BenchEval(options), "eval");
+  if (want("train")) {
+    merge(BenchTrain(options), "train");
+    out["peak_rss_mb"] = PeakRssMb();  // training is the largest resident user
+  }
+  if (!out.contains("peak_rss_mb")) out["peak_rss_mb"] = PeakRssMb();
+  out["quick"] = options.quick;
+  return out;
+}
+
+}  // namespace bench

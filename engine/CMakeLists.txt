@@ -1,0 +1,26 @@
+# The ART-IQN engine: env (2D world), nn (Eigen MLP, Adam), rl (IQN/DQN, CVaR, RTV, EWAF,
+# trainer, evaluator, pilot). Split in layers so each can be built and tested on its own.
+# include/ is the public face; src/ is private.
+function(artiqn_engine_layer name dir)
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${dir}/*.cc)
+  add_library(${name} STATIC ${srcs})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(${name} PRIVATE artiqn_flags)
+endfunction()
+
+artiqn_engine_layer(engine_core core)
+target_link_libraries(engine_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_compile_definitions(engine_core PRIVATE ARTIQN_GIT_REV="${ARTIQN_GIT_REV}")
+
+artiqn_engine_layer(engine_env env)
+target_link_libraries(engine_env PUBLIC engine_core)
+
+artiqn_engine_layer(engine_nn nn)
+target_link_libraries(engine_nn PUBLIC engine_core OpenMP::OpenMP_CXX)
+
+artiqn_engine_layer(engine_rl rl)
+target_link_libraries(engine_rl PUBLIC engine_env engine_nn Threads::Threads)
+
+add_library(engine INTERFACE)
+target_link_libraries(engine INTERFACE engine_rl)

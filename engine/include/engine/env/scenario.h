@@ -1,0 +1,48 @@
+// Scenarios: how the World of an episode is made. Every generator is a pure function of its
+// arguments and the Rng it is handed, so the same seed gives the same world.
+#pragma once
+
+#include <string>
+
+#include "engine/env/env_config.h"
+#include "engine/env/world.h"
+#include "engine/rng.h"
+#include "engine/status.h"
+
+namespace engine {
+
+enum class ScenarioKind {
+  kTraining = 0,        // curriculum stage 1 or 2, random obstacle count
+  kEval = 1,            // fixed n_obs, fixed start (kept clear unless eval_start_clear is off)
+  kRepresentative = 2,  // the reference's fixed 11-obstacle layout, start (0,-3), goal (0,3)
+  kUShape = 3,          // a U-shaped trap opening towards the start, goal behind it
+  kMap = 4,             // loaded from JSON (see ParseMapJson)
+};
+
+struct ScenarioSpec {
+  ScenarioKind kind = ScenarioKind::kTraining;
+  int stage = 1;         // kTraining: 1 or 2
+  int n_obs = 6;         // kEval
+  std::string map_json;  // kMap: the map document itself
+};
+
+// Builds the world of one episode. InvalidArgument for a bad spec or map.
+StatusOr<World> MakeWorld(const EnvConfig& config, const ScenarioSpec& spec, Rng* rng);
+
+// Random training/eval worlds (the two kinds above), exposed for tests.
+World MakeRandomWorld(const EnvConfig& config, int n_obs, bool training_start, Rng* rng);
+World MakeRepresentativeWorld(const EnvConfig& config);
+World MakeUShapeWorld(const EnvConfig& config);
+
+// Map JSON: {"arena_half_width_m": 4, "start": [x, y], "goal": [x, y], "obstacles": [
+//   {"type": "rect", "center": [x, y], "size": [w, h]},
+//   {"type": "rotated_rect", "center": [x, y], "size": [w, h], "angle_deg": 30},
+//   {"type": "polyline", "points": [[x, y], ...], "closed": false}]}
+// arena_half_width_m (default 4) and a polyline's "closed" (default false) are optional, all else
+// is required. Unknown keys, wrong types, non-finite numbers, sizes <= 0 and points outside the
+// arena are InvalidArgument naming the field (e.g. "obstacles[2].size"). WorldToJson writes
+// every obstacle as a polyline, so parsing its output reproduces the segments exactly.
+StatusOr<World> ParseMapJson(const std::string& json_text);
+std::string WorldToJson(const World& world);
+
+}  // namespace engine

@@ -1,0 +1,44 @@
+// Adam, global-norm gradient clipping and target-network updates over a ParamList.
+// Adam's moments are sized once at construction; Step() does not allocate.
+#pragma once
+
+#include <vector>
+
+#include "engine/nn/tensor.h"
+
+namespace engine {
+
+struct AdamConfig {
+  float lr = 2e-4f;  // paper Table I
+  float beta1 = 0.9f;
+  float beta2 = 0.999f;
+  float eps = 1e-8f;  // PyTorch default, added to sqrt(v_hat)
+};
+
+// PyTorch-equivalent Adam (no weight decay, no amsgrad):
+// m = b1 m + (1-b1) g; v = b2 v + (1-b2) g^2; p -= lr * (m / (1-b1^t)) / (sqrt(v / (1-b2^t)) + eps).
+class Adam {
+ public:
+  Adam() = default;
+  Adam(const AdamConfig& config, const ParamList& params);
+  void Step();
+
+  const AdamConfig& config() const { return config_; }
+  int64_t step_count = 0;                // t
+  std::vector<std::vector<float>> m, v;  // one per span, same sizes
+
+ private:
+  AdamConfig config_;
+  ParamList params_;
+};
+
+// sqrt(sum of all squared gradients).
+float GlobalGradNorm(const ParamList& params);
+// Scales all gradients by max_norm / (norm + 1e-6) when norm > max_norm (torch's
+// clip_grad_norm_). Returns the norm before clipping.
+float ClipGradNorm(const ParamList& params, float max_norm);
+// target = tau * source + (1 - tau) * target, span by span. REQUIRES: identical layouts.
+void SoftUpdate(const ParamList& source, const ParamList& target, float tau);
+void CopyParams(const ParamList& source, const ParamList& target);
+
+}  // namespace engine

@@ -1,0 +1,91 @@
+// Evaluator: a suite of agents x n_obs x episodes on identical seeded environments, the paper's
+// Table II. Episode i at n_obs n of suite seed S uses the world DeriveSeed(S, n, i) for every
+// agent, and the same pilot seed, so agents are compared on the same maps (paired). Episodes run
+// on `threads` worker threads; the table does not depend on the thread count.
+// RunEvaluation sets Eigen's process-wide GEMM thread count to 1 (the workers are the
+// parallelism).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "engine/env/env_config.h"
+#include "engine/env/nav_env.h"
+#include "engine/rl/model.h"
+#include "engine/rl/pilot.h"
+
+namespace engine {
+
+enum class AgentKind { kDqn = 0, kIqnFixed = 1, kArt = 2 };
+
+struct AgentSpec {
+  std::string name;            // "DQN", "IQN(0.1)", "ART-IQN"
+  AgentKind kind = AgentKind::kIqnFixed;
+  const Model* model = nullptr;  // not owned; must outlive the evaluation
+  PilotConfig pilot;            // alpha for kIqnFixed, ewaf for kArt
+};
+
+// The paper's Table II agents: DQN (when dqn is not null), IQN at 0.1/0.25/0.5/0.75/1.0, ART-IQN.
+std::vector<AgentSpec> Table2Agents(const Model* iqn, const Model* dqn, const PilotConfig& base);
+
+struct EvalConfig {
+  EnvConfig env;
+  std::vector<int> n_obs = {2, 6, 12};
+  int episodes = 100;
+  uint64_t seed = 2022;
+  int threads = 2;
+  bool trace = false;  // keep per-step traces in the episode records
+};
+
+struct TraceStep {
+  int t = 0;  // step index
+  float x = 0, y = 0;
+  std::array<float, 4> lasers{};
+  int action = 0;
+  float alpha = 1.0f, rtv = 0.0f;
+};
+
+struct EpisodeRecord {
+  int agent = 0;  // index into the agent list
+  int n_obs = 0;
+  int episode = 0;
+  float episode_return = 0.0f;
+  Outcome outcome = Outcome::kRunning;
+  int steps = 0;
+  float nav_time_s = 0.0f;
+  float mean_alpha = 1.0f;
+  float mean_rtv = 0.0f;
+  std::vector<TraceStep> trace;  // when EvalConfig::trace
+};
+
+struct Interval {
+  double lo = 0.0, hi = 0.0;
+};
+// Wilson score interval at 95% for k successes in n trials.
+Interval WilsonInterval(int k, int n);
+
+struct EvalRow {
+  std::string agent;
+  int n_obs = 0;
+  int episodes = 0;
+  double return_mean = 0.0, return_sd = 0.0;
+  double success_rate = 0.0, collision_rate = 0.0, timeout_rate = 0.0;
+  Interval success_ci, collision_ci, timeout_ci;
+  double nav_time_s = 0.0;  // mean over successful episodes; NaN when none succeeded
+};
+
+struct EvalResult {
+  std::vector<EvalRow> rows;  // agent-major, then n_obs in the given order
+  std::vector<EpisodeRecord> episodes;
+};
+
+// `on_episode` (optional) is called from the worker threads under a lock, in completion order.
+StatusOr<EvalResult> RunEvaluation(const EvalConfig& config, const std::vector<AgentSpec>& agents,
+                                   const std::function<void(const EpisodeRecord&)>& on_episode = {});
+
+// One episode of one agent (the evaluator's unit of work; also used by replays and tests).
+EpisodeRecord RunEpisode(const EnvConfig& env_config, const ScenarioSpec& scenario,
+                         uint64_t world_seed, uint64_t pilot_seed, Pilot* pilot, bool trace);
+
+}  // namespace engine

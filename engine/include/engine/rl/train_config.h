@@ -1,0 +1,65 @@
+// TrainConfig: everything a training run is made of (environment, network, learning rule,
+// schedule), with the paper's values as defaults and the reference code's in a preset. The
+// same keys are accepted from JSON (CLI --config, server job configs); see config_json.h.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "engine/env/env_config.h"
+#include "engine/nn/net_spec.h"
+#include "engine/nn/optim.h"
+#include "engine/nn/quantile_huber.h"
+#include "engine/rl/risk.h"
+#include "engine/status.h"
+
+namespace engine {
+
+enum class Algo { kIqn = 0, kDqn = 1 };
+const char* AlgoName(Algo algo);
+
+enum class TargetRule {
+  kArgmaxMean = 0,  // standard IQN: a* = argmax_a mean_j Z'(s', a; tau'_j), then Z'(s', a*; tau'_j)
+  kPerTauMax = 1,   // the reference: max over actions taken separately for every tau'_j
+};
+
+struct TrainConfig {
+  std::string preset = "paper";
+  Algo algo = Algo::kIqn;
+  EnvConfig env;
+  NetSpec net;
+  AdamConfig adam;                 // lr = 2e-4
+  int64_t frames = 100000;         // environment steps in the whole run
+  uint64_t seed = 1;
+  int batch_size = 32;             // B
+  int replay_capacity = 50000;     // E
+  float gamma = 0.99f;
+  int n_taus = 16;                 // N: current-quantile samples per transition
+  int n_target_taus = 16;          // N': target samples
+  int k_policy = 64;               // K: CVaR samples per decision
+  int rtv_levels = 16;             // RTV uses taus i / rtv_levels, i = 1..rtv_levels/2
+  RtvFormula rtv_formula = RtvFormula::kPaper;
+  float kappa = 1.0f;
+  LossNorm loss_norm = LossNorm::kPaper;
+  TargetRule target_rule = TargetRule::kArgmaxMean;
+  float grad_clip_norm = 0.5f;
+  float target_update_tau = 0.01f;  // soft update after every learning step
+  int learn_every_steps = 1;        // one learning step per environment step
+  float epsilon_start = 1.0f;
+  float epsilon_end = 0.2f;
+  float epsilon_decay_fraction = 0.25f;  // linear decay over this fraction of `frames`
+  bool cvar_training = true;  // act with CVaR_alpha, alpha ~ U(0, 1] per episode
+  float curriculum_success = 0.8f;  // stage 2 once the success rate reaches this
+  int curriculum_window = 100;  // success rate over the last N episodes; 0 = cumulative (reference)
+  int max_episodes = 0;         // 0 = no limit (the reference stops at 2000)
+  int64_t checkpoint_every_frames = 10000;  // at the first episode end past each multiple
+  int threads = 2;  // Eigen GEMM threads for the learning step
+
+  Status Validate() const;
+};
+
+TrainConfig TrainPresetPaper();
+TrainConfig TrainPresetReference();
+StatusOr<TrainConfig> TrainPreset(const std::string& name);
+
+}  // namespace engine

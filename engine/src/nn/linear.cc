@@ -1,0 +1,67 @@
+#include "engine/nn/linear.h"
+
+#include <cmath>
+
+namespace engine {
+
+Linear::Linear(int in_features, int out_features)
+    : weight(Matrix::Zero(in_features, out_features)),
+      bias(RowVector::Zero(out_features)),
+      grad_weight(Matrix::Zero(in_features, out_features)),
+      grad_bias(RowVector::Zero(out_features)) {}
+
+void Linear::InitPytorchDefault(Rng* rng) {
+  // nn.Linear's kaiming_uniform_(a = sqrt(5)) on W and its bias rule both reduce to
+  // U(-1/sqrt(fan_in), 1/sqrt(fan_in)). The draw order (W in our storage order, then b) is part of
+  // the contract: a seed must name the same network on every build.
+  const float bound = 1.0f / std::sqrt(static_cast<float>(in_features()));
+  float* w = weight.data();
+  for (Eigen::Index i = 0; i < weight.size(); ++i) {
+    w[i] = bound * (2.0f * rng->Uniform01f() - 1.0f);
+  }
+  for (Eigen::Index i = 0; i < bias.size(); ++i) {
+    bias[i] = bound * (2.0f * rng->Uniform01f() - 1.0f);
+  }
+  grad_weight.setZero();
+  grad_bias.setZero();
+}
+
+void Linear::Forward(const Matrix& x, Matrix* y) const {
+  EnsureShape(y, x.rows(), weight.cols());
+  y->noalias() = x * weight;
+  y->rowwise() += bias;
+}
+
+void Linear::ForwardRelu(const Matrix& x, Matrix* y) const {
+  EnsureShape(y, x.rows(), weight.cols());
+  y->noalias() = x * weight;
+  // One read-modify-write of y instead of two (bias, then ReLU); y is as large as the GEMM output
+  // and this pass is pure memory traffic.
+  for (Eigen::Index r = 0; r < y->rows(); ++r) {
+    y->row(r) = (y->row(r) + bias).cwiseMax(0.0f);
+  }
+}
+
+void Linear::Backward(const Matrix& x, const Matrix& dy, Matrix* dx) {
+  grad_weight.noalias() = x.transpose() * dy;
+  // Row by row keeps the reduction on contiguous, vectorised rows of the row-major dy.
+  grad_bias.setZero();
+  for (Eigen::Index r = 0; r < dy.rows(); ++r) grad_bias += dy.row(r);
+  if (dx != nullptr) {
+    EnsureShape(dx, dy.rows(), weight.rows());
+    dx->noalias() = dy * weight.transpose();
+  }
+}
+
+void Linear::AppendParams(ParamList* out) {
+  out->push_back({weight.data(), grad_weight.data(), static_cast<int64_t>(weight.size())});
+  out->push_back({bias.data(), grad_bias.data(), static_cast<int64_t>(bias.size())});
+}
+
+void ReluInPlace(Matrix* x) { *x = x->cwiseMax(0.0f); }
+
+void ReluBackwardInPlace(const Matrix& y, Matrix* dy) {
+  *dy = (y.array() > 0.0f).select(dy->array(), 0.0f);
+}
+
+}  // namespace engine

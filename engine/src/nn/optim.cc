@@ -1,0 +1,98 @@
+#include "engine/nn/optim.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include <Eigen/Core>
+
+namespace engine {
+
+Adam::Adam(const AdamConfig& config, const ParamList& params) : config_(config), params_(params) {
+  m.reserve(params_.size());
+  v.reserve(params_.size());
+  for (const ParamSpan& span : params_) {
+    m.emplace_back(static_cast<size_t>(span.size), 0.0f);
+    v.emplace_back(static_cast<size_t>(span.size), 0.0f);
+  }
+}
+
+void Adam::Step() {
+  ++step_count;
+  // Like torch.optim.Adam: the bias corrections are computed in double from the step count and
+  // enter the float update as scalars, so long runs do not lose them to float rounding of b^t.
+  const double t = static_cast<double>(step_count);
+  const double bias_correction1 = 1.0 - std::pow(static_cast<double>(config_.beta1), t);
+  const double bias_correction2 = 1.0 - std::pow(static_cast<double>(config_.beta2), t);
+  const float step_size = static_cast<float>(static_cast<double>(config_.lr) / bias_correction1);
+  const float bias_correction2_sqrt = static_cast<float>(std::sqrt(bias_correction2));
+  const float beta1 = config_.beta1;
+  const float beta2 = config_.beta2;
+  const float one_minus_beta1 = 1.0f - beta1;
+  const float one_minus_beta2 = 1.0f - beta2;
+  const float eps = config_.eps;
+  for (size_t s = 0; s < params_.size(); ++s) {
+    // Eigen arrays so the sqrt and the division vectorise (a scalar loop keeps std::sqrt's errno
+    // path and runs ~5x slower); the per-element operations and their order are the formula's.
+    const Eigen::Index n = static_cast<Eigen::Index>(params_[s].size);
+    Eigen::Map<Eigen::ArrayXf> p(params_[s].value, n);
+    const Eigen::Map<const Eigen::ArrayXf> g(params_[s].grad, n);
+    Eigen::Map<Eigen::ArrayXf> ms(m[s].data(), n);
+    Eigen::Map<Eigen::ArrayXf> vs(v[s].data(), n);
+    ms = beta1 * ms + one_minus_beta1 * g;
+    vs = beta2 * vs + one_minus_beta2 * g * g;
+    p -= step_size * ms / (vs.sqrt() / bias_correction2_sqrt + eps);
+  }
+}
+
+float GlobalGradNorm(const ParamList& params) {
+  // Vectorised float sums over short chunks, chunks added in double: accurate like a double sum
+  // (each float partial adds only 1024 squares) at float speed (a double cast does not vectorise).
+  constexpr int64_t kChunk = 1024;
+  double sum = 0.0;
+  for (const ParamSpan& span : params) {
+    for (int64_t start = 0; start < span.size; start += kChunk) {
+      const int64_t len = std::min(kChunk, span.size - start);
+      sum += static_cast<double>(
+          Eigen::Map<const Eigen::VectorXf>(span.grad + start, static_cast<Eigen::Index>(len))
+              .squaredNorm());
+    }
+  }
+  return static_cast<float>(std::sqrt(sum));
+}
+
+float ClipGradNorm(const ParamList& params, float max_norm) {
+  const float norm = GlobalGradNorm(params);
+  const float scale = max_norm / (norm + 1e-6f);
+  // torch clips when the coefficient is below 1, not when norm > max_norm: the 1e-6 makes these
+  // differ for norms within 1e-6 of max_norm.
+  if (scale < 1.0f) {
+    for (const ParamSpan& span : params) {
+      Eigen::Map<Eigen::ArrayXf>(span.grad, static_cast<Eigen::Index>(span.size)) *= scale;
+    }
+  }
+  return norm;
+}
+
+void SoftUpdate(const ParamList& source, const ParamList& target, float tau) {
+  assert(source.size() == target.size());
+  const float keep = 1.0f - tau;
+  for (size_t s = 0; s < source.size() && s < target.size(); ++s) {
+    const float* src = source[s].value;
+    float* dst = target[s].value;
+    assert(source[s].size == target[s].size);
+    for (int64_t i = 0; i < target[s].size; ++i) dst[i] = tau * src[i] + keep * dst[i];
+  }
+}
+
+void CopyParams(const ParamList& source, const ParamList& target) {
+  assert(source.size() == target.size());
+  for (size_t s = 0; s < source.size() && s < target.size(); ++s) {
+    const float* src = source[s].value;
+    float* dst = target[s].value;
+    assert(source[s].size == target[s].size);
+    for (int64_t i = 0; i < target[s].size; ++i) dst[i] = src[i];
+  }
+}
+
+}  // namespace engine

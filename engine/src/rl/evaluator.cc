@@ -1,0 +1,207 @@
+#include "engine/rl/evaluator.h"
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include <Eigen/Core>
+
+namespace engine {
+namespace {
+
+std::string AlphaLabel(float alpha) {
+  char buf[16];
+  const float tenths = alpha * 10.0f;
+  std::snprintf(buf, sizeof(buf), std::fabs(tenths - std::round(tenths)) < 1e-4f ? "%.1f" : "%.2f",
+                static_cast<double>(alpha));
+  return buf;
+}
+
+Pilot MakeAgentPilot(const AgentSpec& agent) {
+  PilotConfig pc = agent.pilot;
+  pc.adaptive = agent.kind == AgentKind::kArt;
+  if (agent.model->info.algo == Algo::kDqn) return Pilot(&agent.model->dqn, pc);
+  return Pilot(&agent.model->iqn, pc);
+}
+
+EvalRow Summarise(const std::string& agent, int n_obs, const std::vector<const EpisodeRecord*>& eps) {
+  EvalRow row;
+  row.agent = agent;
+  row.n_obs = n_obs;
+  row.episodes = static_cast<int>(eps.size());
+  int successes = 0, collisions = 0, timeouts = 0;
+  double sum = 0, sum_sq = 0, nav_sum = 0;
+  for (const EpisodeRecord* e : eps) {
+    sum += static_cast<double>(e->episode_return);
+    sum_sq += static_cast<double>(e->episode_return) * static_cast<double>(e->episode_return);
+    if (e->outcome == Outcome::kGoal) {
+      ++successes;
+      nav_sum += static_cast<double>(e->nav_time_s);
+    } else if (e->outcome == Outcome::kCollision) {
+      ++collisions;
+    } else {
+      ++timeouts;
+    }
+  }
+  const double n = std::max(1, row.episodes);
+  row.return_mean = sum / n;
+  // Population sd, as numpy's default std (the paper's "mean +- std").
+  row.return_sd = std::sqrt(std::max(0.0, sum_sq / n - row.return_mean * row.return_mean));
+  row.success_rate = successes / n;
+  row.collision_rate = collisions / n;
+  row.timeout_rate = timeouts / n;
+  row.success_ci = WilsonInterval(successes, row.episodes);
+  row.collision_ci = WilsonInterval(collisions, row.episodes);
+  row.timeout_ci = WilsonInterval(timeouts, row.episodes);
+  row.nav_time_s = successes > 0 ? nav_sum / successes : std::numeric_limits<double>::quiet_NaN();
+  return row;
+}
+
+}  // namespace
+
+Interval WilsonInterval(int k, int n) {
+  if (n <= 0) return {0.0, 1.0};
+  const double z = 1.959963984540054;
+  const double p = static_cast<double>(k) / n;
+  const double z2n = z * z / n;
+  const double centre = (p + z2n / 2.0) / (1.0 + z2n);
+  const double half = z * std::sqrt(p * (1.0 - p) / n + z2n / (4.0 * n)) / (1.0 + z2n);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+std::vector<AgentSpec> Table2Agents(const Model* iqn, const Model* dqn, const PilotConfig& base) {
+  std::vector<AgentSpec> agents;
+  if (dqn != nullptr) agents.push_back({"DQN", AgentKind::kDqn, dqn, base});
+  if (iqn != nullptr) {
+    for (float alpha : {0.1f, 0.25f, 0.5f, 0.75f, 1.0f}) {
+      AgentSpec a{"IQN(" + AlphaLabel(alpha) + ")", AgentKind::kIqnFixed, iqn, base};
+      a.pilot.alpha = alpha;
+      agents.push_back(a);
+    }
+    agents.push_back({"ART-IQN", AgentKind::kArt, iqn, base});
+  }
+  return agents;
+}
+
+EpisodeRecord RunEpisode(const EnvConfig& env_config, const ScenarioSpec& scenario,
+                         uint64_t world_seed, uint64_t pilot_seed, Pilot* pilot, bool trace) {
+  EpisodeRecord rec;
+  NavEnv env(env_config, world_seed);
+  StatusOr<Observation> first = env.Reset(scenario);
+  if (!first.ok()) return rec;
+  Observation obs = *first;
+  Rng rng(pilot_seed);
+  pilot->ResetEpisode();
+  double alpha_sum = 0, rtv_sum = 0;
+  StepResult step;
+  do {
+    const Decision& d = pilot->Decide(obs, &rng);
+    if (trace) {
+      TraceStep ts;
+      ts.t = env.steps();
+      ts.x = env.position().x;
+      ts.y = env.position().y;
+      for (int i = 0; i < 4; ++i) ts.lasers[i] = obs[3 + i];
+      ts.action = d.action;
+      ts.alpha = d.alpha;
+      ts.rtv = d.rtv;
+      rec.trace.push_back(ts);
+    }
+    alpha_sum += static_cast<double>(d.alpha);
+    rtv_sum += static_cast<double>(d.rtv);
+    step = env.Step(d.action);
+    rec.episode_return += step.reward;
+    obs = step.obs;
+  } while (!step.done());
+  if (trace) {  // the final position closes the trajectory (action -1: no decision taken there)
+    TraceStep last;
+    last.t = env.steps();
+    last.x = env.position().x;
+    last.y = env.position().y;
+    for (int i = 0; i < 4; ++i) last.lasers[i] = obs[3 + i];
+    last.action = -1;
+    last.alpha = pilot->alpha();
+    last.rtv = rec.trace.empty() ? 0.0f : rec.trace.back().rtv;
+    rec.trace.push_back(last);
+  }
+  rec.outcome = step.outcome;
+  rec.steps = env.steps();
+  rec.nav_time_s = env.elapsed_s();
+  rec.mean_alpha = static_cast<float>(alpha_sum / std::max(1, rec.steps));
+  rec.mean_rtv = static_cast<float>(rtv_sum / std::max(1, rec.steps));
+  return rec;
+}
+
+StatusOr<EvalResult> RunEvaluation(const EvalConfig& config, const std::vector<AgentSpec>& agents,
+                                   const std::function<void(const EpisodeRecord&)>& on_episode) {
+  ENGINE_RETURN_IF_ERROR(config.env.Validate());
+  if (agents.empty()) return Status::InvalidArgument("agents", "at least one agent is needed");
+  if (config.episodes < 1) return Status::InvalidArgument("episodes", "must be >= 1");
+  if (config.n_obs.empty()) return Status::InvalidArgument("n_obs", "at least one value is needed");
+  for (int n : config.n_obs)
+    if (n < 0 || n > 64) return Status::InvalidArgument("n_obs", "values must be in [0, 64]");
+  for (const AgentSpec& a : agents)
+    if (a.model == nullptr) return Status::InvalidArgument("agents", a.name + " has no model");
+  if (config.threads < 1 || config.threads > 64)
+    return Status::InvalidArgument("threads", "must be in [1, 64]");
+
+  Eigen::setNbThreads(1);
+  const int n_agents = static_cast<int>(agents.size());
+  const int n_sets = static_cast<int>(config.n_obs.size());
+  const int64_t n_tasks = static_cast<int64_t>(n_agents) * n_sets * config.episodes;
+  EvalResult result;
+  result.episodes.resize(static_cast<size_t>(n_tasks));
+  std::atomic<int64_t> next{0};
+  std::mutex callback_mutex;
+
+  auto worker = [&]() {
+    std::vector<std::optional<Pilot>> pilots(n_agents);
+    for (;;) {
+      const int64_t task = next.fetch_add(1);
+      if (task >= n_tasks) return;
+      // Agent-minor order: the agents of one environment run back to back.
+      const int agent = static_cast<int>(task % n_agents);
+      const int episode = static_cast<int>((task / n_agents) % config.episodes);
+      const int set = static_cast<int>(task / (static_cast<int64_t>(n_agents) * config.episodes));
+      const int n_obs = config.n_obs[set];
+      if (!pilots[agent]) pilots[agent].emplace(MakeAgentPilot(agents[agent]));
+      ScenarioSpec spec;
+      spec.kind = ScenarioKind::kEval;
+      spec.n_obs = n_obs;
+      const uint64_t world_seed = DeriveSeed(config.seed, static_cast<uint64_t>(n_obs),
+                                             static_cast<uint64_t>(episode));
+      const uint64_t pilot_seed = DeriveSeed(world_seed, 0x9117);
+      EpisodeRecord rec = RunEpisode(config.env, spec, world_seed, pilot_seed, &*pilots[agent],
+                                     config.trace);
+      rec.agent = agent;
+      rec.n_obs = n_obs;
+      rec.episode = episode;
+      const size_t slot = (static_cast<size_t>(agent) * n_sets + set) * config.episodes + episode;
+      result.episodes[slot] = std::move(rec);
+      if (on_episode) {
+        std::lock_guard<std::mutex> lock(callback_mutex);
+        on_episode(result.episodes[slot]);
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 1; t < config.threads; ++t) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+
+  for (int a = 0; a < n_agents; ++a) {
+    for (int s = 0; s < n_sets; ++s) {
+      std::vector<const EpisodeRecord*> eps;
+      for (int e = 0; e < config.episodes; ++e)
+        eps.push_back(&result.episodes[(static_cast<size_t>(a) * n_sets + s) * config.episodes + e]);
+      result.rows.push_back(Summarise(agents[a].name, config.n_obs[s], eps));
+    }
+  }
+  return result;
+}
+
+}  // namespace engine

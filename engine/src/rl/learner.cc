@@ -1,0 +1,168 @@
+#include "engine/rl/learner.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/rl/model.h"
+
+namespace engine {
+namespace {
+
+float HuberGrad(float delta, float kappa) { return std::clamp(delta, -kappa, kappa); }
+
+void FillUniformTaus(Rng* rng, Matrix* taus) {
+  float* p = taus->data();
+  for (Eigen::Index i = 0; i < taus->size(); ++i) p[i] = rng->Uniform01f();
+}
+
+class IqnLearner final : public Learner {
+ public:
+  IqnLearner(const TrainConfig& config, Rng* init_rng)
+      : config_(config), online_(config.net), target_(config.net) {
+    online_.Init(init_rng);
+    CopyParams(online_.Params(), target_.Params());
+    adam_ = Adam(config.adam, online_.Params());
+  }
+
+  LearnStats Learn(const ReplayBatch& batch, Rng* rng) override {
+    const int b_size = static_cast<int>(batch.states.rows());
+    const int n = config_.n_taus;
+    const int n_target = config_.n_target_taus;
+    const int n_actions = config_.net.n_actions;
+    EnsureShape(&taus_, b_size, n);
+    EnsureShape(&target_taus_, b_size, n_target);
+    EnsureShape(&pred_, b_size, n);
+    EnsureShape(&target_values_, b_size, n_target);
+    EnsureShape(&d_quantiles_, static_cast<Eigen::Index>(b_size) * n, n_actions);
+
+    // Training samples plain taus (risk-neutral learning); CVaR only shapes acting.
+    FillUniformTaus(rng, &taus_);
+    FillUniformTaus(rng, &target_taus_);
+
+    target_.Forward(batch.next_states, target_taus_, &target_ws_);
+    const Matrix& zt = target_ws_.quantiles;  // (B*N') x A
+    for (int b = 0; b < b_size; ++b) {
+      const float scale = config_.gamma * batch.not_done[b];
+      const auto rows = zt.middleRows(static_cast<Eigen::Index>(b) * n_target, n_target);
+      if (config_.target_rule == TargetRule::kArgmaxMean) {
+        Eigen::Index best = 0;
+        rows.colwise().sum().maxCoeff(&best);
+        for (int j = 0; j < n_target; ++j)
+          target_values_(b, j) = batch.rewards[b] + scale * rows(j, best);
+      } else {
+        for (int j = 0; j < n_target; ++j)
+          target_values_(b, j) = batch.rewards[b] + scale * rows.row(j).maxCoeff();
+      }
+    }
+
+    online_.Forward(batch.states, taus_, &online_ws_);
+    const Matrix& z = online_ws_.quantiles;
+    for (int b = 0; b < b_size; ++b)
+      for (int i = 0; i < n; ++i)
+        pred_(b, i) = z(static_cast<Eigen::Index>(b) * n + i, batch.actions[b]);
+
+    LearnStats stats;
+    stats.loss = QuantileHuberLoss(pred_, target_values_, taus_, config_.kappa, config_.loss_norm,
+                                   &d_pred_);
+    d_quantiles_.setZero();
+    for (int b = 0; b < b_size; ++b)
+      for (int i = 0; i < n; ++i)
+        d_quantiles_(static_cast<Eigen::Index>(b) * n + i, batch.actions[b]) = d_pred_(b, i);
+    online_.Backward(batch.states, d_quantiles_, &online_ws_);
+
+    const ParamList params = online_.Params();
+    stats.grad_norm = ClipGradNorm(params, config_.grad_clip_norm);
+    adam_.Step();
+    SoftUpdate(params, target_.Params(), config_.target_update_tau);
+    return stats;
+  }
+
+  ParamList OnlineParams() override { return online_.Params(); }
+  ParamList TargetParams() override { return target_.Params(); }
+  Adam& optimizer() override { return adam_; }
+  Pilot MakePilot(const PilotConfig& config) const override { return Pilot(&online_, config); }
+  void ExportWeights(Model* model) const override {
+    model->info.algo = Algo::kIqn;
+    model->info.net = config_.net;
+    model->iqn = online_;
+  }
+
+ private:
+  TrainConfig config_;
+  IqnNet online_, target_;
+  Adam adam_;
+  IqnWorkspace online_ws_, target_ws_;
+  Matrix taus_, target_taus_, pred_, target_values_, d_pred_, d_quantiles_;
+};
+
+class DqnLearner final : public Learner {
+ public:
+  DqnLearner(const TrainConfig& config, Rng* init_rng)
+      : config_(config), online_(config.net), target_(config.net) {
+    online_.Init(init_rng);
+    CopyParams(online_.Params(), target_.Params());
+    adam_ = Adam(config.adam, online_.Params());
+  }
+
+  LearnStats Learn(const ReplayBatch& batch, Rng* /*rng*/) override {
+    const int b_size = static_cast<int>(batch.states.rows());
+    EnsureShape(&d_q_, b_size, config_.net.n_actions);
+    target_.Forward(batch.next_states, &target_ws_);
+    online_.Forward(batch.states, &online_ws_);
+    d_q_.setZero();
+    LearnStats stats;
+    const float kappa = 1.0f;
+    const float inv_b = 1.0f / static_cast<float>(b_size);
+    for (int b = 0; b < b_size; ++b) {
+      const float target = batch.rewards[b] +
+                           config_.gamma * batch.not_done[b] * target_ws_.q.row(b).maxCoeff();
+      const float delta = target - online_ws_.q(b, batch.actions[b]);
+      stats.loss += Huber(delta, kappa) * inv_b;
+      d_q_(b, batch.actions[b]) = -HuberGrad(delta, kappa) * inv_b;
+    }
+    online_.Backward(batch.states, d_q_, &online_ws_);
+    const ParamList params = online_.Params();
+    stats.grad_norm = ClipGradNorm(params, config_.grad_clip_norm);
+    adam_.Step();
+    SoftUpdate(params, target_.Params(), config_.target_update_tau);
+    return stats;
+  }
+
+  ParamList OnlineParams() override { return online_.Params(); }
+  ParamList TargetParams() override { return target_.Params(); }
+  Adam& optimizer() override { return adam_; }
+  Pilot MakePilot(const PilotConfig& config) const override { return Pilot(&online_, config); }
+  void ExportWeights(Model* model) const override {
+    model->info.algo = Algo::kDqn;
+    model->info.net = config_.net;
+    model->dqn = online_;
+  }
+
+ private:
+  TrainConfig config_;
+  DqnNet online_, target_;
+  Adam adam_;
+  DqnWorkspace online_ws_, target_ws_;
+  Matrix d_q_;
+};
+
+}  // namespace
+
+std::unique_ptr<Learner> MakeLearner(const TrainConfig& config, Rng* init_rng) {
+  if (config.algo == Algo::kDqn) return std::make_unique<DqnLearner>(config, init_rng);
+  return std::make_unique<IqnLearner>(config, init_rng);
+}
+
+double IqnLearnStepFlops(const TrainConfig& config) {
+  const double fwd = IqnForwardFlops(config.net, config.batch_size, config.n_taus);
+  const double target = IqnForwardFlops(config.net, config.batch_size, config.n_target_taus);
+  // Backward: two products per hidden/output layer (dW and dX), one (dW) for the two heads.
+  const double rows = static_cast<double>(config.batch_size) * config.n_taus;
+  const double h = config.net.hidden;
+  const double bwd = 2.0 * rows *
+                     (2.0 * (h * h * 2 + h * config.net.n_actions) + h * config.net.n_cos) +
+                     2.0 * config.batch_size * config.net.obs_dim * h;
+  return fwd + bwd + target;
+}
+
+}  // namespace engine

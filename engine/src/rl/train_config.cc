@@ -1,0 +1,65 @@
+#include "engine/rl/train_config.h"
+
+#include <cmath>
+
+namespace engine {
+
+const char* AlgoName(Algo algo) { return algo == Algo::kIqn ? "iqn" : "dqn"; }
+
+Status TrainConfig::Validate() const {
+  ENGINE_RETURN_IF_ERROR(env.Validate());
+  ENGINE_RETURN_IF_ERROR(net.Validate());
+  if (frames < 1) return Status::InvalidArgument("frames", "must be >= 1");
+  if (batch_size < 1) return Status::InvalidArgument("batch_size", "must be >= 1");
+  if (replay_capacity < batch_size)
+    return Status::InvalidArgument("replay_capacity", "must be >= batch_size");
+  if (!(gamma >= 0.0f && gamma <= 1.0f)) return Status::InvalidArgument("gamma", "must be in [0, 1]");
+  if (n_taus < 1) return Status::InvalidArgument("n_taus", "must be >= 1");
+  if (n_target_taus < 1) return Status::InvalidArgument("n_target_taus", "must be >= 1");
+  if (k_policy < 1) return Status::InvalidArgument("k_policy", "must be >= 1");
+  if (rtv_levels < 2 || rtv_levels % 2 != 0)
+    return Status::InvalidArgument("rtv_levels", "must be an even number >= 2");
+  if (!(kappa > 0.0f)) return Status::InvalidArgument("kappa", "must be > 0");
+  if (!(adam.lr > 0.0f) || !std::isfinite(adam.lr))
+    return Status::InvalidArgument("adam.lr", "must be a finite number > 0");
+  if (!(grad_clip_norm > 0.0f)) return Status::InvalidArgument("grad_clip_norm", "must be > 0");
+  if (!(target_update_tau >= 0.0f && target_update_tau <= 1.0f))
+    return Status::InvalidArgument("target_update_tau", "must be in [0, 1]");
+  if (learn_every_steps < 1) return Status::InvalidArgument("learn_every_steps", "must be >= 1");
+  if (!(epsilon_end >= 0.0f && epsilon_end <= epsilon_start && epsilon_start <= 1.0f))
+    return Status::InvalidArgument("epsilon_end", "must satisfy 0 <= epsilon_end <= epsilon_start <= 1");
+  if (!(epsilon_decay_fraction >= 0.0f && epsilon_decay_fraction <= 1.0f))
+    return Status::InvalidArgument("epsilon_decay_fraction", "must be in [0, 1]");
+  if (curriculum_window < 0) return Status::InvalidArgument("curriculum_window", "must be >= 0");
+  if (max_episodes < 0) return Status::InvalidArgument("max_episodes", "must be >= 0");
+  if (checkpoint_every_frames < 1)
+    return Status::InvalidArgument("checkpoint_every_frames", "must be >= 1");
+  if (threads < 1 || threads > 64) return Status::InvalidArgument("threads", "must be in [1, 64]");
+  return Status::Ok();
+}
+
+TrainConfig TrainPresetPaper() { return TrainConfig{}; }
+
+TrainConfig TrainPresetReference() {
+  TrainConfig c;
+  c.preset = "reference";
+  c.env = PresetReference();
+  c.replay_capacity = 60000;
+  c.n_taus = 8;
+  c.n_target_taus = 8;
+  c.k_policy = 32;
+  c.rtv_formula = RtvFormula::kReference;
+  c.loss_norm = LossNorm::kReference;
+  c.target_rule = TargetRule::kPerTauMax;
+  c.curriculum_window = 0;  // cumulative success ratio
+  c.max_episodes = 2000;
+  return c;
+}
+
+StatusOr<TrainConfig> TrainPreset(const std::string& name) {
+  if (name == "paper") return TrainPresetPaper();
+  if (name == "reference") return TrainPresetReference();
+  return Status::InvalidArgument("preset", "must be \"paper\" or \"reference\", got \"" + name + "\"");
+}
+
+}  // namespace engine

@@ -1,0 +1,19 @@
+// The artiqn subcommands. Each Add*Command registers its flags on `app` and, when chosen, runs
+// and stores its process exit code in *exit_code (0 ok, 1 failure, 2 bad input, 3 cancelled).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitCancelled = 3;
+
+void AddTrainCommand(CLI::App* app, int* exit_code);
+void AddEvalCommand(CLI::App* app, int* exit_code);
+void AddDecideCommand(CLI::App* app, int* exit_code);
+void AddBenchCommand(CLI::App* app, int* exit_code);
+
+}  // namespace cli

@@ -1,0 +1,194 @@
+// artiqn eval: the paper's Table II (or any agents x n_obs x episodes suite) on identical seeded
+// environments; JSON report on stdout with --json, a readable table otherwise.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "cli/json_out.h"
+#include "cli/progress.h"
+#include "engine/env/env_config.h"
+#include "engine/rl/evaluator.h"
+#include "engine/rl/model.h"
+
+namespace cli {
+namespace {
+
+struct EvalOptions {
+  std::string iqn, dqn;
+  std::string suite = "table2";
+  std::string n_obs = "2,6,12";
+  int episodes = 100;
+  int64_t seed = 2022;
+  std::string trace;
+  std::string preset;  // empty: the environment the IQN model was trained in
+  int threads = 2;
+  double eta = -1.0;  // < 0: the model's default
+  bool json = false;
+  bool quiet = false;
+};
+
+engine::StatusOr<std::vector<int>> ParseIntList(const std::string& text, const std::string& field) {
+  std::vector<int> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || v < 0 || v > 64)
+      return engine::Status::InvalidArgument(field, "must be integers in [0, 64] separated by commas");
+    out.push_back(static_cast<int>(v));
+  }
+  if (out.empty()) return engine::Status::InvalidArgument(field, "needs at least one value");
+  return out;
+}
+
+void PrintTable(const std::vector<engine::EvalRow>& rows) {
+  std::printf("%-10s %5s %16s %8s %8s %8s %8s\n", "agent", "n_obs", "return", "success",
+              "collide", "timeout", "nav_s");
+  for (const engine::EvalRow& r : rows) {
+    std::printf("%-10s %5d %7.2f +- %5.2f %8.2f %8.2f %8.2f %8.2f\n", r.agent.c_str(), r.n_obs,
+                r.return_mean, r.return_sd, r.success_rate, r.collision_rate, r.timeout_rate,
+                r.nav_time_s);
+  }
+}
+
+int RunEval(const EvalOptions& o) {
+  if (o.suite != "table2") {
+    std::cerr << "artiqn eval: --suite: only \"table2\" is defined\n";
+    return kExitBadInput;
+  }
+  engine::StatusOr<std::vector<int>> n_obs = ParseIntList(o.n_obs, "--n-obs");
+  if (!n_obs.ok()) {
+    std::cerr << "artiqn eval: " << n_obs.status().ToString() << "\n";
+    return kExitBadInput;
+  }
+  std::unique_ptr<engine::Model> iqn, dqn;
+  for (auto [path, slot, flag, want] :
+       {std::tuple{&o.iqn, &iqn, "--iqn", engine::Algo::kIqn},
+        std::tuple{&o.dqn, &dqn, "--dqn", engine::Algo::kDqn}}) {
+    if (path->empty()) continue;
+    engine::StatusOr<engine::Model> m = engine::LoadModel(*path);
+    if (!m.ok()) {
+      std::cerr << "artiqn eval: " << flag << ": " << m.status().message() << "\n";
+      return kExitBadInput;
+    }
+    if (m->info.algo != want) {
+      std::cerr << "artiqn eval: " << flag << ": " << *path << " is a "
+                << engine::AlgoName(m->info.algo) << " model\n";
+      return kExitBadInput;
+    }
+    *slot = std::make_unique<engine::Model>(std::move(m.value()));
+  }
+  if (!iqn && !dqn) {
+    std::cerr << "artiqn eval: give --iqn and/or --dqn\n";
+    return kExitBadInput;
+  }
+  const engine::Model& reference_model = iqn ? *iqn : *dqn;
+  engine::EvalConfig config;
+  if (o.preset.empty()) {
+    config.env = engine::TrainingEnvConfig(reference_model.info);
+  } else {
+    engine::StatusOr<engine::EnvConfig> env = engine::EnvPreset(o.preset);
+    if (!env.ok()) {
+      std::cerr << "artiqn eval: --preset: " << env.status().message() << "\n";
+      return kExitBadInput;
+    }
+    config.env = *env;
+  }
+  config.n_obs = *n_obs;
+  config.episodes = o.episodes;
+  config.seed = static_cast<uint64_t>(o.seed);
+  config.threads = o.threads;
+  config.trace = !o.trace.empty();
+
+  engine::PilotConfig base = engine::DefaultPilotConfig(reference_model.info);
+  base.v_max_mps = config.env.v_max_mps;
+  if (o.eta >= 0) base.ewaf.eta = static_cast<float>(o.eta);
+  const std::vector<engine::AgentSpec> agents = engine::Table2Agents(iqn.get(), dqn.get(), base);
+
+  const int64_t total = static_cast<int64_t>(agents.size()) * config.n_obs.size() * config.episodes;
+  int64_t done = 0;
+  ProgressLine progress(!o.quiet && StderrIsTerminal());
+  std::ofstream trace_file;
+  if (config.trace) {
+    trace_file.open(o.trace, std::ios::trunc);
+    if (!trace_file) {
+      std::cerr << "artiqn eval: --trace: cannot open " << o.trace << "\n";
+      return kExitBadInput;
+    }
+  }
+  engine::StatusOr<engine::EvalResult> result = engine::RunEvaluation(
+      config, agents, [&](const engine::EpisodeRecord& /*episode*/) {
+        ++done;
+        progress.Show("eval " + std::to_string(done) + "/" + std::to_string(total) + " episodes");
+      });
+  progress.Finish();
+  if (!result.ok()) {
+    std::cerr << "artiqn eval: " << result.status().ToString() << "\n";
+    return kExitBadInput;
+  }
+  if (config.trace) {
+    for (const engine::EpisodeRecord& e : result->episodes) {
+      for (const engine::TraceStep& s : e.trace) {
+        nlohmann::json lasers = nlohmann::json::array();
+        for (float r : s.lasers) lasers.push_back(Num(static_cast<double>(r)));
+        trace_file << nlohmann::json{{"agent", agents[e.agent].name},
+                                     {"n_obs", e.n_obs},
+                                     {"episode", e.episode},
+                                     {"t", s.t},
+                                     {"x", Num(static_cast<double>(s.x))},
+                                     {"y", Num(static_cast<double>(s.y))},
+                                     {"lasers", lasers},
+                                     {"action", s.action},
+                                     {"alpha", Num(static_cast<double>(s.alpha))},
+                                     {"rtv", Num(static_cast<double>(s.rtv))}}
+                          .dump()
+                   << "\n";
+      }
+    }
+  }
+  if (o.json) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (const engine::EvalRow& r : result->rows) rows.push_back(EvalRowJson(r));
+    nlohmann::json report = {{"suite", o.suite},
+                             {"seed", config.seed},
+                             {"episodes", config.episodes},
+                             {"n_obs", config.n_obs},
+                             {"preset", config.env.preset},
+                             {"iqn", o.iqn},
+                             {"dqn", o.dqn},
+                             {"rows", rows}};
+    std::cout << report.dump(2) << "\n";
+  } else {
+    PrintTable(result->rows);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App* app, int* exit_code) {
+  auto o = std::make_shared<EvalOptions>();
+  CLI::App* cmd = app->add_subcommand("eval", "Evaluate models on the paper's Table II suite");
+  cmd->add_option("--iqn", o->iqn, "IQN model (gives IQN(alpha) rows and ART-IQN)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--dqn", o->dqn, "DQN model")->check(CLI::ExistingFile);
+  cmd->add_option("--suite", o->suite, "table2");
+  cmd->add_option("--n-obs", o->n_obs, "obstacle counts, e.g. 2,6,12");
+  cmd->add_option("--episodes", o->episodes, "environments per n_obs")->check(CLI::Range(1, 100000));
+  cmd->add_option("--seed", o->seed, "suite seed")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--trace", o->trace, "write per-step JSON lines to FILE");
+  cmd->add_option("--preset", o->preset, "environment preset (default: the model's)")
+      ->check(CLI::IsMember({"paper", "reference"}));
+  cmd->add_option("--threads", o->threads, "worker threads")->check(CLI::Range(1, 64));
+  cmd->add_option("--eta", o->eta, "EWAF step size for ART-IQN")->check(CLI::Range(0.0, 100.0));
+  cmd->add_flag("--json", o->json, "print the JSON report");
+  cmd->add_flag("--quiet", o->quiet, "no progress line");
+  cmd->callback([o, exit_code] { *exit_code = RunEval(*o); });
+}
+
+}  // namespace cli

@@ -1,0 +1,27 @@
+// JSON shapes the CLI prints and the server stores: one place, so `artiqn train --events`,
+// `artiqn eval --json` and the server's event stream agree field for field.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "engine/rl/evaluator.h"
+#include "engine/rl/pilot.h"
+#include "engine/rl/trainer.h"
+
+namespace cli {
+
+// {"type": "episode", "episode", "frames", "return", "outcome", "steps", "alpha", "epsilon",
+//  "loss", "stage", "success_rate", "frames_per_s", "elapsed_s", "eta_s"}
+nlohmann::json TrainEventJson(const engine::TrainEvent& e);
+// {"agent", "n_obs", "episodes", "return_mean", "return_sd", "success_rate", "collision_rate",
+//  "timeout_rate", "success_ci", "collision_ci", "timeout_ci", "nav_time_s" (null if none)}
+nlohmann::json EvalRowJson(const engine::EvalRow& row);
+// {"agent", "n_obs", "episode", "return", "outcome", "steps", "nav_time_s", "mean_alpha", "mean_rtv"}
+nlohmann::json EpisodeJson(const engine::EpisodeRecord& e, const std::string& agent);
+// {"action", "velocity": [vx, vy], "alpha", "next_alpha", "rtv", "q": [..], "taus": [..],
+//  "quantiles": [[..] per action]}
+nlohmann::json DecisionJson(const engine::Decision& d);
+// A float as JSON; NaN and infinities become null (JSON has no NaN).
+nlohmann::json Num(double value);
+
+}  // namespace cli

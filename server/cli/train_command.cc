@@ -1,0 +1,173 @@
+// artiqn train: one training run, headless. Progress on the terminal, JSON-lines events on
+// request, checkpoints beside the model, SIGINT/SIGTERM stop at the next episode end.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "cli/commands.h"
+#include "cli/json_out.h"
+#include "cli/progress.h"
+#include "cli/stop_signal.h"
+#include "engine/blob.h"
+#include "engine/rl/config_json.h"
+#include "engine/rl/trainer.h"
+
+namespace cli {
+namespace {
+
+struct TrainOptions {
+  std::string preset = "paper";
+  std::string algo;
+  std::string config_file;
+  int64_t frames = 0;  // 0 = the config's
+  int64_t seed = -1;   // -1 = the config's
+  int threads = 0;     // 0 = the config's
+  std::string out;
+  std::string resume;
+  std::string events;
+  std::string checkpoint;  // default: OUT.ckpt
+  bool quiet = false;
+};
+
+engine::StatusOr<engine::TrainConfig> BuildConfig(const TrainOptions& o) {
+  engine::StatusOr<engine::TrainConfig> config = engine::TrainPreset(o.preset);
+  if (!config.ok()) return config.status();
+  if (!o.config_file.empty()) {
+    engine::StatusOr<std::vector<uint8_t>> bytes = engine::ReadFileBytes(o.config_file, 1 << 20);
+    if (!bytes.ok()) return engine::Status::InvalidArgument("--config", bytes.status().message());
+    std::string text(bytes->begin(), bytes->end());
+    // A config file may name its own preset; flags given on the command line still win.
+    engine::StatusOr<engine::TrainConfig> from_file = engine::TrainConfigFromJson(text);
+    if (!from_file.ok()) return from_file.status();
+    config = from_file;
+  }
+  if (!o.algo.empty()) {
+    if (o.algo == "iqn") {
+      config->algo = engine::Algo::kIqn;
+    } else if (o.algo == "dqn") {
+      config->algo = engine::Algo::kDqn;
+    } else {
+      return engine::Status::InvalidArgument("--algo", "must be iqn or dqn");
+    }
+  }
+  if (o.frames > 0) config->frames = o.frames;
+  if (o.seed >= 0) config->seed = static_cast<uint64_t>(o.seed);
+  if (o.threads > 0) config->threads = o.threads;
+  ENGINE_RETURN_IF_ERROR(config->Validate());
+  return config;
+}
+
+int RunTrain(const TrainOptions& o) {
+  std::unique_ptr<engine::Trainer> trainer;
+  if (!o.resume.empty()) {
+    engine::StatusOr<std::vector<uint8_t>> bytes = engine::ReadFileBytes(o.resume);
+    if (!bytes.ok()) {
+      std::cerr << "artiqn train: --resume: " << bytes.status().message() << "\n";
+      return kExitBadInput;
+    }
+    engine::StatusOr<std::unique_ptr<engine::Trainer>> resumed = engine::Trainer::Resume(*bytes);
+    if (!resumed.ok()) {
+      std::cerr << "artiqn train: --resume: " << resumed.status().ToString() << "\n";
+      return kExitBadInput;
+    }
+    trainer = std::move(resumed.value());
+  } else {
+    engine::StatusOr<engine::TrainConfig> config = BuildConfig(o);
+    if (!config.ok()) {
+      std::cerr << "artiqn train: " << config.status().ToString() << "\n";
+      return kExitBadInput;
+    }
+    trainer = std::move(engine::Trainer::Create(*config).value());
+  }
+  const engine::TrainConfig& config = trainer->config();
+
+  std::ofstream events_file;
+  std::ostream* events = nullptr;
+  if (o.events == "-") {
+    events = &std::cout;
+  } else if (!o.events.empty()) {
+    events_file.open(o.events, std::ios::app);
+    if (!events_file) {
+      std::cerr << "artiqn train: --events: cannot open " << o.events << "\n";
+      return kExitBadInput;
+    }
+    events = &events_file;
+  }
+  const std::string checkpoint_path = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
+
+  InstallStopSignals();
+  ProgressLine progress(!o.quiet && StderrIsTerminal());
+  engine::TrainCallbacks callbacks;
+  callbacks.on_episode = [&](const engine::TrainEvent& e) {
+    if (events) *events << TrainEventJson(e).dump() << "\n" << std::flush;
+    char line[256];
+    std::snprintf(line, sizeof(line),
+                  "episode %lld | %lld/%lld frames | %.0f frames/s | return %7.2f | success %.2f | "
+                  "eps %.2f | stage %d | ETA %s",
+                  static_cast<long long>(e.episode), static_cast<long long>(e.frames),
+                  static_cast<long long>(config.frames), e.frames_per_s,
+                  static_cast<double>(e.episode_return), e.success_rate,
+                  static_cast<double>(e.epsilon), e.stage, FormatDuration(e.eta_s).c_str());
+    progress.Show(line);
+  };
+  callbacks.on_checkpoint = [&](int64_t frames, const std::vector<uint8_t>& bytes) {
+    engine::Status s = engine::WriteFileAtomic(checkpoint_path, bytes);
+    if (!s.ok()) std::cerr << "\nartiqn train: checkpoint: " << s.ToString() << "\n";
+    if (events) {
+      *events << nlohmann::json{{"type", "checkpoint"}, {"frames", frames}, {"path", checkpoint_path}}
+                     .dump()
+              << "\n"
+              << std::flush;
+    }
+  };
+  callbacks.should_stop = [] { return StopRequested(); };
+
+  const engine::Status status = trainer->Run(callbacks);
+  progress.Finish();
+  if (status.code() == engine::StatusCode::kInternal) {
+    std::cerr << "artiqn train: failed: " << status.ToString() << "\n";
+    return kExitFailure;
+  }
+  engine::Model model = trainer->ExportModel();
+  const engine::Status saved = engine::SaveModel(&model, o.out);
+  if (!saved.ok()) {
+    std::cerr << "artiqn train: " << saved.ToString() << "\n";
+    return kExitFailure;
+  }
+  const nlohmann::json summary = {{"type", "done"},
+                                  {"status", status.ok() ? "succeeded" : "cancelled"},
+                                  {"model", o.out},
+                                  {"checkpoint", checkpoint_path},
+                                  {"frames", trainer->frames()},
+                                  {"episodes", trainer->episodes()},
+                                  {"stage", trainer->stage()},
+                                  {"wall_time_s", trainer->wall_time_s()}};
+  if (events) *events << summary.dump() << "\n" << std::flush;
+  if (!o.quiet && events != &std::cout) std::cerr << summary.dump() << "\n";
+  return status.ok() ? kExitOk : kExitCancelled;
+}
+
+}  // namespace
+
+void AddTrainCommand(CLI::App* app, int* exit_code) {
+  auto o = std::make_shared<TrainOptions>();
+  CLI::App* cmd = app->add_subcommand("train", "Train an IQN (or DQN) policy headless");
+  cmd->add_option("--preset", o->preset, "paper (default) or reference")
+      ->check(CLI::IsMember({"paper", "reference"}));
+  cmd->add_option("--algo", o->algo, "iqn (default) or dqn")->check(CLI::IsMember({"iqn", "dqn"}));
+  cmd->add_option("--config", o->config_file, "JSON file with TrainConfig keys")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--frames", o->frames, "environment steps (default: the config's)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", o->seed, "random seed")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", o->threads, "GEMM threads for learning")->check(CLI::Range(1, 64));
+  cmd->add_option("--out", o->out, "model file to write")->required();
+  cmd->add_option("--resume", o->resume, "checkpoint to continue from")->check(CLI::ExistingFile);
+  cmd->add_option("--events", o->events, "JSON-lines events to FILE (or - for stdout)");
+  cmd->add_option("--checkpoint", o->checkpoint, "checkpoint file (default OUT.ckpt)");
+  cmd->add_flag("--quiet", o->quiet, "no progress line");
+  cmd->callback([o, exit_code] { *exit_code = RunTrain(*o); });
+}
+
+}  // namespace cli

@@ -1,0 +1,31 @@
+// artiqn: one binary for the ART-IQN flight lab. Subcommands: train, eval, decide, bench.
+#include <malloc.h>
+
+#include <CLI/CLI.hpp>
+
+#include "cli/commands.h"
+#include "engine/version.h"
+
+int main(int argc, char** argv) {
+  // Eigen allocates GEMM packing buffers per product; without these glibc trims and re-faults
+  // them every time and a 512x512 product loses most of its speed (build-notes).
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+
+  CLI::App app{"artiqn: risk-aware drone navigation with ART-IQN (train, evaluate, fly)"};
+  app.set_version_flag("--version", std::string(engine::Version()) + " (" +
+                                        engine::BuildRevision() + ")");
+  app.require_subcommand(1);
+  int exit_code = 0;
+  cli::AddTrainCommand(&app, &exit_code);
+  cli::AddEvalCommand(&app, &exit_code);
+  cli::AddDecideCommand(&app, &exit_code);
+  cli::AddBenchCommand(&app, &exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : cli::kExitBadInput;
+  }
+  return exit_code;
+}

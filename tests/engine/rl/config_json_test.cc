@@ -1,0 +1,73 @@
+#include "engine/rl/config_json.h"
+
+#include <gtest/gtest.h>
+
+namespace engine {
+namespace {
+
+TEST(TrainConfigJson, PresetThenOverrides) {
+  StatusOr<TrainConfig> c = TrainConfigFromJson(
+      R"({"preset": "reference", "frames": 5000, "seed": 3, "env": {"horizon_steps": 300}})");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->preset, "reference");
+  EXPECT_EQ(c->frames, 5000);
+  EXPECT_EQ(c->seed, 3u);
+  EXPECT_EQ(c->n_taus, 8);  // from the reference preset
+  EXPECT_EQ(c->env.horizon_steps, 300);
+  EXPECT_FLOAT_EQ(c->env.goal_radius_m, 0.5f);
+}
+
+TEST(TrainConfigJson, RoundTripIsExact) {
+  TrainConfig a = TrainPresetReference();
+  a.adam.lr = 3.3e-4f;
+  a.env.laser_noise_sd_m = 0.0137f;
+  a.target_rule = TargetRule::kArgmaxMean;
+  StatusOr<TrainConfig> b = TrainConfigFromJson(TrainConfigToJson(a));
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  EXPECT_EQ(TrainConfigToJson(*b), TrainConfigToJson(a));
+  EXPECT_EQ(b->adam.lr, a.adam.lr);
+  EXPECT_EQ(b->env.laser_noise_sd_m, a.env.laser_noise_sd_m);
+  EXPECT_EQ(b->target_rule, TargetRule::kArgmaxMean);
+}
+
+struct BadCase {
+  const char* json;
+  const char* field;
+};
+
+TEST(TrainConfigJson, BadInputNamesTheField) {
+  const BadCase cases[] = {
+      {R"({"frames": -5})", "frames"},
+      {R"({"frames": 1.5})", "frames"},
+      {R"({"frames": "many"})", "frames"},
+      {R"({"framez": 10})", "framez"},
+      {R"({"preset": "fast"})", "preset"},
+      {R"({"gamma": 2})", "gamma"},
+      {R"({"env": {"dt_s": 0}})", "env.dt_s"},
+      {R"({"env": {"colour": 1}})", "env.colour"},
+      {R"({"env": 3})", "env"},
+      {R"({"loss_norm": "l2"})", "loss_norm"},
+      {R"({"cvar_training": 1})", "cvar_training"},
+      {R"({"epsilon_start": 0.1, "epsilon_end": 0.5})", "epsilon_end"},
+      {R"([1, 2])", "config"},
+      {R"({"frames": )", "config"},
+  };
+  for (const BadCase& c : cases) {
+    StatusOr<TrainConfig> r = TrainConfigFromJson(c.json);
+    ASSERT_FALSE(r.ok()) << c.json;
+    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << c.json;
+    EXPECT_EQ(r.status().field(), c.field) << c.json << " -> " << r.status().ToString();
+    EXPECT_FALSE(r.status().message().empty());
+  }
+}
+
+TEST(TrainConfigJson, ApplyOnTopRefusesPresetChange) {
+  TrainConfig c = TrainPresetPaper();
+  EXPECT_TRUE(ApplyTrainConfigJson(R"({"k_policy": 32})", &c).ok());
+  EXPECT_EQ(c.k_policy, 32);
+  Status s = ApplyTrainConfigJson(R"({"preset": "reference"})", &c);
+  EXPECT_EQ(s.field(), "preset");
+}
+
+}  // namespace
+}  // namespace engine

@@ -1,0 +1,110 @@
+// The learners against distributions whose answer is known: terminal transitions with a random
+// reward r in {0, 2} (p = 1/2 each). The DQN must learn the mean 1. The IQN minimises the
+// quantile *Huber* loss (kappa = 1), whose minimiser is not the plain quantile: for tau <= 1/2
+// the expected loss 1/2 (1 - tau) q^2 / 2 + 1/2 tau ((2 - q) - 1/2) is stationary at
+// (1 - tau) q = tau, so q*(tau) = tau / (1 - tau); by symmetry q*(tau) = 2 - (1 - tau) / tau above.
+#include "engine/rl/learner.h"
+
+#include <gtest/gtest.h>
+
+#include "engine/rl/model.h"
+
+#include "engine/rl/tiny_config.h"
+
+namespace engine {
+namespace {
+
+void FillTerminalCoinFlips(ReplayBuffer* replay, Rng* rng) {
+  float obs[7] = {0.5f, -1.0f, 3.0f, 1.0f, 2.0f, 0.5f, 1.5f};
+  for (int i = 0; i < replay->capacity(); ++i) {
+    const float reward = rng->Uniform01() < 0.5 ? 0.0f : 2.0f;
+    replay->Add(obs, 4, reward, obs, /*done=*/true);
+  }
+}
+
+TEST(Learner, IqnFitsTheQuantilesOfATwoPointReturn) {
+  TrainConfig c = TinyTrainConfig(3);
+  c.batch_size = 32;
+  c.n_taus = 16;
+  c.n_target_taus = 16;
+  c.adam.lr = 1e-3f;
+  Rng rng(1);
+  std::unique_ptr<Learner> learner = MakeLearner(c, &rng);
+  ReplayBuffer replay(512);
+  FillTerminalCoinFlips(&replay, &rng);
+  ReplayBatch batch;
+  for (int step = 0; step < 3000; ++step) {
+    replay.Sample(c.batch_size, &rng, &batch);
+    learner->Learn(batch, &rng);
+  }
+  PilotConfig pc;
+  pc.k_policy = 4;
+  Pilot pilot = learner->MakePilot(pc);
+  Rng decide_rng(0);
+  const Decision& d = pilot.Decide({0.5f, -1.0f, 3.0f, 1.0f, 2.0f, 0.5f, 1.5f}, &decide_rng);
+  // RTV taus 1/16 .. 8/16 (q* = 0.067, 0.143, ..., 1.0).
+  for (int i = 0; i < 8; ++i) {
+    const float tau = d.taus[i];
+    EXPECT_NEAR(d.quantiles[4 * 8 + i], tau / (1.0f - tau), 0.1f) << "tau " << tau;
+  }
+  // tau = 0.75: q* = 2 - 0.25 / 0.75 = 1.667.
+  Matrix state(1, 7), taus(1, 1);
+  state << 0.5f, -1.0f, 3.0f, 1.0f, 2.0f, 0.5f, 1.5f;
+  taus << 0.75f;
+  Model m;
+  learner->ExportWeights(&m);
+  IqnWorkspace ws;
+  m.iqn.Forward(state, taus, &ws);
+  EXPECT_NEAR(ws.quantiles(0, 4), 2.0f - 0.25f / 0.75f, 0.1f);
+}
+
+TEST(Learner, DqnFitsTheMeanOfATwoPointReturn) {
+  TrainConfig c = TinyTrainConfig(3);
+  c.algo = Algo::kDqn;
+  c.batch_size = 32;
+  c.adam.lr = 1e-3f;
+  Rng rng(2);
+  std::unique_ptr<Learner> learner = MakeLearner(c, &rng);
+  ReplayBuffer replay(512);
+  FillTerminalCoinFlips(&replay, &rng);
+  ReplayBatch batch;
+  for (int step = 0; step < 3000; ++step) {
+    replay.Sample(c.batch_size, &rng, &batch);
+    learner->Learn(batch, &rng);
+  }
+  Pilot pilot = learner->MakePilot(PilotConfig{});
+  Rng decide_rng(0);
+  EXPECT_NEAR(pilot.Decide({0.5f, -1.0f, 3.0f, 1.0f, 2.0f, 0.5f, 1.5f}, &decide_rng).q[4], 1.0f, 0.15f);
+}
+
+TEST(Learner, BootstrapsThroughNonTerminalTransitions) {
+  // s0 --(r = 0)--> s1 --(r = 1, terminal)-->: Q(s0) -> gamma * 1 for the action taken.
+  TrainConfig c = TinyTrainConfig(5);
+  c.batch_size = 32;
+  c.gamma = 0.9f;
+  c.adam.lr = 1e-3f;
+  c.target_update_tau = 0.05f;
+  for (TargetRule rule : {TargetRule::kArgmaxMean, TargetRule::kPerTauMax}) {
+    c.target_rule = rule;
+    Rng rng(3);
+    std::unique_ptr<Learner> learner = MakeLearner(c, &rng);
+    ReplayBuffer replay(64);
+    float s0[7] = {0, -2, 4, 1, 1, 1, 1}, s1[7] = {0, 2, 1, 1, 1, 1, 1};
+    for (int a = 0; a < 12; ++a) replay.Add(s1, a, 1.0f, s1, true);
+    for (int i = 0; i < 12; ++i) replay.Add(s0, 2, 0.0f, s1, false);
+    ReplayBatch batch;
+    for (int step = 0; step < 4000; ++step) {
+      replay.Sample(c.batch_size, &rng, &batch);
+      learner->Learn(batch, &rng);
+    }
+    PilotConfig pc;
+    pc.k_policy = 64;
+    Pilot pilot = learner->MakePilot(pc);
+    Rng decide_rng(1);
+    const Decision& d = pilot.Decide({0, -2, 4, 1, 1, 1, 1}, &decide_rng);
+    EXPECT_NEAR(d.q[2], 0.9f, 0.1f) << static_cast<int>(rule);
+  }
+}
+
+}  // namespace
+}  // namespace engine

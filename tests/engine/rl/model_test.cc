@@ -1,0 +1,113 @@
+#include "engine/rl/model.h"
+
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "engine/blob.h"
+
+namespace engine {
+namespace {
+
+Model TinyIqnModel(uint64_t seed) {
+  NetSpec spec;
+  spec.hidden = 16;
+  spec.n_cos = 8;
+  Model m;
+  m.info.algo = Algo::kIqn;
+  m.info.net = spec;
+  m.info.seed = seed;
+  m.info.frames = 1234;
+  m.info.preset = "paper";
+  m.info.train_config_json = R"({"frames": 1234})";
+  m.iqn = IqnNet(spec);
+  Rng rng(seed);
+  m.iqn.Init(&rng);
+  return m;
+}
+
+std::vector<float> Flatten(Model* m) {
+  std::vector<float> out;
+  for (const ParamSpan& p : m->Params()) out.insert(out.end(), p.value, p.value + p.size);
+  return out;
+}
+
+TEST(ModelFile, RoundTripKeepsHeaderAndWeights) {
+  Model m = TinyIqnModel(3);
+  const std::vector<uint8_t> bytes = SerializeModel(&m);
+  StatusOr<Model> back = ParseModel(bytes);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->info.algo, Algo::kIqn);
+  EXPECT_EQ(back->info.net.hidden, 16);
+  EXPECT_EQ(back->info.seed, 3u);
+  EXPECT_EQ(back->info.frames, 1234);
+  EXPECT_FALSE(back->info.created_utc.empty());
+  EXPECT_EQ(Flatten(&m), Flatten(&back.value()));
+}
+
+TEST(ModelFile, SaveAndLoadThroughAFile) {
+  Model m = TinyIqnModel(4);
+  const std::string path = testing::TempDir() + "/model_test.model";
+  ASSERT_TRUE(SaveModel(&m, path).ok());
+  StatusOr<Model> back = LoadModel(path);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(Flatten(&m), Flatten(&back.value()));
+  std::remove(path.c_str());
+  EXPECT_EQ(LoadModel(path).status().code(), StatusCode::kNotFound);
+}
+
+TEST(ModelFile, RefusesTruncatedCorruptAndForeignFiles) {
+  Model m = TinyIqnModel(5);
+  const std::vector<uint8_t> good = SerializeModel(&m);
+
+  std::vector<uint8_t> truncated(good.begin(), good.begin() + static_cast<long>(good.size() / 2));
+  StatusOr<Model> t = ParseModel(truncated);
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.status().code(), StatusCode::kCorrupt);
+  EXPECT_NE(t.status().message().find("truncated"), std::string::npos) << t.status().message();
+
+  std::vector<uint8_t> flipped = good;
+  flipped[flipped.size() / 2] ^= 0x40;  // one bit inside the weights
+  StatusOr<Model> c = ParseModel(flipped);
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("checksum"), std::string::npos) << c.status().message();
+
+  std::vector<uint8_t> foreign = {'P', 'K', 3, 4, 0, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9,
+                                  10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22};
+  StatusOr<Model> f = ParseModel(foreign);
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.status().message().find("magic"), std::string::npos) << f.status().message();
+
+  EXPECT_FALSE(ParseModel({}).ok());
+}
+
+TEST(ModelFile, RefusesWeightsThatDoNotMatchTheHeader) {
+  Model m = TinyIqnModel(6);
+  std::vector<uint8_t> bytes = SerializeModel(&m);
+  // Rebuild the container with a header claiming a wider net but the same weights.
+  StatusOr<Container> c = ParseContainer("ARTIQNMD", "model file", bytes);
+  ASSERT_TRUE(c.ok());
+  std::string header = c->header_json;
+  const size_t pos = header.find("\"hidden\":16");
+  ASSERT_NE(pos, std::string::npos);
+  header.replace(pos, 11, "\"hidden\":32");
+  StatusOr<Model> r = ParseModel(BuildContainer("ARTIQNMD", header, c->payload));
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("architecture"), std::string::npos) << r.status().message();
+}
+
+TEST(ModelFile, DefaultPilotConfigFollowsThePreset) {
+  ModelInfo info;
+  info.preset = "reference";
+  info.k_policy = 32;
+  const PilotConfig pc = DefaultPilotConfig(info);
+  EXPECT_EQ(pc.k_policy, 32);
+  EXPECT_EQ(pc.ewaf.variant, EwafVariant::kReference);
+  EXPECT_EQ(pc.rtv_formula, RtvFormula::kReference);
+  info.preset = "paper";
+  EXPECT_EQ(DefaultPilotConfig(info).ewaf.variant, EwafVariant::kPaper);
+  EXPECT_FLOAT_EQ(DefaultPilotConfig(info).ewaf.eta, 0.5f);
+}
+
+}  // namespace
+}  // namespace engine

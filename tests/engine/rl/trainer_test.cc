@@ -1,0 +1,136 @@
+#include "engine/rl/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include "engine/rl/tiny_config.h"
+
+namespace engine {
+namespace {
+
+std::vector<float> Weights(const Trainer& t) {
+  Model m = t.ExportModel();
+  std::vector<float> out;
+  for (const ParamSpan& p : m.Params()) out.insert(out.end(), p.value, p.value + p.size);
+  return out;
+}
+
+struct RunLog {
+  std::vector<TrainEvent> events;
+  std::vector<std::pair<int64_t, std::vector<uint8_t>>> checkpoints;
+};
+
+RunLog RunToEnd(Trainer* t) {
+  RunLog log;
+  TrainCallbacks cb;
+  cb.on_episode = [&](const TrainEvent& e) { log.events.push_back(e); };
+  cb.on_checkpoint = [&](int64_t f, const std::vector<uint8_t>& b) { log.checkpoints.push_back({f, b}); };
+  EXPECT_TRUE(t->Run(cb).ok());
+  return log;
+}
+
+TEST(Trainer, SameSeedGivesIdenticalWeightsAndEvents) {
+  for (Algo algo : {Algo::kIqn, Algo::kDqn}) {
+    TrainConfig c = TinyTrainConfig(7);
+    c.algo = algo;
+    auto a = std::move(Trainer::Create(c).value());
+    auto b = std::move(Trainer::Create(c).value());
+    RunLog la = RunToEnd(a.get()), lb = RunToEnd(b.get());
+    EXPECT_EQ(Weights(*a), Weights(*b));
+    ASSERT_EQ(la.events.size(), lb.events.size());
+    for (size_t i = 0; i < la.events.size(); ++i) {
+      EXPECT_EQ(la.events[i].episode_return, lb.events[i].episode_return);
+      EXPECT_EQ(la.events[i].loss, lb.events[i].loss);
+    }
+    c.seed = 8;
+    auto other = std::move(Trainer::Create(c).value());
+    RunToEnd(other.get());
+    EXPECT_NE(Weights(*a), Weights(*other));
+  }
+}
+
+TEST(Trainer, ResumeContinuesBitForBit) {
+  TrainConfig c = TinyTrainConfig(11);
+  auto straight = std::move(Trainer::Create(c).value());
+  RunLog full = RunToEnd(straight.get());
+  ASSERT_GE(full.checkpoints.size(), 2u);  // periodic ones plus the final one
+  const auto& [frames_at, bytes] = full.checkpoints.front();
+  ASSERT_LT(frames_at, c.frames);
+
+  StatusOr<std::unique_ptr<Trainer>> resumed = Trainer::Resume(bytes);
+  ASSERT_TRUE(resumed.ok()) << resumed.status().ToString();
+  EXPECT_EQ((*resumed)->frames(), frames_at);
+  RunLog rest = RunToEnd(resumed->get());
+  EXPECT_EQ(Weights(*straight), Weights(**resumed));
+  EXPECT_EQ((*resumed)->frames(), straight->frames());
+  EXPECT_EQ((*resumed)->episodes(), straight->episodes());
+  // The resumed run's events are the tail of the straight run's.
+  ASSERT_FALSE(rest.events.empty());
+  const size_t offset = full.events.size() - rest.events.size();
+  for (size_t i = 0; i < rest.events.size(); ++i) {
+    EXPECT_EQ(rest.events[i].episode, full.events[offset + i].episode);
+    EXPECT_EQ(rest.events[i].episode_return, full.events[offset + i].episode_return);
+  }
+}
+
+TEST(Trainer, ResumeRefusesDamagedCheckpoints) {
+  auto t = std::move(Trainer::Create(TinyTrainConfig(2)).value());
+  std::vector<uint8_t> bytes = t->Checkpoint();
+  std::vector<uint8_t> cut(bytes.begin(), bytes.end() - 10);
+  EXPECT_EQ(Trainer::Resume(cut).status().code(), StatusCode::kCorrupt);
+  bytes[bytes.size() / 3] ^= 1;
+  EXPECT_EQ(Trainer::Resume(bytes).status().code(), StatusCode::kCorrupt);
+}
+
+TEST(Trainer, EpsilonDecaysLinearlyThenHolds) {
+  TrainConfig c = TinyTrainConfig(1);
+  c.frames = 1000;
+  auto t = std::move(Trainer::Create(c).value());
+  EXPECT_FLOAT_EQ(t->Epsilon(), 1.0f);
+  RunLog log = RunToEnd(t.get());
+  for (const TrainEvent& e : log.events) {
+    const double expected = e.frames >= 250 ? 0.2 : 1.0 - 0.8 * e.frames / 250.0;
+    EXPECT_NEAR(e.epsilon, expected, 1e-5) << e.frames;
+  }
+}
+
+TEST(Trainer, EventsCarryEpisodeFacts) {
+  TrainConfig c = TinyTrainConfig(3);
+  auto t = std::move(Trainer::Create(c).value());
+  RunLog log = RunToEnd(t.get());
+  ASSERT_FALSE(log.events.empty());
+  int64_t steps = 0;
+  for (size_t i = 0; i < log.events.size(); ++i) {
+    const TrainEvent& e = log.events[i];
+    EXPECT_EQ(e.episode, static_cast<int64_t>(i) + 1);
+    EXPECT_NE(e.outcome, Outcome::kRunning);
+    EXPECT_GT(e.alpha, 0.0f);
+    EXPECT_LE(e.alpha, 1.0f);
+    EXPECT_GE(e.frames_per_s, 0.0);
+    steps += e.steps;
+    EXPECT_EQ(e.frames, steps);
+  }
+  EXPECT_LE(steps, c.frames);
+}
+
+TEST(Trainer, StopRequestEndsAtAnEpisodeBoundaryWithACheckpoint) {
+  auto t = std::move(Trainer::Create(TinyTrainConfig(4)).value());
+  int episodes = 0;
+  int checkpoints = 0;
+  TrainCallbacks cb;
+  cb.on_episode = [&](const TrainEvent&) { ++episodes; };
+  cb.on_checkpoint = [&](int64_t, const std::vector<uint8_t>&) { ++checkpoints; };
+  cb.should_stop = [&] { return episodes >= 2; };
+  const Status s = t->Run(cb);
+  EXPECT_EQ(s.code(), StatusCode::kCancelled);
+  EXPECT_EQ(t->episodes(), 2);
+  EXPECT_GE(checkpoints, 1);
+}
+
+TEST(Trainer, CreateRejectsBadConfig) {
+  TrainConfig c = TinyTrainConfig(1);
+  c.batch_size = 0;
+  EXPECT_EQ(Trainer::Create(c).status().field(), "batch_size");
+}
+
+}  // namespace
+}  // namespace engine
