@@ -27,6 +27,8 @@ Status EnvConfig::Validate() const {
     return Status::InvalidArgument("laser_noise_sd_m", "must be a finite number >= 0");
   if (safety_margin_m <= drone_radius_m && reward_style == RewardStyle::kPaper)
     return Status::InvalidArgument("safety_margin_m", "must exceed drone_radius_m");
+  if (goal_x_min_m > goal_x_max_m || goal_y_min_m > goal_y_max_m)
+    return Status::InvalidArgument("goal_x_min_m", "goal box ranges must be ordered (min <= max)");
   if (goal_dist_min_m > goal_dist_max_m)
     return Status::InvalidArgument("goal_dist_min_m", "must be <= goal_dist_max_m");
   if (stage1_max_obs < 0 || stage2_min_obs < 0 || stage2_max_obs < stage2_min_obs ||

@@ -7,12 +7,10 @@
 namespace engine {
 namespace {
 
-// Goal boxes. kBox is the reference's; kDistance's box is where the goal is drawn from by
+// Goal boxes. kBox's comes from the EnvConfig (the reference's by default); kDistance's box is where the goal is drawn from by
 // rejection until its distance to the fixed start is in [goal_dist_min_m, goal_dist_max_m]. Both
 // lie above y = 2 m while random obstacles end below y = 1.5 + 0.8 / 2 = 1.9 m, so with the
 // EnvConfig obstacle ranges no obstacle ever covers the goal (as in the reference).
-constexpr float kBoxGoalXMin_m = -0.5f, kBoxGoalXMax_m = 0.5f;
-constexpr float kBoxGoalYMin_m = 2.0f, kBoxGoalYMax_m = 3.0f;
 constexpr float kDistanceGoalXMin_m = -3.0f, kDistanceGoalXMax_m = 3.0f;
 constexpr float kDistanceGoalYMin_m = 2.0f, kDistanceGoalYMax_m = 3.5f;
 
@@ -60,7 +58,8 @@ bool Crowds(const Obstacle& o, Vec2 p, float clearance_m) {
 
 Vec2 DrawGoal(const EnvConfig& config, Rng* rng) {
   if (config.goal_rule == GoalRule::kBox)
-    return {Draw(rng, kBoxGoalXMin_m, kBoxGoalXMax_m), Draw(rng, kBoxGoalYMin_m, kBoxGoalYMax_m)};
+    return {Draw(rng, config.goal_x_min_m, config.goal_x_max_m),
+            Draw(rng, config.goal_y_min_m, config.goal_y_max_m)};
   // The paper's d_g ~ U[5, 7] is measured from the fixed start: the paper trains and evaluates
   // from a fixed start. (With StartRule::kRandomClear the drawn start differs, and so does d_g.)
   const Vec2 start{config.start_x_m, config.start_y_m};

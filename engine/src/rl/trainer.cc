@@ -107,7 +107,9 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
       action = pilot_->Decide(obs, &rng_).action;
     }
     step = env_.Step(action);
-    replay_.Add(obs.data(), action, step.reward, step.obs.data(), step.done());
+    const bool terminal = step.outcome == Outcome::kGoal || step.outcome == Outcome::kCollision ||
+                          (step.outcome == Outcome::kTimeout && !config_.bootstrap_on_timeout);
+    replay_.Add(obs.data(), action, step.reward, step.obs.data(), terminal);
     ++frames_;
     ++steps;
     episode_return += step.reward;

@@ -47,6 +47,8 @@ struct EnvConfig {
   GoalRule goal_rule = GoalRule::kBox;
   float start_x_m = 0.0f;
   float start_y_m = -3.0f;
+  float goal_x_min_m = -0.5f, goal_x_max_m = 0.5f;  // GoalRule::kBox (the reference's box)
+  float goal_y_min_m = 2.0f, goal_y_max_m = 3.0f;
   float goal_dist_min_m = 5.0f;
   float goal_dist_max_m = 7.0f;
   float start_clearance_m = 0.5f;  // obstacles closer than this to a fixed start are redrawn

@@ -16,7 +16,8 @@ struct AdamConfig {
 };
 
 // PyTorch-equivalent Adam (no weight decay, no amsgrad):
-// m = b1 m + (1-b1) g; v = b2 v + (1-b2) g^2; p -= lr * (m / (1-b1^t)) / (sqrt(v / (1-b2^t)) + eps).
+// m = b1 m + (1-b1) g; v = b2 v + (1-b2) g^2;
+// p -= lr * (m / (1-b1^t)) / (sqrt(v / (1-b2^t)) + eps).
 class Adam {
  public:
   Adam() = default;
@@ -34,8 +35,9 @@ class Adam {
 
 // sqrt(sum of all squared gradients).
 float GlobalGradNorm(const ParamList& params);
-// Scales all gradients by max_norm / (norm + 1e-6) when norm > max_norm (torch's
-// clip_grad_norm_). Returns the norm before clipping.
+// Scales all gradients by max_norm / (norm + 1e-6) when that factor is < 1 (torch's
+// clip_grad_norm_; so also for norms within 1e-6 below max_norm). Returns the norm before
+// clipping.
 float ClipGradNorm(const ParamList& params, float max_norm);
 // target = tau * source + (1 - tau) * target, span by span. REQUIRES: identical layouts.
 void SoftUpdate(const ParamList& source, const ParamList& target, float tau);

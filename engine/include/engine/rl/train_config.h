@@ -45,6 +45,10 @@ struct TrainConfig {
   float grad_clip_norm = 0.5f;
   float target_update_tau = 0.01f;  // soft update after every learning step
   int learn_every_steps = 1;        // one learning step per environment step
+  // Both presets mask the bootstrap at every episode end, timeouts included, as the reference
+  // does (the paper is silent). A timeout is not a state of the task (the observation has no
+  // clock); true bootstraps through it instead.
+  bool bootstrap_on_timeout = false;
   float epsilon_start = 1.0f;
   float epsilon_end = 0.2f;
   float epsilon_decay_fraction = 0.25f;  // linear decay over this fraction of `frames`
