@@ -11,9 +11,9 @@
 namespace bench {
 
 struct BenchOptions {
-  bool quick = false;          // shorter runs (CI smoke); figures are noisier
-  std::string only;            // run just this benchmark (env, decide, learn, sgemm, train, eval)
-  int64_t train_frames = 3000; // frames of the training-loop benchmark (>= 2000 after warm-up)
+  bool quick = false;           // shorter runs (CI smoke); figures are noisier
+  std::string only;             // run just this benchmark (env, decide, learn, sgemm, train, eval)
+  int64_t train_frames = 3000;  // frames of the training-loop benchmark (>= 2000 after warm-up)
   std::function<void(const std::string&)> progress;  // one line per finished benchmark
 };
 

@@ -43,7 +43,7 @@ struct ScalarStepper {
 
 nlohmann::json BenchEnv(const BenchOptions& options) {
   engine::EnvConfig config = engine::PresetPaper();
-  config.horizon_steps = 1 << 30;  // never time out inside the measurement
+  config.horizon_steps = 100000;  // episodes end by collision or goal, rarely by time
   engine::NavEnv env(config, 11);
   engine::ScenarioSpec spec;
   spec.kind = engine::ScenarioKind::kEval;
@@ -52,7 +52,7 @@ nlohmann::json BenchEnv(const BenchOptions& options) {
   const int64_t steps = options.quick ? 400000 : 4000000;
 
   // Fast path: NavEnv itself; a collision or goal restarts the episode (as training would).
-  (void)env.Reset(spec);
+  if (!env.Reset(spec).ok()) return {{"env_error", "reset failed"}};
   double sink = 0;
   const double t0 = NowS();
   for (int64_t i = 0; i < steps; ++i) {
@@ -61,12 +61,14 @@ nlohmann::json BenchEnv(const BenchOptions& options) {
     if (r.done()) (void)env.Reset(spec);
   }
   const double env_s = NowS() - t0;
+  (void)env.Reset(spec);  // a fresh 12-obstacle world for the baseline below
 
   ScalarStepper scalar;
   std::vector<engine::Segment> segs;
   for (const auto& o : env.world().obstacles) engine::AppendSegments(o, &segs);
   const float w = env.world().arena_half_width_m;
-  scalar.segments = {{{-w, -w}, {w, -w}}, {{w, -w}, {w, w}}, {{w, w}, {-w, w}}, {{-w, w}, {-w, -w}}};
+  scalar.segments = {
+      {{-w, -w}, {w, -w}}, {{w, -w}, {w, w}}, {{w, w}, {-w, w}}, {{-w, w}, {-w, -w}}};
   scalar.segments.insert(scalar.segments.end(), segs.begin(), segs.end());
   scalar.p = env.world().start;
   const int64_t scalar_steps = steps / 20;

@@ -15,7 +15,8 @@ inline double NowS() {
 inline double Quantile(std::vector<double>* samples, double q) {
   if (samples->empty()) return 0.0;
   std::sort(samples->begin(), samples->end());
-  const size_t i = std::min(samples->size() - 1, static_cast<size_t>(q * (samples->size() - 1) + 0.5));
+  const size_t i =
+      std::min(samples->size() - 1, static_cast<size_t>(q * (samples->size() - 1) + 0.5));
   return (*samples)[i];
 }
 

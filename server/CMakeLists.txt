@@ -1,5 +1,8 @@
+add_subdirectory(store)
+add_subdirectory(ws)
 # The artiqn binary: CLI subcommands over the engine (train, eval, decide, bench) and, later,
 # the server. Each subcommand lives in its own file under cli/.
+add_subdirectory(jobs)
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_library(artiqn_cli STATIC ${cli_srcs})
 target_include_directories(artiqn_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

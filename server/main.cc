@@ -1,4 +1,4 @@
-// artiqn: one binary for the ART-IQN flight lab. Subcommands: train, eval, decide, bench.
+// artiqn: one binary for the ART-IQN flight lab. Subcommands: train, eval, decide, bench, run-job.
 #include <malloc.h>
 
 #include <CLI/CLI.hpp>
@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   cli::AddEvalCommand(&app, &exit_code);
   cli::AddDecideCommand(&app, &exit_code);
   cli::AddBenchCommand(&app, &exit_code);
+  cli::AddRunJobCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -15,5 +15,7 @@ void AddTrainCommand(CLI::App* app, int* exit_code);
 void AddEvalCommand(CLI::App* app, int* exit_code);
 void AddDecideCommand(CLI::App* app, int* exit_code);
 void AddBenchCommand(CLI::App* app, int* exit_code);
+// run-job --spec FILE: one server job as a child process (run_job_command.cc).
+void AddRunJobCommand(CLI::App* app, int* exit_code);
 
 }  // namespace cli

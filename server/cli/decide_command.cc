@@ -64,8 +64,7 @@ void AddDecideCommand(CLI::App* app, int* exit_code) {
   CLI::App* cmd = app->add_subcommand("decide", "The pilot's decision for one observation");
   cmd->add_option("--model", o->model, "model file")->required()->check(CLI::ExistingFile);
   cmd->add_option("--obs", o->obs, "px,py,dg,r0,r1,r2,r3")->required();
-  cmd->add_option("--alpha", o->alpha, "CVaR alpha in (0, 1]")
-      ->check(CLI::Range(1e-6, 1.0));
+  cmd->add_option("--alpha", o->alpha, "CVaR alpha in (0, 1]")->check(CLI::Range(1e-6, 1.0));
   cmd->add_option("--seed", o->seed, "seed of the CVaR tau samples")->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", o->json, "print JSON");
   cmd->callback([o, exit_code] { *exit_code = RunDecide(*o); });

@@ -39,7 +39,8 @@ engine::StatusOr<std::vector<int>> ParseIntList(const std::string& text, const s
     char* end = nullptr;
     const long v = std::strtol(item.c_str(), &end, 10);
     if (item.empty() || *end != '\0' || v < 0 || v > 64)
-      return engine::Status::InvalidArgument(field, "must be integers in [0, 64] separated by commas");
+      return engine::Status::InvalidArgument(field,
+                                             "must be integers in [0, 64] separated by commas");
     out.push_back(static_cast<int>(v));
   }
   if (out.empty()) return engine::Status::InvalidArgument(field, "needs at least one value");
@@ -47,8 +48,8 @@ engine::StatusOr<std::vector<int>> ParseIntList(const std::string& text, const s
 }
 
 void PrintTable(const std::vector<engine::EvalRow>& rows) {
-  std::printf("%-10s %5s %16s %8s %8s %8s %8s\n", "agent", "n_obs", "return", "success",
-              "collide", "timeout", "nav_s");
+  std::printf("%-10s %5s %16s %8s %8s %8s %8s\n", "agent", "n_obs", "return", "success", "collide",
+              "timeout", "nav_s");
   for (const engine::EvalRow& r : rows) {
     std::printf("%-10s %5d %7.2f +- %5.2f %8.2f %8.2f %8.2f %8.2f\n", r.agent.c_str(), r.n_obs,
                 r.return_mean, r.return_sd, r.success_rate, r.collision_rate, r.timeout_rate,
@@ -67,9 +68,8 @@ int RunEval(const EvalOptions& o) {
     return kExitBadInput;
   }
   std::unique_ptr<engine::Model> iqn, dqn;
-  for (auto [path, slot, flag, want] :
-       {std::tuple{&o.iqn, &iqn, "--iqn", engine::Algo::kIqn},
-        std::tuple{&o.dqn, &dqn, "--dqn", engine::Algo::kDqn}}) {
+  for (auto [path, slot, flag, want] : {std::tuple{&o.iqn, &iqn, "--iqn", engine::Algo::kIqn},
+                                        std::tuple{&o.dqn, &dqn, "--dqn", engine::Algo::kDqn}}) {
     if (path->empty()) continue;
     engine::StatusOr<engine::Model> m = engine::LoadModel(*path);
     if (!m.ok()) {
@@ -121,8 +121,8 @@ int RunEval(const EvalOptions& o) {
       return kExitBadInput;
     }
   }
-  engine::StatusOr<engine::EvalResult> result = engine::RunEvaluation(
-      config, agents, [&](const engine::EpisodeRecord& /*episode*/) {
+  engine::StatusOr<engine::EvalResult> result =
+      engine::RunEvaluation(config, agents, [&](const engine::EpisodeRecord& /*episode*/) {
         ++done;
         progress.Show("eval " + std::to_string(done) + "/" + std::to_string(total) + " episodes");
       });
@@ -179,7 +179,8 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   cmd->add_option("--dqn", o->dqn, "DQN model")->check(CLI::ExistingFile);
   cmd->add_option("--suite", o->suite, "table2");
   cmd->add_option("--n-obs", o->n_obs, "obstacle counts, e.g. 2,6,12");
-  cmd->add_option("--episodes", o->episodes, "environments per n_obs")->check(CLI::Range(1, 100000));
+  cmd->add_option("--episodes", o->episodes, "environments per n_obs")
+      ->check(CLI::Range(1, 100000));
   cmd->add_option("--seed", o->seed, "suite seed")->check(CLI::NonNegativeNumber);
   cmd->add_option("--trace", o->trace, "write per-step JSON lines to FILE");
   cmd->add_option("--preset", o->preset, "environment preset (default: the model's)")

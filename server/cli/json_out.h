@@ -16,7 +16,8 @@ nlohmann::json TrainEventJson(const engine::TrainEvent& e);
 // {"agent", "n_obs", "episodes", "return_mean", "return_sd", "success_rate", "collision_rate",
 //  "timeout_rate", "success_ci", "collision_ci", "timeout_ci", "nav_time_s" (null if none)}
 nlohmann::json EvalRowJson(const engine::EvalRow& row);
-// {"agent", "n_obs", "episode", "return", "outcome", "steps", "nav_time_s", "mean_alpha", "mean_rtv"}
+// {"agent", "n_obs", "episode", "return", "outcome", "steps", "nav_time_s", "mean_alpha",
+// "mean_rtv"}
 nlohmann::json EpisodeJson(const engine::EpisodeRecord& e, const std::string& agent);
 // {"action", "velocity": [vx, vy], "alpha", "next_alpha", "rtv", "q": [..], "taus": [..],
 //  "quantiles": [[..] per action]}

@@ -115,7 +115,9 @@ int RunTrain(const TrainOptions& o) {
     engine::Status s = engine::WriteFileAtomic(checkpoint_path, bytes);
     if (!s.ok()) std::cerr << "\nartiqn train: checkpoint: " << s.ToString() << "\n";
     if (events) {
-      *events << nlohmann::json{{"type", "checkpoint"}, {"frames", frames}, {"path", checkpoint_path}}
+      *events << nlohmann::json{{"type", "checkpoint"},
+                                {"frames", frames},
+                                {"path", checkpoint_path}}
                      .dump()
               << "\n"
               << std::flush;

@@ -29,14 +29,20 @@ class Status {
   static Status InvalidArgument(std::string field, std::string message) {
     return Status(StatusCode::kInvalidArgument, std::move(message), std::move(field));
   }
-  static Status NotFound(std::string message) { return {StatusCode::kNotFound, std::move(message)}; }
+  static Status NotFound(std::string message) {
+    return {StatusCode::kNotFound, std::move(message)};
+  }
   static Status Corrupt(std::string message) { return {StatusCode::kCorrupt, std::move(message)}; }
   static Status IoError(std::string message) { return {StatusCode::kIoError, std::move(message)}; }
   static Status FailedPrecondition(std::string message) {
     return {StatusCode::kFailedPrecondition, std::move(message)};
   }
-  static Status Cancelled(std::string message) { return {StatusCode::kCancelled, std::move(message)}; }
-  static Status Internal(std::string message) { return {StatusCode::kInternal, std::move(message)}; }
+  static Status Cancelled(std::string message) {
+    return {StatusCode::kCancelled, std::move(message)};
+  }
+  static Status Internal(std::string message) {
+    return {StatusCode::kInternal, std::move(message)};
+  }
 
   bool ok() const { return code_ == StatusCode::kOk; }
   StatusCode code() const { return code_; }
@@ -78,8 +84,8 @@ class StatusOr {
 
 }  // namespace engine
 
-#define ENGINE_RETURN_IF_ERROR(expr)          \
-  do {                                        \
-    ::engine::Status status_macro_ = (expr);  \
+#define ENGINE_RETURN_IF_ERROR(expr)               \
+  do {                                             \
+    ::engine::Status status_macro_ = (expr);       \
     if (!status_macro_.ok()) return status_macro_; \
   } while (0)

@@ -122,8 +122,10 @@ Status WriteFileAtomic(const std::string& path, const std::vector<uint8_t>& byte
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return Status::IoError("cannot open " + tmp + " for writing: " + std::strerror(errno));
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    if (!out)
+      return Status::IoError("cannot open " + tmp + " for writing: " + std::strerror(errno));
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
     out.flush();
     if (!out) return Status::IoError("cannot write " + tmp);
   }
@@ -137,7 +139,8 @@ StatusOr<std::vector<uint8_t>> ReadFileBytes(const std::string& path, size_t max
   if (!in) return Status::NotFound("cannot open " + path + ": " + std::strerror(errno));
   const std::streamoff size = in.tellg();
   if (size < 0) return Status::IoError("cannot size " + path);
-  if (static_cast<size_t>(size) > max_size) return Status::InvalidArgument("path", path + " is too large");
+  if (static_cast<size_t>(size) > max_size)
+    return Status::InvalidArgument("path", path + " is too large");
   std::vector<uint8_t> bytes(static_cast<size_t>(size));
   in.seekg(0);
   in.read(reinterpret_cast<char*>(bytes.data()), size);

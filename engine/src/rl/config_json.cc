@@ -38,11 +38,12 @@ Field<S> Number(const char* name, T S::*member, double lo, double hi) {
           [=](const json& v, S* s, const std::string& path) -> Status {
             const bool integral = std::is_integral<T>::value;
             if (!v.is_number() || (integral && !v.is_number_integer()))
-              return Status::InvalidArgument(path, integral ? "must be an integer" : "must be a number");
+              return Status::InvalidArgument(path,
+                                             integral ? "must be an integer" : "must be a number");
             const double d = v.get<double>();
             if (!std::isfinite(d) || d < lo || d > hi)
-              return Status::InvalidArgument(
-                  path, "must be in [" + json(lo).dump() + ", " + json(hi).dump() + "], got " + v.dump());
+              return Status::InvalidArgument(path, "must be in [" + json(lo).dump() + ", " +
+                                                       json(hi).dump() + "], got " + v.dump());
             if constexpr (std::is_same<T, uint64_t>::value) {
               s->*member = v.get<uint64_t>();
             } else if constexpr (std::is_integral<T>::value) {
@@ -190,8 +191,8 @@ const std::vector<Field<TrainConfig>>& TrainFields() {
 }
 
 template <class S>
-Status ApplyFields(const json& object, const std::vector<Field<S>>& fields, const std::string& prefix,
-                   S* out) {
+Status ApplyFields(const json& object, const std::vector<Field<S>>& fields,
+                   const std::string& prefix, S* out) {
   for (const auto& [key, value] : object.items()) {
     const Field<S>* field = nullptr;
     for (const auto& f : fields)
@@ -221,9 +222,12 @@ Status ApplyTrainObject(const json& doc, TrainConfig* config) {
     if (key == "preset") continue;
     if (key == "env" || key == "net" || key == "adam") {
       if (!value.is_object()) return Status::InvalidArgument(key, "must be an object");
-      if (key == "env") ENGINE_RETURN_IF_ERROR(ApplyFields(value, EnvFields(), "env.", &config->env));
-      if (key == "net") ENGINE_RETURN_IF_ERROR(ApplyFields(value, NetFields(), "net.", &config->net));
-      if (key == "adam") ENGINE_RETURN_IF_ERROR(ApplyFields(value, AdamFields(), "adam.", &config->adam));
+      if (key == "env")
+        ENGINE_RETURN_IF_ERROR(ApplyFields(value, EnvFields(), "env.", &config->env));
+      if (key == "net")
+        ENGINE_RETURN_IF_ERROR(ApplyFields(value, NetFields(), "net.", &config->net));
+      if (key == "adam")
+        ENGINE_RETURN_IF_ERROR(ApplyFields(value, AdamFields(), "adam.", &config->adam));
       continue;
     }
     ENGINE_RETURN_IF_ERROR(ApplyFields(json{{key, value}}, TrainFields(), "", config));

@@ -28,7 +28,8 @@ Pilot MakeAgentPilot(const AgentSpec& agent) {
   return Pilot(&agent.model->iqn, pc);
 }
 
-EvalRow Summarise(const std::string& agent, int n_obs, const std::vector<const EpisodeRecord*>& eps) {
+EvalRow Summarise(const std::string& agent, int n_obs,
+                  const std::vector<const EpisodeRecord*>& eps) {
   EvalRow row;
   row.agent = agent;
   row.n_obs = n_obs;
@@ -172,11 +173,11 @@ StatusOr<EvalResult> RunEvaluation(const EvalConfig& config, const std::vector<A
       ScenarioSpec spec;
       spec.kind = ScenarioKind::kEval;
       spec.n_obs = n_obs;
-      const uint64_t world_seed = DeriveSeed(config.seed, static_cast<uint64_t>(n_obs),
-                                             static_cast<uint64_t>(episode));
+      const uint64_t world_seed =
+          DeriveSeed(config.seed, static_cast<uint64_t>(n_obs), static_cast<uint64_t>(episode));
       const uint64_t pilot_seed = DeriveSeed(world_seed, 0x9117);
-      EpisodeRecord rec = RunEpisode(config.env, spec, world_seed, pilot_seed, &*pilots[agent],
-                                     config.trace);
+      EpisodeRecord rec =
+          RunEpisode(config.env, spec, world_seed, pilot_seed, &*pilots[agent], config.trace);
       rec.agent = agent;
       rec.n_obs = n_obs;
       rec.episode = episode;
@@ -197,7 +198,8 @@ StatusOr<EvalResult> RunEvaluation(const EvalConfig& config, const std::vector<A
     for (int s = 0; s < n_sets; ++s) {
       std::vector<const EpisodeRecord*> eps;
       for (int e = 0; e < config.episodes; ++e)
-        eps.push_back(&result.episodes[(static_cast<size_t>(a) * n_sets + s) * config.episodes + e]);
+        eps.push_back(
+            &result.episodes[(static_cast<size_t>(a) * n_sets + s) * config.episodes + e]);
       result.rows.push_back(Summarise(agents[a].name, config.n_obs[s], eps));
     }
   }

@@ -39,7 +39,18 @@ class IqnLearner final : public Learner {
     FillUniformTaus(rng, &taus_);
     FillUniformTaus(rng, &target_taus_);
 
-    target_.Forward(batch.next_states, target_taus_, &target_ws_);
+    // The target and online forwards are independent: with two threads each runs on its own core
+    // (a one-thread GEMM each, Eigen does not nest its parallelism inside an OpenMP region), which
+    // beats splitting every product over two threads. Results equal the sequential ones.
+    const bool concurrent = config_.threads > 1;
+#pragma omp parallel sections num_threads(2) if (concurrent)
+    {
+#pragma omp section
+      target_.Forward(batch.next_states, target_taus_, &target_ws_);
+#pragma omp section
+      online_.Forward(batch.states, taus_, &online_ws_);
+    }
+
     const Matrix& zt = target_ws_.quantiles;  // (B*N') x A
     for (int b = 0; b < b_size; ++b) {
       const float scale = config_.gamma * batch.not_done[b];
@@ -55,15 +66,14 @@ class IqnLearner final : public Learner {
       }
     }
 
-    online_.Forward(batch.states, taus_, &online_ws_);
     const Matrix& z = online_ws_.quantiles;
     for (int b = 0; b < b_size; ++b)
       for (int i = 0; i < n; ++i)
         pred_(b, i) = z(static_cast<Eigen::Index>(b) * n + i, batch.actions[b]);
 
     LearnStats stats;
-    stats.loss = QuantileHuberLoss(pred_, target_values_, taus_, config_.kappa, config_.loss_norm,
-                                   &d_pred_);
+    stats.loss =
+        QuantileHuberLoss(pred_, target_values_, taus_, config_.kappa, config_.loss_norm, &d_pred_);
     d_quantiles_.setZero();
     for (int b = 0; b < b_size; ++b)
       for (int i = 0; i < n; ++i)
@@ -107,15 +117,21 @@ class DqnLearner final : public Learner {
   LearnStats Learn(const ReplayBatch& batch, Rng* /*rng*/) override {
     const int b_size = static_cast<int>(batch.states.rows());
     EnsureShape(&d_q_, b_size, config_.net.n_actions);
-    target_.Forward(batch.next_states, &target_ws_);
-    online_.Forward(batch.states, &online_ws_);
+    const bool concurrent = config_.threads > 1;
+#pragma omp parallel sections num_threads(2) if (concurrent)
+    {
+#pragma omp section
+      target_.Forward(batch.next_states, &target_ws_);
+#pragma omp section
+      online_.Forward(batch.states, &online_ws_);
+    }
     d_q_.setZero();
     LearnStats stats;
     const float kappa = 1.0f;
     const float inv_b = 1.0f / static_cast<float>(b_size);
     for (int b = 0; b < b_size; ++b) {
-      const float target = batch.rewards[b] +
-                           config_.gamma * batch.not_done[b] * target_ws_.q.row(b).maxCoeff();
+      const float target =
+          batch.rewards[b] + config_.gamma * batch.not_done[b] * target_ws_.q.row(b).maxCoeff();
       const float delta = target - online_ws_.q(b, batch.actions[b]);
       stats.loss += Huber(delta, kappa) * inv_b;
       d_q_(b, batch.actions[b]) = -HuberGrad(delta, kappa) * inv_b;
@@ -159,9 +175,9 @@ double IqnLearnStepFlops(const TrainConfig& config) {
   // Backward: two products per hidden/output layer (dW and dX), one (dW) for the two heads.
   const double rows = static_cast<double>(config.batch_size) * config.n_taus;
   const double h = config.net.hidden;
-  const double bwd = 2.0 * rows *
-                     (2.0 * (h * h * 2 + h * config.net.n_actions) + h * config.net.n_cos) +
-                     2.0 * config.batch_size * config.net.obs_dim * h;
+  const double bwd =
+      2.0 * rows * (2.0 * (h * h * 2 + h * config.net.n_actions) + h * config.net.n_cos) +
+      2.0 * config.batch_size * config.net.obs_dim * h;
   return fwd + bwd + target;
 }
 

@@ -43,15 +43,16 @@ json InfoToJson(const ModelInfo& info) {
   j["created_utc"] = info.created_utc;
   j["k_policy"] = info.k_policy;
   j["rtv_levels"] = info.rtv_levels;
-  json config = json::parse(info.train_config_json.empty() ? "{}" : info.train_config_json,
-                            nullptr, false);
+  json config =
+      json::parse(info.train_config_json.empty() ? "{}" : info.train_config_json, nullptr, false);
   j["train_config"] = config.is_discarded() ? json::object() : config;
   return j;
 }
 
 StatusOr<ModelInfo> InfoFromJson(const std::string& text) {
   const json j = json::parse(text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) return Status::Corrupt("model header is not a JSON object");
+  if (j.is_discarded() || !j.is_object())
+    return Status::Corrupt("model header is not a JSON object");
   try {
     ModelInfo info;
     const std::string algo = j.at("algo").get<std::string>();

@@ -13,7 +13,8 @@ ReplayBuffer::ReplayBuffer(int capacity, int obs_dim)
       not_done_(capacity),
       actions_(capacity) {}
 
-void ReplayBuffer::Add(const float* obs, int action, float reward, const float* next_obs, bool done) {
+void ReplayBuffer::Add(const float* obs, int action, float reward, const float* next_obs,
+                       bool done) {
   const size_t base = static_cast<size_t>(next_) * obs_dim_;
   std::copy(obs, obs + obs_dim_, obs_.begin() + static_cast<std::ptrdiff_t>(base));
   std::copy(next_obs, next_obs + obs_dim_, next_obs_.begin() + static_cast<std::ptrdiff_t>(base));

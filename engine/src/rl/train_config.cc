@@ -13,7 +13,8 @@ Status TrainConfig::Validate() const {
   if (batch_size < 1) return Status::InvalidArgument("batch_size", "must be >= 1");
   if (replay_capacity < batch_size)
     return Status::InvalidArgument("replay_capacity", "must be >= batch_size");
-  if (!(gamma >= 0.0f && gamma <= 1.0f)) return Status::InvalidArgument("gamma", "must be in [0, 1]");
+  if (!(gamma >= 0.0f && gamma <= 1.0f))
+    return Status::InvalidArgument("gamma", "must be in [0, 1]");
   if (n_taus < 1) return Status::InvalidArgument("n_taus", "must be >= 1");
   if (n_target_taus < 1) return Status::InvalidArgument("n_target_taus", "must be >= 1");
   if (k_policy < 1) return Status::InvalidArgument("k_policy", "must be >= 1");
@@ -27,7 +28,8 @@ Status TrainConfig::Validate() const {
     return Status::InvalidArgument("target_update_tau", "must be in [0, 1]");
   if (learn_every_steps < 1) return Status::InvalidArgument("learn_every_steps", "must be >= 1");
   if (!(epsilon_end >= 0.0f && epsilon_end <= epsilon_start && epsilon_start <= 1.0f))
-    return Status::InvalidArgument("epsilon_end", "must satisfy 0 <= epsilon_end <= epsilon_start <= 1");
+    return Status::InvalidArgument("epsilon_end",
+                                   "must satisfy 0 <= epsilon_end <= epsilon_start <= 1");
   if (!(epsilon_decay_fraction >= 0.0f && epsilon_decay_fraction <= 1.0f))
     return Status::InvalidArgument("epsilon_decay_fraction", "must be in [0, 1]");
   if (curriculum_window < 0) return Status::InvalidArgument("curriculum_window", "must be >= 0");
@@ -59,7 +61,8 @@ TrainConfig TrainPresetReference() {
 StatusOr<TrainConfig> TrainPreset(const std::string& name) {
   if (name == "paper") return TrainPresetPaper();
   if (name == "reference") return TrainPresetReference();
-  return Status::InvalidArgument("preset", "must be \"paper\" or \"reference\", got \"" + name + "\"");
+  return Status::InvalidArgument("preset",
+                                 "must be \"paper\" or \"reference\", got \"" + name + "\"");
 }
 
 }  // namespace engine

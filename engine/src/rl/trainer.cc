@@ -75,8 +75,10 @@ StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& config) {
 }
 
 float Trainer::Epsilon() const {
-  const double decay_frames = static_cast<double>(config_.epsilon_decay_fraction) * static_cast<double>(config_.frames);
-  if (decay_frames <= 0.0 || static_cast<double>(frames_) >= decay_frames) return config_.epsilon_end;
+  const double decay_frames =
+      static_cast<double>(config_.epsilon_decay_fraction) * static_cast<double>(config_.frames);
+  if (decay_frames <= 0.0 || static_cast<double>(frames_) >= decay_frames)
+    return config_.epsilon_end;
   const double progress = static_cast<double>(frames_) / decay_frames;
   return config_.epsilon_start +
          (config_.epsilon_end - config_.epsilon_start) * static_cast<float>(progress);
@@ -104,6 +106,8 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
     if (rng_.Uniform01f() < Epsilon()) {
       action = static_cast<int>(rng_.UniformInt(0, kNumActions - 1));
     } else {
+      // A 64-row decision is faster on one thread than split over two (measured 505 vs 538 us).
+      Eigen::setNbThreads(1);
       action = pilot_->Decide(obs, &rng_).action;
     }
     step = env_.Step(action);
@@ -116,6 +120,7 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
     obs = step.obs;
     if (replay_.size() >= config_.batch_size && frames_ % config_.learn_every_steps == 0) {
       replay_.Sample(config_.batch_size, &rng_, &batch_);
+      Eigen::setNbThreads(config_.threads);
       const LearnStats stats = learner_->Learn(batch_, &rng_);
       if (!std::isfinite(stats.loss)) {
         ++nan_losses_;
@@ -145,7 +150,8 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
     e.elapsed_s = NowSeconds() - run_start_s;
     const double run_frames = static_cast<double>(frames_ - run_start_frames);
     e.frames_per_s = e.elapsed_s > 0 ? run_frames / e.elapsed_s : 0.0;
-    e.eta_s = e.frames_per_s > 0 ? static_cast<double>(config_.frames - frames_) / e.frames_per_s : 0.0;
+    e.eta_s =
+        e.frames_per_s > 0 ? static_cast<double>(config_.frames - frames_) / e.frames_per_s : 0.0;
     callbacks.on_episode(e);
   }
   return Status::Ok();
@@ -163,8 +169,10 @@ Status Trainer::Run(const TrainCallbacks& callbacks) {
   auto finish = [&](Status status) {
     wall_time_s_ = wall_time_s();
     run_start_s_ = 0.0;
-    // A numerical failure leaves no checkpoint: resuming it would only fail again.
-    if (callbacks.on_checkpoint && status.code() != StatusCode::kInternal)
+    // A numerical failure leaves no checkpoint: resuming it would only fail again. A periodic
+    // checkpoint taken at this very frame already says everything.
+    if (callbacks.on_checkpoint && status.code() != StatusCode::kInternal &&
+        frames_ != last_checkpoint_frames_)
       callbacks.on_checkpoint(frames_, Checkpoint());
     return status;
   };
@@ -175,8 +183,10 @@ Status Trainer::Run(const TrainCallbacks& callbacks) {
     if (frames_ >= next_checkpoint_frames_) {
       while (next_checkpoint_frames_ <= frames_)
         next_checkpoint_frames_ += config_.checkpoint_every_frames;
-      if (callbacks.on_checkpoint && frames_ < config_.frames)
+      if (callbacks.on_checkpoint && frames_ < config_.frames) {
         callbacks.on_checkpoint(frames_, Checkpoint());
+        last_checkpoint_frames_ = frames_;
+      }
     }
     if (callbacks.should_stop && callbacks.should_stop())
       return finish(Status::Cancelled("stopped on request at frame " + std::to_string(frames_)));
@@ -230,11 +240,13 @@ StatusOr<std::unique_ptr<Trainer>> Trainer::Resume(const std::vector<uint8_t>& c
     return Status::Corrupt(std::string("checkpoint header: ") + e.what());
   }
   ByteReader r(c->payload.data(), c->payload.size());
-  bool ok = ReadParams(t->learner_->OnlineParams(), &r) && ReadParams(t->learner_->TargetParams(), &r);
+  bool ok =
+      ReadParams(t->learner_->OnlineParams(), &r) && ReadParams(t->learner_->TargetParams(), &r);
   Adam& adam = t->learner_->optimizer();
   adam.step_count = r.I64();
   for (size_t i = 0; ok && i < adam.m.size(); ++i)
-    ok = r.Floats(adam.m[i].data(), adam.m[i].size()) && r.Floats(adam.v[i].data(), adam.v[i].size());
+    ok = r.Floats(adam.m[i].data(), adam.m[i].size()) &&
+         r.Floats(adam.v[i].data(), adam.v[i].size());
   ok = ok && t->replay_.Deserialize(&r);
   if (ok) {
     t->rng_.set_state(ReadRng(&r));

@@ -79,8 +79,8 @@ TEST(Evaluator, TableDoesNotDependOnThreadsAndIsDeterministic) {
     EXPECT_EQ(a->rows[i].agent, b->rows[i].agent);
     EXPECT_EQ(a->rows[i].return_mean, b->rows[i].return_mean);
     EXPECT_EQ(a->rows[i].success_rate, b->rows[i].success_rate);
-    EXPECT_NEAR(a->rows[i].success_rate + a->rows[i].collision_rate + a->rows[i].timeout_rate,
-                1.0, 1e-12);
+    EXPECT_NEAR(a->rows[i].success_rate + a->rows[i].collision_rate + a->rows[i].timeout_rate, 1.0,
+                1e-12);
   }
 }
 

@@ -8,7 +8,6 @@
 #include <gtest/gtest.h>
 
 #include "engine/rl/model.h"
-
 #include "engine/rl/tiny_config.h"
 
 namespace engine {
@@ -74,7 +73,8 @@ TEST(Learner, DqnFitsTheMeanOfATwoPointReturn) {
   }
   Pilot pilot = learner->MakePilot(PilotConfig{});
   Rng decide_rng(0);
-  EXPECT_NEAR(pilot.Decide({0.5f, -1.0f, 3.0f, 1.0f, 2.0f, 0.5f, 1.5f}, &decide_rng).q[4], 1.0f, 0.15f);
+  EXPECT_NEAR(pilot.Decide({0.5f, -1.0f, 3.0f, 1.0f, 2.0f, 0.5f, 1.5f}, &decide_rng).q[4], 1.0f,
+              0.15f);
 }
 
 TEST(Learner, BootstrapsThroughNonTerminalTransitions) {

@@ -72,8 +72,8 @@ TEST(ModelFile, RefusesTruncatedCorruptAndForeignFiles) {
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.status().message().find("checksum"), std::string::npos) << c.status().message();
 
-  std::vector<uint8_t> foreign = {'P', 'K', 3, 4, 0, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9,
-                                  10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22};
+  std::vector<uint8_t> foreign = {'P', 'K', 3,  4,  0,  0,  0,  0,  1,  2,  3,  4,  5,  6,  7,
+                                  8,   9,   10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22};
   StatusOr<Model> f = ParseModel(foreign);
   ASSERT_FALSE(f.ok());
   EXPECT_NE(f.status().message().find("magic"), std::string::npos) << f.status().message();

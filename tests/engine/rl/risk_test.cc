@@ -54,7 +54,7 @@ TEST(Ewaf, StartsRiskNeutral) {
 }
 
 TEST(Ewaf, PaperUpdateOnHandComputedNumbers) {
-  EwafAdapter ewaf;  // eta 0.5, b 9, w1 = 3, w2 = -3
+  EwafAdapter ewaf;                                 // eta 0.5, b 9, w1 = 3, w2 = -3
   EXPECT_NEAR(ewaf.Update(1.0f), 0.99778f, 1e-5f);  // first RTV: nothing to difference yet
   // f = 3 - 1 = 2: w1 = 3 - 0.5*2 = 2, w2 = -3 + 1 = -2.
   // alpha = (10 e^2 + e^-2) / (10 (e^2 + e^-2)) = 74.025895 / 75.24391 = 0.983813

@@ -23,7 +23,9 @@ RunLog RunToEnd(Trainer* t) {
   RunLog log;
   TrainCallbacks cb;
   cb.on_episode = [&](const TrainEvent& e) { log.events.push_back(e); };
-  cb.on_checkpoint = [&](int64_t f, const std::vector<uint8_t>& b) { log.checkpoints.push_back({f, b}); };
+  cb.on_checkpoint = [&](int64_t f, const std::vector<uint8_t>& b) {
+    log.checkpoints.push_back({f, b});
+  };
   EXPECT_TRUE(t->Run(cb).ok());
   return log;
 }

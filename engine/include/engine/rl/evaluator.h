@@ -20,10 +20,10 @@ namespace engine {
 enum class AgentKind { kDqn = 0, kIqnFixed = 1, kArt = 2 };
 
 struct AgentSpec {
-  std::string name;            // "DQN", "IQN(0.1)", "ART-IQN"
+  std::string name;  // "DQN", "IQN(0.1)", "ART-IQN"
   AgentKind kind = AgentKind::kIqnFixed;
   const Model* model = nullptr;  // not owned; must outlive the evaluation
-  PilotConfig pilot;            // alpha for kIqnFixed, ewaf for kArt
+  PilotConfig pilot;             // alpha for kIqnFixed, ewaf for kArt
 };
 
 // The paper's Table II agents: DQN (when dqn is not null), IQN at 0.1/0.25/0.5/0.75/1.0, ART-IQN.
@@ -81,8 +81,9 @@ struct EvalResult {
 };
 
 // `on_episode` (optional) is called from the worker threads under a lock, in completion order.
-StatusOr<EvalResult> RunEvaluation(const EvalConfig& config, const std::vector<AgentSpec>& agents,
-                                   const std::function<void(const EpisodeRecord&)>& on_episode = {});
+StatusOr<EvalResult> RunEvaluation(
+    const EvalConfig& config, const std::vector<AgentSpec>& agents,
+    const std::function<void(const EpisodeRecord&)>& on_episode = {});
 
 // One episode of one agent (the evaluator's unit of work; also used by replays and tests).
 EpisodeRecord RunEpisode(const EnvConfig& env_config, const ScenarioSpec& scenario,

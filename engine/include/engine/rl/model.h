@@ -25,7 +25,7 @@ struct ModelInfo {
   NetSpec net;
   std::string preset = "paper";
   uint64_t seed = 0;
-  int64_t frames = 0;       // environment frames it was trained for
+  int64_t frames = 0;  // environment frames it was trained for
   int64_t episodes = 0;
   double wall_time_s = 0.0;
   std::string build_rev;

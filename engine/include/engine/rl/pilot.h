@@ -21,12 +21,12 @@
 namespace engine {
 
 struct PilotConfig {
-  int k_policy = 64;     // K
-  int rtv_levels = 16;   // RTV taus i / rtv_levels, i = 1..rtv_levels/2
+  int k_policy = 64;    // K
+  int rtv_levels = 16;  // RTV taus i / rtv_levels, i = 1..rtv_levels/2
   RtvFormula rtv_formula = RtvFormula::kPaper;
-  bool with_rtv = true;  // training turns it off: it only needs the action
-  bool adaptive = false; // ART: EWAF adapts alpha from RTV
-  float alpha = 1.0f;    // the fixed CVaR alpha when not adaptive
+  bool with_rtv = true;   // training turns it off: it only needs the action
+  bool adaptive = false;  // ART: EWAF adapts alpha from RTV
+  float alpha = 1.0f;     // the fixed CVaR alpha when not adaptive
   EwafConfig ewaf;
   float v_max_mps = 1.0f;
 };
@@ -38,7 +38,7 @@ struct Decision {
   float rtv = 0.0f;         // RTV of the chosen action (0 for DQN or with_rtv off)
   float next_alpha = 1.0f;  // the alpha the next decision will use (ART: after the EWAF update)
   std::array<float, kNumActions> q{};  // CVaR_alpha mean per action (DQN: Q values)
-  bool finite = true;  // false when any value is NaN/inf: callers must not act on it
+  bool finite = true;            // false when any value is NaN/inf: callers must not act on it
   std::vector<float> taus;       // the RTV taus (IQN with_rtv), n = rtv_levels / 2
   std::vector<float> quantiles;  // Z(o, a; taus[i]) at [a * taus.size() + i]
 };
@@ -53,7 +53,7 @@ class Pilot {
   const Decision& Decide(const Observation& obs, Rng* rng);
 
   bool is_iqn() const { return iqn_ != nullptr; }
-  float alpha() const;  // the alpha of the next decision
+  float alpha() const;                // the alpha of the next decision
   void set_fixed_alpha(float alpha);  // also turns ART off
   void set_adaptive(bool adaptive);
   void set_eta(float eta);

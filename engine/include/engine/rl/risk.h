@@ -31,10 +31,10 @@ enum class EwafVariant {
 
 struct EwafConfig {
   EwafVariant variant = EwafVariant::kPaper;
-  float eta = 0.5f;  // step size (paper Table I); the reference uses 2
-  float b = 9.0f;    // alpha in (1/(b+1), 1)
-  int window = 5;    // kReference only
-  float w1_init = 3.0f;   // starts risk-neutral: alpha ~ 0.998
+  float eta = 0.5f;      // step size (paper Table I); the reference uses 2
+  float b = 9.0f;        // alpha in (1/(b+1), 1)
+  int window = 5;        // kReference only
+  float w1_init = 3.0f;  // starts risk-neutral: alpha ~ 0.998
   float w2_init = -3.0f;
 };
 
@@ -60,9 +60,9 @@ class EwafAdapter {
   EwafConfig config_;
   float w1_ = 0.0f, w2_ = 0.0f;
   bool has_previous_ = false;
-  float previous_ = 0.0f;             // previous RTV (paper) or previous window sum (reference)
-  std::deque<float> recent_rtv_;      // reference: last `window` RTVs
-  std::deque<float> recent_feedback_; // reference: last `window` feedbacks
+  float previous_ = 0.0f;              // previous RTV (paper) or previous window sum (reference)
+  std::deque<float> recent_rtv_;       // reference: last `window` RTVs
+  std::deque<float> recent_feedback_;  // reference: last `window` feedbacks
 };
 
 }  // namespace engine

@@ -28,16 +28,16 @@ struct TrainConfig {
   Algo algo = Algo::kIqn;
   EnvConfig env;
   NetSpec net;
-  AdamConfig adam;                 // lr = 2e-4
-  int64_t frames = 100000;         // environment steps in the whole run
+  AdamConfig adam;          // lr = 2e-4
+  int64_t frames = 100000;  // environment steps in the whole run
   uint64_t seed = 1;
-  int batch_size = 32;             // B
-  int replay_capacity = 50000;     // E
+  int batch_size = 32;          // B
+  int replay_capacity = 50000;  // E
   float gamma = 0.99f;
-  int n_taus = 16;                 // N: current-quantile samples per transition
-  int n_target_taus = 16;          // N': target samples
-  int k_policy = 64;               // K: CVaR samples per decision
-  int rtv_levels = 16;             // RTV uses taus i / rtv_levels, i = 1..rtv_levels/2
+  int n_taus = 16;         // N: current-quantile samples per transition
+  int n_target_taus = 16;  // N': target samples
+  int k_policy = 64;       // K: CVaR samples per decision
+  int rtv_levels = 16;     // RTV uses taus i / rtv_levels, i = 1..rtv_levels/2
   RtvFormula rtv_formula = RtvFormula::kPaper;
   float kappa = 1.0f;
   LossNorm loss_norm = LossNorm::kPaper;
@@ -52,12 +52,12 @@ struct TrainConfig {
   float epsilon_start = 1.0f;
   float epsilon_end = 0.2f;
   float epsilon_decay_fraction = 0.25f;  // linear decay over this fraction of `frames`
-  bool cvar_training = true;  // act with CVaR_alpha, alpha ~ U(0, 1] per episode
-  float curriculum_success = 0.8f;  // stage 2 once the success rate reaches this
+  bool cvar_training = true;             // act with CVaR_alpha, alpha ~ U(0, 1] per episode
+  float curriculum_success = 0.8f;       // stage 2 once the success rate reaches this
   int curriculum_window = 100;  // success rate over the last N episodes; 0 = cumulative (reference)
   int max_episodes = 0;         // 0 = no limit (the reference stops at 2000)
   int64_t checkpoint_every_frames = 10000;  // at the first episode end past each multiple
-  int threads = 2;  // Eigen GEMM threads for the learning step
+  int threads = 2;                          // Eigen GEMM threads for the learning step
 
   Status Validate() const;
 };

@@ -6,7 +6,8 @@
 // count. A checkpoint is taken at an episode boundary and holds everything that moves (weights,
 // target, Adam moments, replay, epsilon position, curriculum, all RNG states), so a resumed run
 // continues bit for bit as if it had never stopped.
-// Run() sets Eigen's process-wide GEMM thread count to config.threads.
+// Run() sets Eigen's process-wide GEMM thread count: config.threads for learning steps, 1 for
+// acting (a 64-row decision does not gain from a second thread).
 #pragma once
 
 #include <cstdint>
@@ -30,10 +31,10 @@ struct TrainEvent {
   float episode_return = 0.0f;
   Outcome outcome = Outcome::kRunning;
   int steps = 0;
-  float alpha = 1.0f;    // the episode's CVaR alpha
-  float epsilon = 1.0f;  // at the episode's end
-  float loss = 0.0f;     // mean learning loss over the episode (0 before learning starts)
-  int stage = 1;         // curriculum stage
+  float alpha = 1.0f;         // the episode's CVaR alpha
+  float epsilon = 1.0f;       // at the episode's end
+  float loss = 0.0f;          // mean learning loss over the episode (0 before learning starts)
+  int stage = 1;              // curriculum stage
   double success_rate = 0.0;  // over the curriculum window (or cumulative)
   double frames_per_s = 0.0;  // since Run() started
   double elapsed_s = 0.0;
@@ -67,7 +68,7 @@ class Trainer {
   int64_t frames() const { return frames_; }
   int64_t episodes() const { return curriculum_.episodes(); }
   int stage() const { return curriculum_.stage(); }
-  float Epsilon() const;  // at the current frame
+  float Epsilon() const;       // at the current frame
   double wall_time_s() const;  // training time over all runs and resumes
 
  private:
@@ -75,8 +76,8 @@ class Trainer {
   Status PlayEpisode(const TrainCallbacks& callbacks, double run_start_s, int64_t run_start_frames);
 
   TrainConfig config_;
-  Rng rng_;       // acting (epsilon, random actions, taus), replay sampling, per-episode alpha
-  NavEnv env_;    // owns the environment Rng
+  Rng rng_;     // acting (epsilon, random actions, taus), replay sampling, per-episode alpha
+  NavEnv env_;  // owns the environment Rng
   std::unique_ptr<Learner> learner_;
   std::unique_ptr<Pilot> pilot_;  // acts with the learner's online network
   ReplayBuffer replay_;
@@ -84,6 +85,7 @@ class Trainer {
   Curriculum curriculum_;
   int64_t frames_ = 0;
   int64_t next_checkpoint_frames_ = 0;
+  int64_t last_checkpoint_frames_ = -1;  // frames of the last periodic checkpoint of this Run()
   double wall_time_s_ = 0.0;  // accumulated over finished runs
   double run_start_s_ = 0.0;  // > 0 while Run() is active
   int64_t nan_losses_ = 0;

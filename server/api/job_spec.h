@@ -1,0 +1,47 @@
+// Strict validation of POST /api/v1/jobs bodies: {"kind", "name", "config"}. The config takes
+// the same keys as the CLI flags of `artiqn train` / `artiqn eval`. Any unknown field, wrong type
+// or out-of-range value is InvalidArgument naming the field ("config.n_obs[1]").
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/status.h"
+
+namespace server {
+
+// One pass/fail rule of an evaluation report, judged on the confidence bound that makes it hard
+// to pass by luck: a "min" on the lower bound of the 95% interval, a "max" on the upper bound.
+struct Threshold {
+  std::string agent;  // e.g. "ART-IQN"
+  int n_obs = 0;
+  std::string metric;  // success_rate | collision_rate | timeout_rate | return_mean
+  bool is_min = true;
+  double value = 0.0;
+};
+
+// A model named by a stored training run or by a file under models/.
+struct ModelRef {
+  int64_t run_id = 0;  // > 0 when named by run
+  std::string file;    // "models/NAME.model" otherwise
+  bool empty() const { return run_id == 0 && file.empty(); }
+};
+
+struct JobRequest {
+  std::string kind;  // train | eval | flight
+  std::string name;
+  nlohmann::json config;  // normalised (validated) config, stored with the run
+  // eval only:
+  ModelRef iqn, dqn;
+  std::vector<Threshold> thresholds;
+};
+
+engine::StatusOr<JobRequest> ParseJobRequest(const std::string& body);
+// The eval config as the run-job worker reads it, with model paths filled in.
+nlohmann::json EvalWorkerConfig(const JobRequest& request, const std::string& iqn_path,
+                                const std::string& dqn_path);
+engine::StatusOr<std::vector<Threshold>> ParseThresholds(const nlohmann::json& config);
+
+}  // namespace server

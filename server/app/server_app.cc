@@ -1,0 +1,423 @@
+#include "app/server_app.h"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <sys/stat.h>
+
+#include "engine/blob.h"
+#include "store/migrate.h"
+
+namespace server {
+namespace {
+
+using nlohmann::json;
+
+double UnixNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+engine::Status MakeDirs(const std::string& path) {
+  std::string partial;
+  std::stringstream ss(path);
+  std::string part;
+  if (!path.empty() && path[0] == '/') partial = "/";
+  while (std::getline(ss, part, '/')) {
+    if (part.empty()) continue;
+    partial += part + "/";
+    if (mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST)
+      return engine::Status::IoError("cannot create directory " + partial);
+  }
+  return engine::Status::Ok();
+}
+
+bool IsTerminal(const std::string& status) {
+  return status == "succeeded" || status == "failed" || status == "cancelled" ||
+         status == "interrupted";
+}
+
+}  // namespace
+
+ServerApp::ServerApp(ServerOptions options) : options_(std::move(options)) {}
+
+ServerApp::~ServerApp() { Stop(); }
+
+int ServerApp::http_port() const { return http_ ? http_->port() : 0; }
+int ServerApp::ws_port() const { return ws_ ? ws_->port() : 0; }
+
+engine::Status ServerApp::Start() {
+  started_at_unix_ = UnixNow();
+  ENGINE_RETURN_IF_ERROR(options_.Finalize());
+  ENGINE_RETURN_IF_ERROR(MakeDirs(options_.data_dir + "/jobs"));
+  engine::StatusOr<std::unique_ptr<Db>> db = Db::Open(options_.db_path);
+  if (!db.ok()) return db.status();
+  db_ = std::move(db.value());
+  engine::StatusOr<std::vector<Migration>> migrations = LoadMigrations(options_.migrations_dir);
+  if (!migrations.ok()) return migrations.status();
+  engine::StatusOr<int> version = Migrate(db_.get(), *migrations);
+  if (!version.ok()) return version.status();
+  store_ = std::make_unique<RunStore>(db_.get());
+  engine::StatusOr<std::vector<int64_t>> interrupted =
+      store_->MarkInterrupted("the server stopped while this run was queued or running");
+  if (!interrupted.ok()) return interrupted.status();
+  for (int64_t run_id : *interrupted)
+    std::fprintf(stderr,
+                 "artiqn serve: run %lld was interrupted by a server stop; "
+                 "POST /api/v1/runs/%lld/resume continues it\n",
+                 static_cast<long long>(run_id), static_cast<long long>(run_id));
+
+  RunStore* store = store_.get();
+  hub_ = std::make_unique<WsHub>(WsHubOptions{}, [store](const std::string& topic, int64_t since) {
+    std::vector<WsMessage> out;
+    engine::StatusOr<std::vector<StoredEvent>> events =
+        topic == "jobs" ? store->JobEventsSince(since, 10000)
+                        : store->EventsSince(std::stoll(topic.substr(4)), since, 10000);
+    if (events.ok())
+      for (const StoredEvent& e : *events) out.push_back({topic, e.seq, e.type, e.data_json});
+    return out;
+  });
+  ingest_ = std::make_unique<EventIngest>(store_.get(), hub_.get());
+
+  JobRunnerOptions ro;
+  ro.binary = options_.binary;
+  ro.work_dir = options_.data_dir + "/jobs";
+  ro.max_jobs = options_.max_jobs;
+  ro.heartbeat_timeout_s = options_.heartbeat_timeout_s;
+  ro.cancel_grace_s = options_.cancel_grace_s;
+  JobCallbacks cb;
+  cb.on_started = [this](int64_t job, int64_t pid) { OnStarted(job, pid); };
+  cb.on_line = [this](int64_t job, const std::string& line) { OnLine(job, line); };
+  cb.on_finished = [this](int64_t job, const std::string& status, int code,
+                          const std::string& err) { OnFinished(job, status, code, err); };
+  runner_ = std::make_unique<JobRunner>(ro, cb);
+
+  HttpServerOptions ho;
+  ho.host = options_.host;
+  ho.port = options_.port;
+  ho.web_dir = options_.web_dir;
+  ho.token = options_.token;
+  http_ = std::make_unique<HttpServer>(ho, ApiRoutes(this));
+  ENGINE_RETURN_IF_ERROR(http_->Start());
+
+  WsServerOptions wo;
+  wo.host = options_.host;
+  wo.port = options_.ws_port;
+  wo.token = options_.token;
+  wo.allowed_origins = options_.allowed_origins;
+  if (wo.allowed_origins.empty()) {
+    const std::string port = std::to_string(http_->port());
+    wo.allowed_origins = {"http://" + options_.host + ":" + port, "http://localhost:" + port,
+                          "http://127.0.0.1:" + port};
+  }
+  ws_ = std::make_unique<WsServer>(wo, hub_.get());
+  ENGINE_RETURN_IF_ERROR(ws_->Start());
+  return engine::Status::Ok();
+}
+
+void ServerApp::Stop() {
+  if (http_) http_->Stop();
+  if (runner_) runner_->Shutdown();
+  if (ingest_) ingest_->Stop();
+  if (ws_) ws_->Stop();
+}
+
+void ServerApp::PublishJobEvent(int64_t job_id, int64_t run_id, const std::string& type,
+                                const json& data) {
+  json d = data;
+  d["job_id"] = job_id;
+  d["run_id"] = run_id;
+  engine::StatusOr<int64_t> seq = store_->AppendJobEvent(job_id, run_id, type, d.dump());
+  if (seq.ok()) hub_->Publish(WsMessage{"jobs", *seq, type, d.dump()});
+}
+
+engine::StatusOr<std::string> ServerApp::MaterialiseModel(const ModelRef& ref,
+                                                          const std::string& dir,
+                                                          const std::string& name) {
+  if (ref.empty()) return std::string();
+  std::vector<uint8_t> bytes;
+  if (ref.run_id > 0) {
+    engine::StatusOr<std::vector<uint8_t>> blob = store_->GetModel(ref.run_id);
+    if (!blob.ok())
+      return engine::Status::InvalidArgument(
+          "config." + name, "run " + std::to_string(ref.run_id) + " has no trained model");
+    bytes = std::move(blob.value());
+  } else {
+    const std::string path = options_.models_dir + "/" + ref.file.substr(7);
+    engine::StatusOr<std::vector<uint8_t>> file = engine::ReadFileBytes(path);
+    if (!file.ok())
+      return engine::Status::InvalidArgument("config." + name, ref.file + " does not exist");
+    bytes = std::move(file.value());
+  }
+  const std::string path = dir + "/" + name + ".model";
+  ENGINE_RETURN_IF_ERROR(engine::WriteFileAtomic(path, bytes));
+  return path;
+}
+
+engine::Status ServerApp::Submit(int64_t job_id, int64_t run_id, const json& spec) {
+  runner_->Submit(JobLaunch{job_id, run_id, spec.dump()});
+  PublishJobEvent(job_id, run_id, "queued", {{"status", "queued"}});
+  return engine::Status::Ok();
+}
+
+engine::StatusOr<std::pair<int64_t, int64_t>> ServerApp::Launch(const JobRequest& request) {
+  const std::string name = request.name.empty() ? request.kind : request.name;
+  // Models are resolved before anything is stored: a bad reference leaves no run behind.
+  if (request.kind == "eval") {
+    for (const auto& [ref, field] :
+         {std::pair{&request.iqn, "iqn"}, std::pair{&request.dqn, "dqn"}}) {
+      if (ref->run_id > 0 && !store_->GetModel(ref->run_id).ok())
+        return engine::Status::InvalidArgument(
+            std::string("config.") + field,
+            "run " + std::to_string(ref->run_id) + " has no trained model");
+      if (!ref->file.empty()) {
+        std::ifstream f(options_.models_dir + "/" + ref->file.substr(7));
+        if (!f)
+          return engine::Status::InvalidArgument(std::string("config.") + field,
+                                                 ref->file + " does not exist");
+      }
+    }
+  }
+  engine::StatusOr<std::pair<int64_t, int64_t>> ids =
+      store_->CreateRun(request.kind, name, request.config.dump(), std::nullopt);
+  if (!ids.ok()) return ids.status();
+  const auto [run_id, job_id] = *ids;
+  const std::string dir = runner_->JobDir(job_id);
+  ENGINE_RETURN_IF_ERROR(MakeDirs(dir));
+  json spec = {{"job_id", job_id},
+               {"run_id", run_id},
+               {"kind", request.kind},
+               {"out_dir", dir},
+               {"heartbeat_s", 1.0}};
+  JobState state;
+  state.run_id = run_id;
+  state.kind = request.kind;
+  if (request.kind == "train") {
+    spec["config"] = request.config;
+    state.total_frames = request.config.value("frames", int64_t{0});
+  } else {
+    engine::StatusOr<std::string> iqn = MaterialiseModel(request.iqn, dir, "iqn");
+    engine::StatusOr<std::string> dqn = MaterialiseModel(request.dqn, dir, "dqn");
+    if (!iqn.ok() || !dqn.ok()) {
+      const engine::Status s = !iqn.ok() ? iqn.status() : dqn.status();
+      (void)store_->FinishJob(job_id, "failed", std::nullopt, s.message());
+      return s;
+    }
+    spec["config"] = EvalWorkerConfig(request, *iqn, *dqn);
+    const int agents = (request.iqn.empty() ? 0 : 6) + (request.dqn.empty() ? 0 : 1);
+    state.total_frames = static_cast<int64_t>(agents) *
+                         static_cast<int64_t>(request.config["n_obs"].size()) *
+                         request.config["episodes"].get<int64_t>();
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    jobs_[job_id] = state;
+  }
+  ENGINE_RETURN_IF_ERROR(Submit(job_id, run_id, spec));
+  return std::pair<int64_t, int64_t>{job_id, run_id};
+}
+
+engine::StatusOr<int64_t> ServerApp::Resume(int64_t run_id) {
+  engine::StatusOr<RunRecord> run = store_->GetRun(run_id);
+  if (!run.ok()) return run.status();
+  if (run->kind != "train")
+    return engine::Status::FailedPrecondition("only training runs can be resumed");
+  if (run->status != "interrupted" && run->status != "cancelled" && run->status != "failed")
+    return engine::Status::FailedPrecondition("run " + std::to_string(run_id) + " is " +
+                                              run->status +
+                                              "; only interrupted, cancelled or "
+                                              "failed runs can be resumed");
+  int64_t frames = 0;
+  engine::StatusOr<std::vector<uint8_t>> ckpt = store_->LatestCheckpoint(run_id, &frames);
+  if (!ckpt.ok())
+    return engine::Status::FailedPrecondition("run " + std::to_string(run_id) +
+                                              " has no checkpoint to resume from");
+  engine::StatusOr<int64_t> job = store_->CreateJob(run_id, /*resume=*/true);
+  if (!job.ok()) return job.status();
+  const std::string dir = runner_->JobDir(*job);
+  ENGINE_RETURN_IF_ERROR(MakeDirs(dir));
+  const std::string ckpt_path = dir + "/resume.ckpt";
+  ENGINE_RETURN_IF_ERROR(engine::WriteFileAtomic(ckpt_path, *ckpt));
+  const json config = json::parse(run->config_json, nullptr, false);
+  JobState state;
+  state.run_id = run_id;
+  state.kind = "train";
+  state.total_frames = config.is_object() ? config.value("frames", int64_t{0}) : 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    jobs_[*job] = state;
+  }
+  json spec = {{"job_id", *job},
+               {"run_id", run_id},
+               {"kind", "train"},
+               {"config", config},
+               {"resume_checkpoint", ckpt_path},
+               {"out_dir", dir},
+               {"heartbeat_s", 1.0}};
+  ENGINE_RETURN_IF_ERROR(Submit(*job, run_id, spec));
+  return *job;
+}
+
+engine::Status ServerApp::Cancel(int64_t job_id) {
+  engine::StatusOr<JobRecord> job = store_->GetJob(job_id);
+  if (!job.ok()) return job.status();
+  if (IsTerminal(job->status))
+    return engine::Status::FailedPrecondition("job " + std::to_string(job_id) + " already " +
+                                              job->status);
+  if (!runner_->Cancel(job_id))
+    return engine::Status::FailedPrecondition("job " + std::to_string(job_id) + " is not active");
+  return engine::Status::Ok();
+}
+
+engine::Status ServerApp::Command(int64_t job_id, const json& command) {
+  engine::StatusOr<JobRecord> job = store_->GetJob(job_id);
+  if (!job.ok()) return job.status();
+  engine::StatusOr<RunRecord> run = store_->GetRun(job->run_id);
+  if (!run.ok()) return run.status();
+  if (run->kind != "flight")
+    return engine::Status::FailedPrecondition("commands are for flight jobs; job " +
+                                              std::to_string(job_id) + " is a " + run->kind +
+                                              " job");
+  if (!runner_->SendCommand(job_id, command.dump()))
+    return engine::Status::FailedPrecondition("job " + std::to_string(job_id) + " is not running");
+  return engine::Status::Ok();
+}
+
+bool ServerApp::WaitJob(int64_t job_id, double seconds) {
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6));
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    auto it = jobs_.find(job_id);
+    if (it != jobs_.end() && it->second.finished) return true;
+    if (it == jobs_.end()) {  // a job of an earlier server lifetime: ask the store
+      lock.unlock();
+      engine::StatusOr<JobRecord> job = store_->GetJob(job_id);
+      lock.lock();
+      return job.ok() && IsTerminal(job->status);
+    }
+    if (job_done_cv_.wait_until(lock, deadline) == std::cv_status::timeout) {
+      it = jobs_.find(job_id);
+      return it != jobs_.end() && it->second.finished;
+    }
+  }
+}
+
+void ServerApp::OnStarted(int64_t job_id, int64_t pid) {
+  int64_t run_id = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    run_id = jobs_[job_id].run_id;
+  }
+  (void)store_->MarkJobRunning(job_id, pid);
+  PublishJobEvent(job_id, run_id, "running", {{"status", "running"}, {"pid", pid}});
+}
+
+void ServerApp::OnLine(int64_t job_id, const std::string& line) {
+  json e = json::parse(line, nullptr, false);
+  if (e.is_discarded() || !e.is_object() || !e.contains("type") || !e["type"].is_string()) return;
+  const std::string type = e["type"];
+  if (type == "heartbeat") return;  // liveness only; the runner already saw it
+  JobState state;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    state = jobs_[job_id];
+  }
+  const int64_t run_id = state.run_id;
+  const std::string dir = runner_->JobDir(job_id);
+  if ((type == "checkpoint" || type == "model") && e.contains("path") && e["path"].is_string()) {
+    const std::string path = e["path"];
+    // Files a job names must lie in its own folder.
+    if (path.rfind(dir + "/", 0) == 0 && path.find("..") == std::string::npos) {
+      engine::StatusOr<std::vector<uint8_t>> bytes = engine::ReadFileBytes(path);
+      if (bytes.ok()) {
+        if (type == "checkpoint") {
+          const engine::Status stored =
+              store_->PutCheckpoint(run_id, e.value("frames", int64_t{0}),
+                                    json{{"frames", e.value("frames", int64_t{0})}}.dump(), *bytes);
+          // Once in the database the file is redundant; the job only ever writes new ones.
+          if (stored.ok()) std::remove(path.c_str());
+        } else {
+          const std::string header = e.contains("header") ? e["header"].dump() : "{}";
+          (void)store_->PutModel(run_id, header, *bytes);
+        }
+      }
+    }
+    e.erase("path");
+  }
+  if (type == "episode" && state.total_frames > 0) {
+    const double progress = std::min(1.0, e.value("frames", 0.0) / state.total_frames);
+    (void)store_->SetRunProgress(run_id, progress, e.dump());
+  } else if (type == "eval_episode" && state.total_frames > 0) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    JobState& s = jobs_[job_id];
+    const double done = static_cast<double>(++s.finished_units);
+    if (static_cast<int64_t>(done) % 10 == 0 || static_cast<int64_t>(done) == s.total_frames)
+      (void)store_->SetRunProgress(run_id, std::min(1.0, done / s.total_frames), e.dump());
+  }
+  ingest_->Push(run_id, type, e.dump());
+}
+
+void ServerApp::OnFinished(int64_t job_id, const std::string& status, int exit_code,
+                           const std::string& error) {
+  ingest_->Flush();  // every event of the job is stored before its end is
+  int64_t run_id = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    run_id = jobs_[job_id].run_id;
+  }
+  if (status == "succeeded") (void)store_->SetRunProgress(run_id, 1.0, "");
+  (void)store_->FinishJob(job_id, status, exit_code, error);
+  PublishJobEvent(job_id, run_id, status,
+                  {{"status", status}, {"exit_code", exit_code}, {"error", error}});
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    jobs_[job_id].finished = true;
+  }
+  job_done_cv_.notify_all();
+}
+
+std::string ServerApp::PrometheusText() {
+  std::ostringstream out;
+  const double uptime = std::max(1e-3, UnixNow() - started_at_unix_);
+  out << "# HELP artiqn_jobs Jobs of this server by state.\n# TYPE artiqn_jobs gauge\n";
+  int finished = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [id, s] : jobs_) finished += s.finished ? 1 : 0;
+  }
+  out << "artiqn_jobs{state=\"running\"} " << runner_->running_count() << "\n";
+  out << "artiqn_jobs{state=\"queued\"} " << runner_->queued_count() << "\n";
+  out << "artiqn_jobs{state=\"finished\"} " << finished << "\n";
+  out << "# HELP artiqn_events_stored_total Job events stored.\n# TYPE artiqn_events_stored_total "
+         "counter\n";
+  out << "artiqn_events_stored_total " << ingest_->stored_events() << "\n";
+  out << "# HELP artiqn_events_per_second Events stored per second since start.\n"
+         "# TYPE artiqn_events_per_second gauge\n";
+  out << "artiqn_events_per_second " << ingest_->stored_events() / uptime << "\n";
+  out << "# HELP artiqn_ws_clients Connected WebSocket clients.\n# TYPE artiqn_ws_clients gauge\n";
+  out << "artiqn_ws_clients " << hub_->client_count() << "\n";
+  out << "# HELP artiqn_ws_dropped_total Frames dropped for slow clients.\n"
+         "# TYPE artiqn_ws_dropped_total counter\n";
+  out << "artiqn_ws_dropped_total " << hub_->dropped_messages() << "\n";
+  const HttpStats& s = http_->stats();
+  out << "# HELP artiqn_http_requests_total HTTP requests served.\n"
+         "# TYPE artiqn_http_requests_total counter\n";
+  out << "artiqn_http_requests_total " << s.requests.load() << "\n";
+  out << "# HELP artiqn_http_request_duration_seconds Request latency.\n"
+         "# TYPE artiqn_http_request_duration_seconds histogram\n";
+  static const char* kLe[HttpStats::kBuckets] = {"0.001", "0.005", "0.01", "0.05",
+                                                 "0.1",   "0.5",   "1",    "+Inf"};
+  int64_t cumulative = 0;
+  for (int i = 0; i < HttpStats::kBuckets; ++i) {
+    cumulative += s.latency_buckets[i].load();
+    out << "artiqn_http_request_duration_seconds_bucket{le=\"" << kLe[i] << "\"} " << cumulative
+        << "\n";
+  }
+  out << "artiqn_http_request_duration_seconds_sum " << s.latency_sum_us.load() / 1e6 << "\n";
+  out << "artiqn_http_request_duration_seconds_count " << cumulative << "\n";
+  return out.str();
+}
+
+}  // namespace server

@@ -1,0 +1,88 @@
+// ServerApp: `artiqn serve` assembled. Opens and migrates the database, marks runs left
+// running by a crash as interrupted, starts the job runner, the event ingest, the WebSocket
+// server and the HTTP API, and connects them: job lines -> store -> WebSocket; job status ->
+// store + "jobs" topic. Long-lived objects are built here and passed down; no globals.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "api/job_spec.h"
+#include "app/event_ingest.h"
+#include "app/server_options.h"
+#include "http/http_server.h"
+#include "jobs/job_runner.h"
+#include "store/db.h"
+#include "store/run_store.h"
+#include "ws/ws_hub.h"
+#include "ws/ws_server.h"
+
+namespace server {
+
+class ServerApp {
+ public:
+  explicit ServerApp(ServerOptions options);
+  ~ServerApp();
+
+  engine::Status Start();
+  void Stop();
+  int http_port() const;
+  int ws_port() const;
+
+  // Job control used by the routes.
+  engine::StatusOr<std::pair<int64_t, int64_t>> Launch(const JobRequest& request);  // {job, run}
+  engine::StatusOr<int64_t> Resume(int64_t run_id);                                 // new job id
+  engine::Status Cancel(int64_t job_id);
+  engine::Status Command(int64_t job_id, const nlohmann::json& command);
+  // Waits until the job is finished or `seconds` pass. True when finished.
+  bool WaitJob(int64_t job_id, double seconds);
+
+  RunStore* store() { return store_.get(); }
+  WsHub* hub() { return hub_.get(); }
+  const ServerOptions& options() const { return options_; }
+  std::string PrometheusText();
+  double started_at_unix() const { return started_at_unix_; }
+
+ private:
+  void OnStarted(int64_t job_id, int64_t pid);
+  void OnLine(int64_t job_id, const std::string& line);
+  void OnFinished(int64_t job_id, const std::string& status, int exit_code,
+                  const std::string& error);
+  void PublishJobEvent(int64_t job_id, int64_t run_id, const std::string& type,
+                       const nlohmann::json& data);
+  engine::StatusOr<std::string> MaterialiseModel(const ModelRef& ref, const std::string& dir,
+                                                 const std::string& name);
+  engine::Status Submit(int64_t job_id, int64_t run_id, const nlohmann::json& spec);
+
+  struct JobState {
+    int64_t run_id = 0;
+    std::string kind;
+    int64_t total_frames = 0;    // train: frame budget; eval: episodes in the suite
+    int64_t finished_units = 0;  // eval: episodes done
+    bool finished = false;
+  };
+
+  ServerOptions options_;
+  std::unique_ptr<Db> db_;
+  std::unique_ptr<RunStore> store_;
+  std::unique_ptr<WsHub> hub_;
+  std::unique_ptr<EventIngest> ingest_;
+  std::unique_ptr<JobRunner> runner_;
+  std::unique_ptr<WsServer> ws_;
+  std::unique_ptr<HttpServer> http_;
+  std::mutex mutex_;
+  std::condition_variable job_done_cv_;
+  std::map<int64_t, JobState> jobs_;  // jobs of this server's lifetime
+  double started_at_unix_ = 0.0;
+};
+
+// The route table of /api/v1 (one place; the OpenAPI document is checked against it).
+std::vector<Route> ApiRoutes(ServerApp* app);
+
+}  // namespace server

@@ -1,0 +1,192 @@
+#include "http/http_server.h"
+
+#include <chrono>
+#include <cstdio>
+#include <regex>
+#include <thread>
+
+#include <httplib.h>
+
+#include <nlohmann/json.hpp>
+
+namespace server {
+namespace {
+
+// "/api/v1/runs/{id}/metrics" -> "/api/v1/runs/([^/]+)/metrics"
+std::string PatternToRegex(const std::string& pattern) {
+  static const std::regex param(R"(\{[a-z_]+\})");
+  return std::regex_replace(pattern, param, "([^/]+)");
+}
+
+int LatencyBucket(double seconds) {
+  static const double kBounds[HttpStats::kBuckets - 1] = {0.001, 0.005, 0.01, 0.05, 0.1, 0.5, 1.0};
+  for (int i = 0; i < HttpStats::kBuckets - 1; ++i)
+    if (seconds <= kBounds[i]) return i;
+  return HttpStats::kBuckets - 1;
+}
+
+}  // namespace
+
+void WriteJson(HttpResponse* res, int http_status, const std::string& json_text) {
+  res->status = http_status;
+  res->content_type = "application/json";
+  res->body = json_text;
+}
+
+void WriteError(HttpResponse* res, int http_status, const std::string& code,
+                const std::string& message, const std::string& field) {
+  nlohmann::json error = {{"code", code}, {"message", message}};
+  error["field"] = field.empty() ? nlohmann::json(nullptr) : nlohmann::json(field);
+  WriteJson(res, http_status, nlohmann::json{{"error", error}}.dump());
+}
+
+void WriteStatus(HttpResponse* res, const engine::Status& status) {
+  int http = 500;
+  switch (status.code()) {
+    case engine::StatusCode::kOk:
+      http = 200;
+      break;
+    case engine::StatusCode::kInvalidArgument:
+      http = 400;
+      break;
+    case engine::StatusCode::kNotFound:
+      http = 404;
+      break;
+    case engine::StatusCode::kFailedPrecondition:
+      http = 409;
+      break;
+    case engine::StatusCode::kCorrupt:
+      http = 422;
+      break;
+    case engine::StatusCode::kCancelled:
+      http = 409;
+      break;
+    case engine::StatusCode::kIoError:
+    case engine::StatusCode::kInternal:
+      http = 500;
+      break;
+  }
+  WriteError(res, http, engine::StatusCodeName(status.code()), status.message(), status.field());
+}
+
+struct HttpServer::Impl {
+  HttpServerOptions options;
+  std::vector<Route> routes;
+  httplib::Server server;
+  std::thread thread;
+  int port = 0;
+  HttpStats stats;
+};
+
+HttpServer::HttpServer(const HttpServerOptions& options, std::vector<Route> routes)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
+  impl_->routes = std::move(routes);
+}
+
+HttpServer::~HttpServer() { Stop(); }
+
+const HttpStats& HttpServer::stats() const { return impl_->stats; }
+int HttpServer::port() const { return impl_->port; }
+
+engine::Status HttpServer::Start() {
+  Impl* impl = impl_.get();
+  httplib::Server& svr = impl->server;
+  // Long polls (GET /jobs/{id}?wait=) hold a worker: give the pool room beyond the cores.
+  svr.new_task_queue = [] { return new httplib::ThreadPool(32); };
+  svr.set_payload_max_length(impl->options.max_body_bytes);
+  svr.set_keep_alive_max_count(10000);
+
+  for (const Route& route : impl->routes) {
+    const Route* r = &route;
+    auto handler = [impl, r](const httplib::Request& hreq, httplib::Response& hres) {
+      const auto t0 = std::chrono::steady_clock::now();
+      HttpRequest req;
+      req.method = hreq.method;
+      req.path = hreq.path;
+      for (const auto& [k, v] : hreq.params) req.query[k] = v;
+      for (const auto& [k, v] : hreq.headers) {
+        std::string lower = k;
+        for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        req.headers[lower] = v;
+      }
+      for (size_t i = 1; i < hreq.matches.size(); ++i) req.path_params.push_back(hreq.matches[i]);
+      req.body = hreq.body;
+      req.remote_addr = hreq.remote_addr;
+      HttpResponse res;
+      if (r->mutating && !impl->options.token.empty() &&
+          req.Header("authorization") != "Bearer " + impl->options.token) {
+        WriteError(&res, 401, "unauthorized", "this call needs Authorization: Bearer <token>");
+      } else {
+        try {
+          r->handler(req, &res);
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "artiqn serve: %s %s: unhandled exception: %s\n", req.method.c_str(),
+                       req.path.c_str(), e.what());
+          WriteError(&res, 500, "internal", "internal error");
+        }
+      }
+      hres.status = res.status;
+      for (const auto& [k, v] : res.headers) hres.set_header(k.c_str(), v);
+      hres.set_content(res.body, res.content_type.c_str());
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      impl->stats.requests.fetch_add(1, std::memory_order_relaxed);
+      if (res.status >= 500) {
+        impl->stats.errors_5xx.fetch_add(1, std::memory_order_relaxed);
+      } else if (res.status >= 400) {
+        impl->stats.errors_4xx.fetch_add(1, std::memory_order_relaxed);
+      }
+      impl->stats.latency_buckets[LatencyBucket(seconds)].fetch_add(1, std::memory_order_relaxed);
+      impl->stats.latency_sum_us.fetch_add(static_cast<int64_t>(seconds * 1e6),
+                                           std::memory_order_relaxed);
+    };
+    const std::string regex = PatternToRegex(route.pattern);
+    if (route.method == "GET") {
+      svr.Get(regex, handler);
+    } else if (route.method == "POST") {
+      svr.Post(regex, handler);
+    } else if (route.method == "DELETE") {
+      svr.Delete(regex, handler);
+    } else if (route.method == "PUT") {
+      svr.Put(regex, handler);
+    }
+  }
+  if (!impl->options.web_dir.empty() && !svr.set_mount_point("/", impl->options.web_dir)) {
+    return engine::Status::InvalidArgument("web_dir", "cannot serve " + impl->options.web_dir);
+  }
+  // Unknown paths and methods, and httplib's own refusals (413, 400), get the JSON error shape.
+  svr.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (!res.body.empty()) return;
+    const char* code = res.status == 404   ? "not_found"
+                       : res.status == 413 ? "payload_too_large"
+                       : res.status == 405 ? "method_not_allowed"
+                                           : "bad_request";
+    std::string message = res.status == 404   ? "no such path: " + req.path
+                          : res.status == 413 ? "request body too large"
+                                              : "bad request";
+    HttpResponse out;
+    WriteError(&out, res.status, code, message);
+    res.set_content(out.body, "application/json");
+  });
+
+  impl->port =
+      impl->options.port == 0
+          ? svr.bind_to_any_port(impl->options.host)
+          : (svr.bind_to_port(impl->options.host, impl->options.port) ? impl->options.port : -1);
+  if (impl->port <= 0)
+    return engine::Status::IoError("cannot listen on " + impl->options.host + ":" +
+                                   std::to_string(impl->options.port));
+  impl->thread = std::thread([impl] { impl->server.listen_after_bind(); });
+  for (int i = 0; i < 500 && !svr.is_running(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  return engine::Status::Ok();
+}
+
+void HttpServer::Stop() {
+  if (!impl_) return;
+  impl_->server.stop();
+  if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+}  // namespace server

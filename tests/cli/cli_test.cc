@@ -1,0 +1,202 @@
+// The artiqn binary end to end: real processes, real files, the JSON shapes later tools rely on,
+// and clear refusals of bad input.
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/blob.h"
+#include "engine/rl/trainer.h"
+
+namespace {
+
+using nlohmann::json;
+
+struct Result {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string Dir() {
+  static const std::string dir = [] {
+    char tmpl[] = "/tmp/artiqn_cli_test_XXXXXX";
+    return std::string(mkdtemp(tmpl));
+  }();
+  return dir;
+}
+
+Result RunArtiqn(const std::string& args) {
+  const std::string out = Dir() + "/stdout", err = Dir() + "/stderr";
+  const std::string cmd = std::string(ARTIQN_BINARY) + " " + args + " >" + out + " 2>" + err;
+  const int status = std::system(cmd.c_str());
+  Result r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = ReadAll(out);
+  r.err = ReadAll(err);
+  return r;
+}
+
+std::string TinyConfig() {
+  const std::string path = Dir() + "/tiny.json";
+  std::ofstream(path) << R"({"net": {"hidden": 16, "n_cos": 8}, "n_taus": 4, "n_target_taus": 4,
+    "k_policy": 8, "batch_size": 8, "replay_capacity": 1000, "threads": 1,
+    "checkpoint_every_frames": 200})";
+  return path;
+}
+
+const std::string& TrainedModel() {
+  static const std::string model = [] {
+    const std::string m = Dir() + "/tiny.model";
+    const Result r =
+        RunArtiqn("train --config " + TinyConfig() + " --frames 400 --seed 2 --quiet --out " + m +
+            " --events " + Dir() + "/events.jsonl");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return m;
+  }();
+  return model;
+}
+
+TEST(Cli, HelpListsTheSubcommands) {
+  const Result r = RunArtiqn("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* sub : {"train", "eval", "decide", "bench"})
+    EXPECT_NE(r.out.find(sub), std::string::npos) << sub;
+}
+
+TEST(Cli, TrainWritesAModelAndJsonLinesEvents) {
+  TrainedModel();
+  std::ifstream in(Dir() + "/events.jsonl");
+  std::string line;
+  int episodes = 0;
+  bool done = false;
+  while (std::getline(in, line)) {
+    const json e = json::parse(line);
+    if (e["type"] == "episode") {
+      ++episodes;
+      for (const char* key : {"episode", "return", "outcome", "steps", "alpha", "epsilon", "loss",
+                              "stage", "frames_per_s"})
+        EXPECT_TRUE(e.contains(key)) << key;
+    }
+    if (e["type"] == "done") done = e["status"] == "succeeded" && e["frames"] == 400;
+  }
+  EXPECT_GT(episodes, 0);
+  EXPECT_TRUE(done);
+}
+
+TEST(Cli, EvalPrintsTheTableRows) {
+  const Result r = RunArtiqn("eval --iqn " + TrainedModel() + " --n-obs 2,6 --episodes 3 --json --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json report = json::parse(r.out);
+  ASSERT_EQ(report["rows"].size(), 6u * 2u);  // 5 fixed alphas + ART, x 2 n_obs
+  const json& row = report["rows"][0];
+  EXPECT_EQ(row["agent"], "IQN(0.1)");
+  EXPECT_EQ(row["n_obs"], 2);
+  EXPECT_EQ(row["episodes"], 3);
+  for (const char* key : {"return_mean", "return_sd", "success_rate", "collision_rate",
+                          "timeout_rate", "success_ci", "collision_ci", "nav_time_s"})
+    EXPECT_TRUE(row.contains(key)) << key;
+  EXPECT_EQ(report["rows"].back()["agent"], "ART-IQN");
+}
+
+TEST(Cli, EvalTraceHasOneLinePerStep) {
+  const std::string trace = Dir() + "/trace.jsonl";
+  const Result r =
+      RunArtiqn("eval --iqn " + TrainedModel() + " --n-obs 2 --episodes 1 --quiet --trace " + trace);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(trace);
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) {
+    const json s = json::parse(line);
+    for (const char* key :
+         {"agent", "n_obs", "episode", "t", "x", "y", "lasers", "action", "alpha", "rtv"})
+      ASSERT_TRUE(s.contains(key)) << key;
+    EXPECT_EQ(s["lasers"].size(), 4u);
+    ++lines;
+  }
+  EXPECT_GT(lines, 6);  // at least one step for each of the 6 agents
+}
+
+TEST(Cli, DecideGivesQuantilesAtTheRtvTaus) {
+  const Result r =
+      RunArtiqn("decide --model " + TrainedModel() + " --obs 0,-3,5.5,4,4,4,1 --alpha 0.5 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json d = json::parse(r.out);
+  EXPECT_EQ(d["taus"].size(), 8u);
+  EXPECT_EQ(d["quantiles"].size(), 12u);
+  EXPECT_EQ(d["quantiles"][0].size(), 8u);
+  EXPECT_EQ(d["q"].size(), 12u);
+  EXPECT_FLOAT_EQ(d["alpha"].get<float>(), 0.5f);
+  EXPECT_GE(d["action"].get<int>(), 0);
+  EXPECT_LT(d["action"].get<int>(), 12);
+  EXPECT_GE(d["rtv"].get<float>(), 0.0f);
+}
+
+TEST(Cli, BadInputIsRefusedWithTheFieldNamed) {
+  Result r = RunArtiqn("decide --model " + TrainedModel() + " --obs 1,2,3 --json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--obs"), std::string::npos) << r.err;
+
+  const std::string bad = Dir() + "/bad.json";
+  std::ofstream(bad) << R"({"n_taus": 4, "gama": 0.9})";
+  r = RunArtiqn("train --config " + bad + " --out " + Dir() + "/x.model --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("gama"), std::string::npos) << r.err;
+
+  r = RunArtiqn("train --frames -3 --out " + Dir() + "/x.model");
+  EXPECT_EQ(r.exit_code, 2);
+
+  // A corrupted model file is refused, naming the failed check.
+  std::string bytes = ReadAll(TrainedModel());
+  bytes[bytes.size() / 2] ^= 0x10;
+  const std::string corrupt = Dir() + "/corrupt.model";
+  std::ofstream(corrupt, std::ios::binary) << bytes;
+  r = RunArtiqn("eval --iqn " + corrupt + " --episodes 1 --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("checksum"), std::string::npos) << r.err;
+  EXPECT_EQ(std::ifstream(Dir() + "/x.model").good(), false);  // nothing half-written
+}
+
+TEST(Cli, SigtermStopsTrainingWithACheckpointThatResumes) {
+  const std::string model = Dir() + "/stopped.model";
+  const std::string cmd = std::string(ARTIQN_BINARY) + " train --config " + TinyConfig() +
+                          " --frames 200000 --quiet --out " + model;
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >/dev/null 2>&1").c_str(), nullptr);
+    _exit(127);
+  }
+  usleep(1500 * 1000);
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 3);  // cancelled
+  ASSERT_TRUE(std::ifstream(model + ".ckpt").good());
+  ASSERT_TRUE(std::ifstream(model).good());  // the model so far is written too
+  engine::StatusOr<std::vector<uint8_t>> bytes = engine::ReadFileBytes(model + ".ckpt");
+  ASSERT_TRUE(bytes.ok());
+  engine::StatusOr<std::unique_ptr<engine::Trainer>> resumed = engine::Trainer::Resume(*bytes);
+  ASSERT_TRUE(resumed.ok()) << resumed.status().ToString();
+  EXPECT_GT((*resumed)->frames(), 0);
+  EXPECT_LT((*resumed)->frames(), 200000);
+  EXPECT_EQ((*resumed)->config().frames, 200000);
+}
+
+}  // namespace

@@ -1,0 +1,51 @@
+#include "api/job_spec.h"
+
+#include <gtest/gtest.h>
+
+#include "api/report.h"
+
+namespace server {
+namespace {
+
+TEST(JobSpec, TrainConfigIsResolvedAgainstItsPreset) {
+  engine::StatusOr<JobRequest> r = ParseJobRequest(
+      R"({"kind": "train", "name": "a", "config": {"preset": "reference", "frames": 5000, "seed": 3}})");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->config["preset"], "reference");
+  EXPECT_EQ(r->config["frames"], 5000);
+  EXPECT_EQ(r->config["n_taus"], 8);  // explicit in the stored config
+  EXPECT_EQ(r->config["env"]["goal_radius_m"], 0.5);
+}
+
+TEST(JobSpec, EvalNamesModelsByRunOrFile) {
+  engine::StatusOr<JobRequest> r = ParseJobRequest(
+      R"({"kind": "eval", "config": {"iqn": 4, "dqn": "models/dqn-s1.model", "n_obs": [6]}})");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->iqn.run_id, 4);
+  EXPECT_EQ(r->dqn.file, "models/dqn-s1.model");
+  EXPECT_EQ(r->config["episodes"], 100);
+  const nlohmann::json worker = EvalWorkerConfig(*r, "/tmp/i.model", "/tmp/d.model");
+  EXPECT_EQ(worker["iqn_model"], "/tmp/i.model");
+  EXPECT_EQ(worker["n_obs"], nlohmann::json::array({6}));
+}
+
+TEST(Report, ThresholdsAreJudgedOnTheConfidenceBound) {
+  const std::vector<nlohmann::json> rows = {{{"agent", "ART-IQN"},
+                                             {"n_obs", 6},
+                                             {"success_rate", 0.85},
+                                             {"success_ci", {0.77, 0.91}},
+                                             {"collision_rate", 0.1},
+                                             {"collision_ci", {0.05, 0.17}}}};
+  Threshold min_ok{"ART-IQN", 6, "success_rate", true, 0.75};
+  Threshold min_fails{"ART-IQN", 6, "success_rate", true, 0.80};  // rate 0.85 but lower bound 0.77
+  Threshold max_fails{"ART-IQN", 6, "collision_rate", false, 0.15};  // rate 0.10, upper bound 0.17
+  Threshold missing{"DQN", 6, "success_rate", true, 0.1};
+  EXPECT_TRUE(JudgeThreshold(min_ok, rows)["pass"].get<bool>());
+  EXPECT_FALSE(JudgeThreshold(min_fails, rows)["pass"].get<bool>());
+  EXPECT_DOUBLE_EQ(JudgeThreshold(min_fails, rows)["judged_on"].get<double>(), 0.77);
+  EXPECT_FALSE(JudgeThreshold(max_fails, rows)["pass"].get<bool>());
+  EXPECT_FALSE(JudgeThreshold(missing, rows)["pass"].get<bool>());
+}
+
+}  // namespace
+}  // namespace server

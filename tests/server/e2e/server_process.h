@@ -1,0 +1,98 @@
+// A real `artiqn serve` child process on ephemeral loopback ports, for end-to-end tests.
+#pragma once
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <httplib.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+namespace e2e {
+
+inline std::string MakeTempDir(const std::string& prefix) {
+  std::string tmpl = "/tmp/" + prefix + "_XXXXXX";
+  std::vector<char> buf(tmpl.begin(), tmpl.end());
+  buf.push_back('\0');
+  return std::string(mkdtemp(buf.data()));
+}
+
+class ServerProcess {
+ public:
+  explicit ServerProcess(std::string data_dir, std::vector<std::string> extra_args = {})
+      : data_dir_(std::move(data_dir)), extra_(std::move(extra_args)) {}
+  ~ServerProcess() { Stop(SIGKILL); }
+
+  bool Start() {
+    const std::string port_file = data_dir_ + "/ports.json";
+    std::remove(port_file.c_str());
+    std::vector<std::string> args = {ARTIQN_BINARY, "serve",  "--port",  "0",           "--ws-port",
+                                     "0",           "--data", data_dir_, "--port-file", port_file};
+    args.insert(args.end(), extra_.begin(), extra_.end());
+    pid_ = fork();
+    if (pid_ == 0) {
+      const std::string log = data_dir_ + "/server.log";
+      FILE* f = std::freopen(log.c_str(), "a", stderr);
+      (void)f;
+      std::vector<char*> argv;
+      for (std::string& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    for (int i = 0; i < 200; ++i) {  // up to 20 s (a cold start migrates the database)
+      std::ifstream in(port_file);
+      if (in) {
+        std::stringstream ss;
+        ss << in.rdbuf();
+        const nlohmann::json ports = nlohmann::json::parse(ss.str(), nullptr, false);
+        if (ports.is_object()) {
+          http_port_ = ports["http_port"];
+          ws_port_ = ports["ws_port"];
+          return true;
+        }
+      }
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return false;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return false;
+  }
+
+  // Sends `sig` and waits for the process (SIGTERM: a clean stop; SIGKILL: a crash).
+  void Stop(int sig = SIGTERM) {
+    if (pid_ <= 0) return;
+    kill(pid_, sig);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+  }
+
+  bool Alive() const { return pid_ > 0 && kill(pid_, 0) == 0; }
+  int http_port() const { return http_port_; }
+  int ws_port() const { return ws_port_; }
+  const std::string& data_dir() const { return data_dir_; }
+  std::unique_ptr<httplib::Client> Client() const {
+    auto c = std::make_unique<httplib::Client>("127.0.0.1", http_port_);
+    c->set_read_timeout(120, 0);
+    return c;
+  }
+
+ private:
+  std::string data_dir_;
+  std::vector<std::string> extra_;
+  pid_t pid_ = -1;
+  int http_port_ = 0, ws_port_ = 0;
+};
+
+}  // namespace e2e
