@@ -1,12 +1,31 @@
+# The artiqn binary: CLI subcommands over the engine (train, eval, decide, bench, run-job) and the
+# server (serve). Layers: store/ (SQLite), ws/ (Beast), jobs/ (child processes), then the server
+# core (http/ with cpp-httplib, api/ routes, app/ wiring), then cli/ and main.cc.
 add_subdirectory(store)
 add_subdirectory(ws)
-# The artiqn binary: CLI subcommands over the engine (train, eval, decide, bench) and, later,
-# the server. Each subcommand lives in its own file under cli/.
 add_subdirectory(jobs)
+
+# Server core. httplib is linked through pkg-config only: its .pc carries the OpenSSL/zlib/brotli
+# defines the compiled library was built with (build-notes).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# The OpenAPI document is embedded so the binary serves it wherever it runs.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/api/openapi.json ARTIQN_OPENAPI_JSON)
+configure_file(api/openapi_doc.cc.in ${CMAKE_CURRENT_BINARY_DIR}/openapi_doc.cc @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS api/openapi.json)
+file(GLOB server_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/api/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/http/*.cc)
+add_library(artiqn_server STATIC ${server_srcs} ${CMAKE_CURRENT_BINARY_DIR}/openapi_doc.cc)
+target_include_directories(artiqn_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(artiqn_server PRIVATE ARTIQN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(artiqn_server PUBLIC artiqn_store artiqn_ws artiqn_jobs engine
+                                    PRIVATE PkgConfig::HTTPLIB artiqn_flags)
+
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_library(artiqn_cli STATIC ${cli_srcs})
 target_include_directories(artiqn_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(artiqn_cli PUBLIC engine artiqn_bench CLI11::CLI11 PRIVATE artiqn_flags)
+target_link_libraries(artiqn_cli PUBLIC engine artiqn_bench artiqn_server CLI11::CLI11
+                                 PRIVATE artiqn_flags)
 
 add_executable(artiqn main.cc)
 target_link_libraries(artiqn PRIVATE artiqn_cli artiqn_flags)

@@ -1,4 +1,5 @@
-// artiqn: one binary for the ART-IQN flight lab. Subcommands: train, eval, decide, bench, run-job.
+// artiqn: one binary for the ART-IQN flight lab. Subcommands: train, eval, decide, bench,
+// run-job (a server job as a child process) and serve (the server).
 #include <malloc.h>
 
 #include <CLI/CLI.hpp>
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   cli::AddDecideCommand(&app, &exit_code);
   cli::AddBenchCommand(&app, &exit_code);
   cli::AddRunJobCommand(&app, &exit_code);
+  cli::AddServeCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

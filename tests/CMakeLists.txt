@@ -36,3 +36,16 @@ foreach(t job_runner_test run_job_test)
     add_dependencies(${t} artiqn)
   endif()
 endforeach()
+
+# Server routes and specs without sockets, and the whole server as a process.
+artiqn_add_tests(server/api artiqn_server)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(Boost 1.74 REQUIRED)
+add_executable(server_e2e_test server/e2e/server_e2e_test.cc)
+target_link_libraries(server_e2e_test PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+                      Boost::headers Threads::Threads GTest::gtest_main artiqn_flags)
+target_include_directories(server_e2e_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(server_e2e_test PRIVATE ARTIQN_BINARY="$<TARGET_FILE:artiqn>")
+add_dependencies(server_e2e_test artiqn)
+gtest_discover_tests(server_e2e_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server/e2e)

@@ -70,12 +70,18 @@ engine::Status ServerApp::Start() {
 
   RunStore* store = store_.get();
   hub_ = std::make_unique<WsHub>(WsHubOptions{}, [store](const std::string& topic, int64_t since) {
+    // Page through the store: a client far behind gets everything, not the first page.
+    constexpr int kPage = 10000;
     std::vector<WsMessage> out;
-    engine::StatusOr<std::vector<StoredEvent>> events =
-        topic == "jobs" ? store->JobEventsSince(since, 10000)
-                        : store->EventsSince(std::stoll(topic.substr(4)), since, 10000);
-    if (events.ok())
+    for (int64_t after = since;;) {
+      engine::StatusOr<std::vector<StoredEvent>> events =
+          topic == "jobs" ? store->JobEventsSince(after, kPage)
+                          : store->EventsSince(std::stoll(topic.substr(4)), after, kPage);
+      if (!events.ok() || events->empty()) break;
       for (const StoredEvent& e : *events) out.push_back({topic, e.seq, e.type, e.data_json});
+      after = events->back().seq;
+      if (static_cast<int>(events->size()) < kPage) break;
+    }
     return out;
   });
   ingest_ = std::make_unique<EventIngest>(store_.get(), hub_.get());
@@ -367,7 +373,10 @@ void ServerApp::OnFinished(int64_t job_id, const std::string& status, int exit_c
     std::lock_guard<std::mutex> lock(mutex_);
     run_id = jobs_[job_id].run_id;
   }
-  if (status == "succeeded") (void)store_->SetRunProgress(run_id, 1.0, "");
+  if (status == "succeeded") {
+    engine::StatusOr<RunRecord> run = store_->GetRun(run_id);
+    if (run.ok()) (void)store_->SetRunProgress(run_id, 1.0, run->summary_json);
+  }
   (void)store_->FinishJob(job_id, status, exit_code, error);
   PublishJobEvent(job_id, run_id, status,
                   {{"status", status}, {"exit_code", exit_code}, {"error", error}});

@@ -17,5 +17,6 @@ void AddDecideCommand(CLI::App* app, int* exit_code);
 void AddBenchCommand(CLI::App* app, int* exit_code);
 // run-job --spec FILE: one server job as a child process (run_job_command.cc).
 void AddRunJobCommand(CLI::App* app, int* exit_code);
+void AddServeCommand(CLI::App* app, int* exit_code);
 
 }  // namespace cli

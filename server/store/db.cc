@@ -276,6 +276,15 @@ Status Db::Transaction(const std::function<Status(Db*)>& body) {
   return status;
 }
 
+Status Db::BulkTransaction(const std::function<Status(Db*)>& body) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  if (in_transaction_) return body(this);  // the pragma is a no-op inside a transaction
+  ENGINE_RETURN_IF_ERROR(Exec("PRAGMA foreign_keys=OFF"));
+  Status status = Transaction(body);
+  Status restored = Exec("PRAGMA foreign_keys=ON");
+  return status.ok() ? restored : status;
+}
+
 int64_t Db::LastInsertId() {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   return sqlite3_last_insert_rowid(handle_);

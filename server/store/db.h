@@ -26,7 +26,10 @@ using DbRow = std::vector<DbValue>;
 
 class Db {
  public:
-  // Opens (creating if needed) the database at `path` (":memory:" for tests).
+  // Opens (creating if needed) the database at `path` (":memory:" for tests) with
+  // journal_mode=WAL (a file that cannot use WAL is refused: IoError), foreign_keys=ON,
+  // busy_timeout=5000 ms and synchronous=NORMAL. IoError when the file cannot be opened,
+  // Corrupt when it is not a database.
   static engine::StatusOr<std::unique_ptr<Db>> Open(const std::string& path);
   ~Db();
   Db(const Db&) = delete;
@@ -34,7 +37,12 @@ class Db {
 
   // Runs one or more statements without results (schema, pragmas).
   engine::Status Exec(const std::string& sql);
-  // Runs one statement with `params` bound to ?1, ?2, ...; returns its rows.
+  // Runs one statement with `params` bound to ?1, ?2, ...; returns its rows. The statement is
+  // prepared once per SQL text and cached, so hot paths should use fixed texts with bound values
+  // (never user input pasted into SQL). Several statements: InvalidArgument; a parameter count
+  // that does not match: Internal. Errors: CHECK / NOT NULL failures are InvalidArgument, UNIQUE /
+  // PRIMARY KEY / FOREIGN KEY failures FailedPrecondition, I/O and locking IoError, a damaged
+  // file Corrupt, anything else (syntax, missing table) Internal; messages are SQLite's.
   engine::StatusOr<std::vector<DbRow>> Query(const std::string& sql,
                                              const std::vector<DbValue>& params = {});
   // As Query for statements without rows; returns the number of changed rows.
@@ -44,6 +52,11 @@ class Db {
   // consistent database. A Transaction inside a transaction just runs its body (no nested BEGIN,
   // no savepoint): its error rolls back only when the outermost body returns it.
   engine::Status Transaction(const std::function<engine::Status(Db*)>& body);
+  // As Transaction, with foreign-key enforcement off until it ends. For bulk inserts whose parent
+  // rows the body has checked itself inside the transaction (so they cannot vanish before the
+  // COMMIT): SQLite then skips a parent lookup per row, and a statement inserting many rows needs
+  // no statement journal. Inside another transaction it is just Transaction.
+  engine::Status BulkTransaction(const std::function<engine::Status(Db*)>& body);
   int64_t LastInsertId();
   const std::string& path() const { return path_; }
 
@@ -63,7 +76,8 @@ class Db {
   std::unordered_map<std::string, sqlite3_stmt*> statements_;  // GUARDED_BY(mutex_)
 };
 
-// Helpers to read typed values out of a row (wrong type -> the fallback).
+// Helpers to read typed values out of a row (wrong type -> the fallback; AsDouble also converts
+// an integer).
 int64_t AsInt(const DbValue& v, int64_t fallback = 0);
 double AsDouble(const DbValue& v, double fallback = 0.0);
 std::string AsText(const DbValue& v);

@@ -147,10 +147,11 @@ constexpr const char* kInsertEpisode =
 constexpr const char* kReplaceEpisode =
     "INSERT OR REPLACE INTO episodes (run_id, idx, agent, n_obs, episode, ret, outcome, steps, "
     "nav_time_s, mean_alpha, data) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)";
-constexpr const char* kInsertMetric =
-    "INSERT INTO metrics (run_id, key, step, value) VALUES (?1, ?2, ?3, ?4)";
 constexpr const char* kReplaceMetric =
     "INSERT OR REPLACE INTO metrics (run_id, key, step, value) VALUES (?1, ?2, ?3, ?4)";
+
+// Rows per multi-row metrics INSERT (each count is its own cached statement).
+constexpr size_t kMetricsPerStatement = 32;
 
 // What one AppendEvents batch knows about its run's episodes, to spare a query per event.
 struct EpisodeCursor {
@@ -194,15 +195,39 @@ Status StoreTrainEpisode(Db* tx, int64_t run_id, size_t index, const json& data,
   StatusOr<int64_t> inserted = tx->Run(fresh ? kInsertEpisode : kReplaceEpisode, params);
   if (!inserted.ok()) return inserted.status();
   cursor->max_idx = std::max(cursor->max_idx, step);
-  std::vector<DbValue> point = {run_id, std::string(), step, 0.0};
+  if (!fresh) {  // a resumed job's repeat: row by row, replacing
+    std::vector<DbValue> point = {run_id, std::string(), step, 0.0};
+    for (auto it = data.begin(); it != data.end(); ++it) {
+      if (!it.value().is_number() || it.key() == "episode") continue;
+      point[1] = it.key();
+      point[3] = it.value().get<double>();
+      ENGINE_RETURN_IF_ERROR(tx->Run(kReplaceMetric, point).status());
+    }
+    return Status::Ok();
+  }
+  // New points: one multi-row INSERT per event (SQLite's per-statement cost dominates small rows).
+  // OR FAIL instead of the default ABORT: the batch's transaction undoes everything on an error
+  // anyway, and without ABORT's statement journal a many-row statement is cheaper, not dearer.
+  std::vector<DbValue> points = {run_id, step};
+  std::string sql;
+  auto flush = [&]() -> Status {
+    if (points.size() == 2) return Status::Ok();
+    sql = "INSERT OR FAIL INTO metrics (run_id, key, step, value) VALUES ";
+    for (size_t p = 3; p <= points.size(); p += 2) {
+      if (p > 3) sql += ", ";
+      sql += "(?1, ?" + std::to_string(p) + ", ?2, ?" + std::to_string(p + 1) + ")";
+    }
+    StatusOr<int64_t> rows = tx->Run(sql, points);
+    points.resize(2);
+    return rows.status();
+  };
   for (auto it = data.begin(); it != data.end(); ++it) {
     if (!it.value().is_number() || it.key() == "episode") continue;
-    point[1] = it.key();
-    point[3] = it.value().get<double>();
-    StatusOr<int64_t> metric = tx->Run(fresh ? kInsertMetric : kReplaceMetric, point);
-    if (!metric.ok()) return metric.status();
+    points.push_back(it.key());
+    points.push_back(it.value().get<double>());
+    if (points.size() >= 2 + 2 * kMetricsPerStatement) ENGINE_RETURN_IF_ERROR(flush());
   }
-  return Status::Ok();
+  return flush();
 }
 
 // The idx of the evaluation episode (agent, n_obs, episode), or NULL when not stored.
@@ -293,6 +318,36 @@ Status StoreEvalRow(Db* tx, int64_t run_id, size_t index, const json& data,
       .status();
 }
 
+// Event rows waiting for one multi-row INSERT (see the metrics insert for OR FAIL). Nothing in a
+// batch reads the events table, so the rows may trail the tables derived from them.
+class EventRows {
+ public:
+  static constexpr size_t kPerStatement = 16;
+  explicit EventRows(int64_t run_id) : params_{run_id} {}
+  void Add(int64_t seq, const std::string& type, double t, const std::string& data) {
+    params_.push_back(seq);
+    params_.push_back(type);
+    params_.push_back(t);
+    params_.push_back(data);
+  }
+  bool full() const { return params_.size() >= 1 + 4 * kPerStatement; }
+  Status Flush(Db* tx) {
+    if (params_.size() == 1) return Status::Ok();
+    std::string sql = "INSERT OR FAIL INTO events (run_id, seq, type, t, data) VALUES ";
+    for (size_t p = 2; p < params_.size(); p += 4) {
+      if (p > 2) sql += ", ";
+      sql += "(?1, ?" + std::to_string(p) + ", ?" + std::to_string(p + 1) + ", ?" +
+             std::to_string(p + 2) + ", ?" + std::to_string(p + 3) + ")";
+    }
+    StatusOr<int64_t> inserted = tx->Run(sql, params_);
+    params_.resize(1);
+    return inserted.status();
+  }
+
+ private:
+  std::vector<DbValue> params_;  // run_id, then (seq, type, t, data) per row
+};
+
 enum class EventKind { kPlain, kEpisode, kEvalEpisode, kTrajectory, kEvalRow };
 
 EventKind KindOf(const std::string& type) {
@@ -315,12 +370,14 @@ const char* JsonObjectProblem(const std::string& text) {
 
 Status RunStore::AppendEvents(int64_t run_id, const std::vector<StoredEvent>& events) {
   if (events.empty()) return Status::Ok();
-  return db_->Transaction([&](Db* tx) -> Status {
+  // Foreign keys are not checked row by row: the run is checked once, inside the transaction.
+  return db_->BulkTransaction([&](Db* tx) -> Status {
     StatusOr<int64_t> last = LastEventSeq(run_id);  // NotFound for an unknown run
     if (!last.ok()) return last.status();
     int64_t last_seq = *last;
     const double now = UnixNow();
     EpisodeCursor cursor;
+    EventRows rows(run_id);
     json data;
     for (size_t i = 0; i < events.size(); ++i) {
       const StoredEvent& e = events[i];
@@ -342,10 +399,8 @@ Status RunStore::AppendEvents(int64_t run_id, const std::vector<StoredEvent>& ev
               where("data"), data.is_discarded() ? "is not valid JSON" : "must be a JSON object");
         }
       }
-      StatusOr<int64_t> inserted =
-          tx->Run("INSERT INTO events (run_id, seq, type, t, data) VALUES (?1, ?2, ?3, ?4, ?5)",
-                  {run_id, e.seq, e.type, e.t > 0.0 ? e.t : now, e.data_json});
-      if (!inserted.ok()) return inserted.status();
+      rows.Add(e.seq, e.type, e.t > 0.0 ? e.t : now, e.data_json);
+      if (rows.full()) ENGINE_RETURN_IF_ERROR(rows.Flush(tx));
       if (kind == EventKind::kPlain) {
         // Stored in events only.
       } else if (kind == EventKind::kEpisode) {
@@ -359,7 +414,7 @@ Status RunStore::AppendEvents(int64_t run_id, const std::vector<StoredEvent>& ev
       }
       last_seq = e.seq;
     }
-    return Status::Ok();
+    return rows.Flush(tx);
   });
 }
 

@@ -14,12 +14,14 @@
 namespace server {
 
 double BenchEventIngest(const std::string& db_path, int events, int batch,
-                        const std::string& migrations_dir, std::string* error) {
+                        const std::string& event_type, const std::string& migrations_dir,
+                        std::string* error) {
   auto fail = [error](const std::string& why) {
     if (error != nullptr) *error = why;
     return -1.0;
   };
   if (events < 1 || batch < 1) return fail("events and batch must be >= 1");
+  if (event_type.empty()) return fail("event_type must not be empty");
   for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db_path + suffix).c_str());
   engine::StatusOr<std::unique_ptr<Db>> db = Db::Open(db_path);
   if (!db.ok()) return fail(db.status().ToString());
@@ -51,7 +53,7 @@ double BenchEventIngest(const std::string& db_path, int events, int batch,
                            {"frames_per_s", 20000.0 + i % 1000},
                            {"elapsed_s", 0.01 * x},
                            {"eta_s", 0.01 * (events - x)}};
-    all[static_cast<size_t>(i)] = {i + 1, "episode", 1.7e9 + x, data.dump()};
+    all[static_cast<size_t>(i)] = {i + 1, event_type, 1.7e9 + x, data.dump()};
   }
   const auto start = std::chrono::steady_clock::now();
   for (int begin = 0; begin < events; begin += batch) {

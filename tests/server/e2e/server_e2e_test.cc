@@ -30,6 +30,20 @@ Reply Call(httplib::Client& c, const std::string& method, const std::string& pat
   return out;
 }
 
+std::string UrlEncode(const std::string& s) {
+  std::string out;
+  char buf[4];
+  for (unsigned char c : s) {
+    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~') {
+      out += static_cast<char>(c);
+    } else {
+      std::snprintf(buf, sizeof(buf), "%%%02X", c);
+      out += buf;
+    }
+  }
+  return out;
+}
+
 const char* kTinyTrain = R"({"net": {"hidden": 16, "n_cos": 8}, "n_taus": 4, "n_target_taus": 4,
   "k_policy": 8, "batch_size": 8, "replay_capacity": 1000, "threads": 1)";
 
@@ -157,8 +171,9 @@ TEST_F(ServerTest, BadInputGetsTheRightCodeAndChangesNothing) {
         << bc.method << " " << bc.path << " " << bc.body << " -> " << r.text;
     ASSERT_TRUE(r.body.is_object() && r.body.contains("error")) << bc.path << " -> " << r.text;
     EXPECT_FALSE(r.body["error"]["message"].get<std::string>().empty());
-    if (!bc.field.empty())
+    if (!bc.field.empty()) {
       EXPECT_EQ(r.body["error"]["field"], bc.field) << bc.path << " " << bc.body;
+    }
   }
   // A 10 MB body is refused before it is parsed.
   Reply big = Call(*client_, "POST", "/api/v1/jobs", std::string(10 << 20, 'x'));
@@ -186,11 +201,11 @@ TEST_F(ServerTest, SqlMetacharactersInNamesAreJustText) {
   ASSERT_EQ(created.status, 201) << created.text;
   WaitJob(*client_, created.body["id"]);
   Reply found =
-      Call(*client_, "GET", "/api/v1/runs?name=" + httplib::detail::encode_url("DROP TABLE"));
+      Call(*client_, "GET", "/api/v1/runs?name=" + UrlEncode("DROP TABLE"));
   ASSERT_EQ(found.status, 200);
   ASSERT_EQ(found.body["total"], 1);
   EXPECT_EQ(found.body["runs"][0]["name"], name);
-  Reply pct = Call(*client_, "GET", "/api/v1/runs?name=" + httplib::detail::encode_url("%"));
+  Reply pct = Call(*client_, "GET", "/api/v1/runs?name=" + UrlEncode("%"));
   EXPECT_EQ(pct.body["total"], 1);  // '%' matched literally, not as a wildcard for everything
   EXPECT_EQ(RunCount(), 1);
 }
@@ -273,9 +288,14 @@ TEST_F(ServerTest, TrainThenEvaluateThenReport) {
   EXPECT_EQ(report.body["thresholds"][0]["pass"], true);
   EXPECT_EQ(report.body["thresholds"][1]["pass"], false);
   EXPECT_EQ(report.body["pass"], false);
-  Reply traj =
-      Call(*client_, "GET", "/api/v1/runs/" + std::to_string(eval_run) + "/trajectory?episode=0");
-  EXPECT_EQ(traj.status, 200) << traj.text;
+  Reply eval_eps = Call(*client_, "GET", "/api/v1/runs/" + std::to_string(eval_run) + "/episodes");
+  ASSERT_EQ(eval_eps.body["episodes"].size(), 6u * 3u);  // 6 agents x 3 episodes
+  const int64_t first = eval_eps.body["episodes"][0]["idx"];
+  Reply traj = Call(*client_, "GET", "/api/v1/runs/" + std::to_string(eval_run) +
+                                         "/trajectory?episode=" + std::to_string(first));
+  ASSERT_EQ(traj.status, 200) << traj.text;
+  EXPECT_GT(traj.body["steps"].size(), 0u);
+  EXPECT_EQ(traj.body["steps"][0].size(), 7u);  // t, x, y, lasers, action, alpha, rtv
   httplib::Result csv =
       client_->Get(("/api/v1/runs/" + std::to_string(eval_run) + "/export?format=csv").c_str());
   ASSERT_TRUE(csv);
@@ -315,8 +335,8 @@ TEST_F(ServerTest, AJobKilledFromOutsideFailsAndTheServerCarriesOn) {
   ASSERT_EQ(created.status, 201);
   const int64_t job = created.body["id"];
   const json running = PollUntil(*client_, "/api/v1/jobs/" + std::to_string(job),
-                                 [](const json& j) { return j.value("pid", 0) > 0; });
-  ASSERT_GT(running.value("pid", 0), 0) << running.dump();
+                                 [](const json& j) { return j["pid"].is_number(); });
+  ASSERT_TRUE(running["pid"].is_number()) << running.dump();
   kill(running["pid"].get<int>(), SIGKILL);
   const json done = WaitJob(*client_, job, 60);
   EXPECT_EQ(done["status"], "failed");
@@ -329,7 +349,7 @@ TEST_F(ServerTest, AJobKilledFromOutsideFailsAndTheServerCarriesOn) {
 
 TEST(ServerRestart, AServerKilledMidJobMarksItInterruptedAndResumeContinues) {
   const std::string dir = MakeTempDir("artiqn_restart");
-  int64_t run = 0, checkpoint_frames = 0;
+  int64_t run = 0;
   {
     ServerProcess first(dir);
     ASSERT_TRUE(first.Start());
@@ -349,19 +369,26 @@ TEST(ServerRestart, AServerKilledMidJobMarksItInterruptedAndResumeContinues) {
   Reply r = Call(*c, "GET", "/api/v1/runs/" + std::to_string(run));
   ASSERT_EQ(r.status, 200) << r.text;
   EXPECT_EQ(r.body["status"], "interrupted");
-  checkpoint_frames = r.body["summary"].value("frames", 0);
   Reply resumed = Call(*c, "POST", "/api/v1/runs/" + std::to_string(run) + "/resume");
   ASSERT_EQ(resumed.status, 201) << resumed.text;
-  // The resumed job continues from the checkpoint: its episodes start past frame 300.
-  const json after = PollUntil(*c, "/api/v1/runs/" + std::to_string(run), [&](const json& x) {
-    return x.value("status", "") == "running" && x["summary"].value("frames", 0) > 0;
-  });
-  EXPECT_EQ(after["status"], "running");
-  Reply eps = Call(*c, "GET", "/api/v1/runs/" + std::to_string(run) + "/episodes?limit=100000");
-  ASSERT_GT(eps.body["episodes"].size(), 0u);
+  // The resumed job continues from the last stored checkpoint (>= 600 frames: the first job had
+  // passed 700), not from zero: its first episode ends past frame 600. The run's stream shows
+  // both jobs, one after the other ("started" twice).
+  server::wstest::TestWsClient live(second.ws_port());
+  ASSERT_TRUE(live.Connect("/ws?topics=run:" + std::to_string(run) + "&since=0").ok);
+  int started = 0;
+  int64_t first_resumed_frames = -1;
+  while (std::optional<json> m = live.ReadJson(std::chrono::milliseconds(20000))) {
+    if ((*m)["type"] == "started") ++started;
+    if (started == 2 && (*m)["type"] == "episode") {
+      first_resumed_frames = (*m)["data"]["frames"];
+      break;
+    }
+  }
+  EXPECT_EQ(started, 2);
+  EXPECT_GT(first_resumed_frames, 600);
   Call(*c, "POST", "/api/v1/jobs/" + std::to_string(resumed.body["id"].get<int64_t>()) + "/cancel");
   WaitJob(*c, resumed.body["id"], 60);
-  (void)checkpoint_frames;
 }
 
 TEST(ServerToken, BeyondLoopbackNeedsATokenAndMutationsCheckIt) {

@@ -707,16 +707,22 @@ TEST_F(RunStoreTest, TwoThreadsAppendingToDifferentRunsStoreEverything) {
 TEST(StoreBench, EventIngestRuns) {
   TempDir dir;
   std::string error;
-  const double rate = BenchEventIngest(dir.File("bench.db"), 2000, 500,
-                                       testing_util::SourceMigrationsDir(), &error);
-  EXPECT_GT(rate, 0.0) << error;
-  // Its database holds what it claims.
-  std::unique_ptr<Db> db = testing_util::OpenMigrated(dir.File("bench.db"));
-  ASSERT_NE(db, nullptr);
-  StatusOr<std::vector<DbRow>> rows = db->Query("SELECT COUNT(*) FROM events");
-  ASSERT_OK(rows.status());
-  EXPECT_EQ(AsInt(rows->at(0)[0]), 2000);
-  EXPECT_LT(BenchEventIngest(dir.File("bench2.db"), 10, 5, dir.File("none"), &error), 0.0);
+  // The default schema folder is the source tree's, where this test was built.
+  EXPECT_GT(BenchEventIngest(dir.File("full.db"), 2000, 500, "episode", "", &error), 0.0) << error;
+  EXPECT_GT(BenchEventIngest(dir.File("plain.db"), 1000, 300, "log", "", &error), 0.0) << error;
+  // Its databases hold what it claims.
+  auto count = [&dir](const std::string& file, const std::string& table) -> int64_t {
+    std::unique_ptr<Db> db = testing_util::OpenMigrated(dir.File(file));
+    if (db == nullptr) return -1;
+    StatusOr<std::vector<DbRow>> rows = db->Query("SELECT COUNT(*) FROM " + table);
+    return rows.ok() ? AsInt(rows->at(0)[0]) : -1;
+  };
+  EXPECT_EQ(count("full.db", "events"), 2000);
+  EXPECT_EQ(count("full.db", "episodes"), 2000);
+  EXPECT_EQ(count("plain.db", "events"), 1000);
+  EXPECT_EQ(count("plain.db", "episodes"), 0);
+  error.clear();
+  EXPECT_LT(BenchEventIngest(dir.File("bad.db"), 10, 5, "episode", dir.File("none"), &error), 0.0);
   EXPECT_FALSE(error.empty());
 }
 
