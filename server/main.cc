@@ -14,8 +14,8 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
 
   CLI::App app{"artiqn: risk-aware drone navigation with ART-IQN (train, evaluate, fly)"};
-  app.set_version_flag("--version", std::string(engine::Version()) + " (" +
-                                        engine::BuildRevision() + ")");
+  app.set_version_flag("--version",
+                       std::string(engine::Version()) + " (" + engine::BuildRevision() + ")");
   app.require_subcommand(1);
   int exit_code = 0;
   cli::AddTrainCommand(&app, &exit_code);

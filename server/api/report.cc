@@ -67,6 +67,21 @@ json RunJson(const RunRecord& run) {
   return j;
 }
 
+std::string RunListItemJson(const RunRecord& run) {
+  json j = {{"id", run.id},         {"kind", run.kind},         {"name", run.name},
+            {"status", run.status}, {"progress", run.progress}, {"created_at", run.created_at}};
+  j["outcome"] = run.outcome.empty() ? json(nullptr) : json(run.outcome);
+  j["error"] = run.error.empty() ? json(nullptr) : json(run.error);
+  j["started_at"] = run.started_at.empty() ? json(nullptr) : json(run.started_at);
+  j["finished_at"] = run.finished_at.empty() ? json(nullptr) : json(run.finished_at);
+  std::string out = j.dump();
+  out.pop_back();  // reopen the object for the summary
+  out += ",\"summary\":";
+  out += run.summary_json.empty() ? "{}" : run.summary_json;
+  out += '}';
+  return out;
+}
+
 json JudgeThreshold(const Threshold& rule, const std::vector<json>& rows) {
   json out = {{"agent", rule.agent},
               {"n_obs", rule.n_obs},

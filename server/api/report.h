@@ -14,6 +14,9 @@
 namespace server {
 
 nlohmann::json RunJson(const RunRecord& run);
+// The compact form of a run for listings, as JSON text: everything but the config, with the
+// stored summary spliced in as it is (no parse, no re-dump: the list is the API's hot path).
+std::string RunListItemJson(const RunRecord& run);
 // {"run", "config", "summary", "eval": [rows], "thresholds": [{rule, observed, bound, pass}],
 //  "pass": true|false|null (null: no thresholds)}.
 engine::StatusOr<nlohmann::json> BuildReport(RunStore* store, int64_t run_id);

@@ -179,9 +179,15 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
         q.offset = static_cast<int>(offset);
         auto runs = store->ListRuns(q);
         if (!runs.ok()) return WriteStatus(res, runs.status());
-        json out = json::array();
-        for (const RunRecord& r : runs->first) out.push_back(RunJson(r));
-        Ok(res, {{"runs", out}, {"total", runs->second}, {"limit", limit}, {"offset", offset}});
+        std::string body = "{\"runs\":[";
+        for (size_t i = 0; i < runs->first.size(); ++i) {
+          if (i > 0) body += ',';
+          body += RunListItemJson(runs->first[i]);
+        }
+        body += "],\"total\":" + std::to_string(runs->second) +
+                ",\"limit\":" + std::to_string(limit) + ",\"offset\":" + std::to_string(offset) +
+                "}";
+        WriteJson(res, 200, body);
       });
   add("GET", "/api/v1/runs/{id}", false, "One run: config, status, summary",
       [store](const HttpRequest& req, HttpResponse* res) {

@@ -4,6 +4,8 @@
 
 #include "bench/bench.h"
 #include "cli/commands.h"
+#include "store/store_bench.h"
+#include "ws/ws_bench.h"
 
 namespace cli {
 
@@ -13,13 +15,33 @@ void AddBenchCommand(CLI::App* app, int* exit_code) {
   CLI::App* cmd = app->add_subcommand("bench", "Benchmark env, decision, learning step, loops");
   cmd->add_flag("--json", *json, "print one JSON object");
   cmd->add_flag("--quick", options->quick, "short runs (noisier figures)");
-  cmd->add_option("--only", options->only, "env | sgemm | decide | learn | train | eval")
-      ->check(CLI::IsMember({"env", "sgemm", "decide", "learn", "train", "eval"}));
+  cmd->add_option("--only", options->only,
+                  "env | sgemm | decide | learn | train | eval | store | ws (default: all)")
+      ->check(CLI::IsMember({"env", "sgemm", "decide", "learn", "train", "eval", "store", "ws"}));
   cmd->add_option("--train-frames", options->train_frames, "frames timed by the training bench")
       ->check(CLI::Range(500, 1000000));
   cmd->callback([options, json, exit_code] {
     options->progress = [](const std::string& line) { std::cerr << line << "\n"; };
-    const nlohmann::json result = bench::RunBenchmarks(*options);
+    nlohmann::json result = nlohmann::json::object();
+    const bool engine_only = options->only != "store" && options->only != "ws";
+    if (engine_only) result = bench::RunBenchmarks(*options);
+    if (options->only.empty() || options->only == "store") {
+      // Batched transactions (the server's ingest) against one transaction per event.
+      const std::string db = "/tmp/artiqn-bench-ingest.db";
+      std::string error;
+      const int events = options->quick ? 20000 : 100000;
+      const double batched = server::BenchEventIngest(db, events, 500, "episode", "", &error);
+      const double single = server::BenchEventIngest(db, events / 20, 1, "episode", "", &error);
+      result["store_ingest_events_per_s"] = batched;
+      result["store_ingest_unbatched_events_per_s"] = single;
+      result["store_ingest_batching_speedup"] = single > 0 ? batched / single : 0.0;
+      if (!error.empty()) result["store_error"] = error;
+      options->progress("store: " + std::to_string(batched) + " events/s");
+    }
+    if (options->only.empty() || options->only == "ws") {
+      result.update(server::BenchWsFanout(100, 10.0, options->quick ? 3.0 : 10.0));
+      options->progress("ws: done");
+    }
     std::cout << (*json ? result.dump() : result.dump(2)) << "\n";
     *exit_code = kExitOk;
   });

@@ -96,6 +96,9 @@ engine::Status HttpServer::Start() {
   svr.new_task_queue = [] { return new httplib::ThreadPool(32); };
   svr.set_payload_max_length(impl->options.max_body_bytes);
   svr.set_keep_alive_max_count(10000);
+  // Headers and body leave in separate writes: without TCP_NODELAY, Nagle and delayed ACKs
+  // add ~40 ms to every keep-alive response.
+  svr.set_tcp_nodelay(true);
 
   for (const Route& route : impl->routes) {
     const Route* r = &route;

@@ -37,51 +37,187 @@ json JsonOf(const DbValue& v) {
   }
 }
 
+// The members of a JSON object text, read without building a DOM (the hot path of ingest):
+// scalars keep their value, nested objects and arrays only their kind (they are still checked,
+// then skipped). A repeated key keeps its first place and its last value, as in nlohmann::json.
+// Reused from event to event to keep its allocations.
+class TopLevel {
+ public:
+  enum class Kind { kNull, kBool, kInteger, kUnsigned, kFloat, kString, kArray, kObject };
+  struct Member {
+    std::string key;
+    Kind kind = Kind::kNull;
+    int64_t integer = 0;          // kInteger
+    uint64_t unsigned_value = 0;  // kUnsigned
+    double number = 0.0;          // kInteger, kUnsigned, kFloat
+    std::string text;             // kString
+  };
+
+  // Reads `text`. Null on success, else what is wrong with it.
+  const char* Parse(const std::string& text) {
+    size_ = 0;
+    Reader reader(this);
+    if (!json::sax_parse(text, &reader)) {
+      return reader.not_object() ? "must be a JSON object" : "is not valid JSON";
+    }
+    return nullptr;
+  }
+  const Member* Find(const char* key) const {
+    for (size_t i = 0; i < size_; ++i) {
+      if (members_[i].key == key) return &members_[i];
+    }
+    return nullptr;
+  }
+  size_t size() const { return size_; }
+  const Member& operator[](size_t i) const { return members_[i]; }
+
+ private:
+  // Depth 0 is outside the text, 1 inside the top-level object, more inside its members.
+  class Reader : public nlohmann::json_sax<json> {
+   public:
+    explicit Reader(TopLevel* out) : out_(out) {}
+    bool null() override { return Add(Kind::kNull, nullptr); }
+    bool boolean(bool /*val*/) override { return Add(Kind::kBool, nullptr); }
+    bool number_integer(number_integer_t val) override {
+      Member* m = nullptr;
+      if (!Add(Kind::kInteger, &m)) return false;
+      if (m != nullptr) {
+        m->integer = val;
+        m->number = static_cast<double>(val);
+      }
+      return true;
+    }
+    bool number_unsigned(number_unsigned_t val) override {
+      Member* m = nullptr;
+      if (!Add(Kind::kUnsigned, &m)) return false;
+      if (m != nullptr) {
+        m->unsigned_value = val;
+        m->number = static_cast<double>(val);
+      }
+      return true;
+    }
+    bool number_float(number_float_t val, const string_t& /*text*/) override {
+      Member* m = nullptr;
+      if (!Add(Kind::kFloat, &m)) return false;
+      if (m != nullptr) m->number = val;
+      return true;
+    }
+    bool string(string_t& val) override {
+      Member* m = nullptr;
+      if (!Add(Kind::kString, &m)) return false;
+      if (m != nullptr) m->text.swap(val);
+      return true;
+    }
+    bool binary(binary_t& /*val*/) override { return Add(Kind::kNull, nullptr); }
+    bool start_object(std::size_t /*elements*/) override {
+      if (depth_ > 0 && !Add(Kind::kObject, nullptr)) return false;
+      ++depth_;
+      return true;
+    }
+    bool key(string_t& val) override {
+      if (depth_ == 1) key_.swap(val);
+      return true;
+    }
+    bool end_object() override {
+      --depth_;
+      return true;
+    }
+    bool start_array(std::size_t /*elements*/) override {
+      if (!Add(Kind::kArray, nullptr)) return false;
+      ++depth_;
+      return true;
+    }
+    bool end_array() override {
+      --depth_;
+      return true;
+    }
+    bool parse_error(std::size_t /*position*/, const std::string& /*last_token*/,
+                     const nlohmann::detail::exception& /*ex*/) override {
+      return false;
+    }
+    bool not_object() const { return not_object_; }
+
+   private:
+    // Records a value: a member of the top-level object (*member set when member is not null),
+    // or nothing for values nested deeper. False for a value at depth 0: not an object.
+    bool Add(Kind kind, Member** member) {
+      if (depth_ == 0) {
+        not_object_ = true;
+        return false;
+      }
+      if (depth_ != 1) return true;
+      Member* m = nullptr;
+      for (size_t i = 0; i < out_->size_ && m == nullptr; ++i) {  // a repeated key: replaced
+        if (out_->members_[i].key == key_) m = &out_->members_[i];
+      }
+      if (m == nullptr) {
+        if (out_->size_ == out_->members_.size()) out_->members_.emplace_back();
+        m = &out_->members_[out_->size_++];
+        m->key.swap(key_);
+      }
+      m->kind = kind;
+      if (member != nullptr) *member = m;
+      return true;
+    }
+
+    TopLevel* out_;
+    int depth_ = 0;
+    bool not_object_ = false;
+    std::string key_;
+  };
+
+  std::vector<Member> members_;
+  size_t size_ = 0;
+};
+
 // Typed fields of one event's data. The first problem is kept as an InvalidArgument that names
 // events[i].data.<field>; later reads return NULL.
 class EventFields {
  public:
-  EventFields(const json& data, size_t index) : data_(data), index_(index) {}
+  EventFields(const TopLevel& data, size_t index) : data_(data), index_(index) {}
 
   // A number (missing or null: NULL, or an error when required).
   DbValue Number(const char* key, bool required) {
-    const json* v = Find(key, required);
-    if (v == nullptr) return nullptr;
-    if (!v->is_number()) return Fail(key, "must be a number");
-    return v->get<double>();
+    const TopLevel::Member* m = Find(key, required);
+    if (m == nullptr) return nullptr;
+    if (!IsNumber(*m)) return Fail(key, "must be a number");
+    return m->number;
   }
   DbValue Integer(const char* key, bool required) {
-    const json* v = Find(key, required);
-    if (v == nullptr) return nullptr;
-    if (v->is_number_unsigned()) {
-      if (v->get<uint64_t>() > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())) {
-        return Fail(key, "is out of range");
-      }
-      return static_cast<int64_t>(v->get<uint64_t>());
+    const TopLevel::Member* m = Find(key, required);
+    if (m == nullptr) return nullptr;
+    if (m->kind == TopLevel::Kind::kInteger) return m->integer;
+    if (m->kind != TopLevel::Kind::kUnsigned) return Fail(key, "must be an integer");
+    if (m->unsigned_value > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())) {
+      return Fail(key, "is out of range");
     }
-    if (!v->is_number_integer()) return Fail(key, "must be an integer");
-    return v->get<int64_t>();
+    return static_cast<int64_t>(m->unsigned_value);
   }
   DbValue Text(const char* key, bool required) {
-    const json* v = Find(key, required);
-    if (v == nullptr) return nullptr;
-    if (!v->is_string()) return Fail(key, "must be a string");
-    if (required && v->get_ref<const std::string&>().empty()) return Fail(key, "must not be empty");
-    return v->get<std::string>();
+    const TopLevel::Member* m = Find(key, required);
+    if (m == nullptr) return nullptr;
+    if (m->kind != TopLevel::Kind::kString) return Fail(key, "must be a string");
+    if (required && m->text.empty()) return Fail(key, "must not be empty");
+    return m->text;
   }
   void Require(bool condition, const char* key, const char* message) {
     if (!condition) Fail(key, message);
   }
   const Status& status() const { return status_; }
 
+  static bool IsNumber(const TopLevel::Member& m) {
+    return m.kind == TopLevel::Kind::kInteger || m.kind == TopLevel::Kind::kUnsigned ||
+           m.kind == TopLevel::Kind::kFloat;
+  }
+
  private:
-  const json* Find(const char* key, bool required) {
-    auto it = data_.find(key);
-    if (it == data_.end() || it->is_null()) {
+  const TopLevel::Member* Find(const char* key, bool required) {
+    const TopLevel::Member* m = data_.Find(key);
+    if (m == nullptr || m->kind == TopLevel::Kind::kNull) {
       if (required) Fail(key, "is required");
       return nullptr;
     }
-    return &*it;
+    return m;
   }
   DbValue Fail(const char* key, const char* message) {
     if (status_.ok()) {
@@ -91,7 +227,7 @@ class EventFields {
     return nullptr;
   }
 
-  const json& data_;
+  const TopLevel& data_;
   size_t index_;
   Status status_;
 };
@@ -135,12 +271,8 @@ std::vector<MetricPoint> Decimate(const std::vector<MetricPoint>& points, int ma
   return out;
 }
 
-}  // namespace
-
-namespace {
-
-// Plain INSERT where nothing can be replaced (the common case, and much cheaper than REPLACE on
-// these WITHOUT ROWID tables), INSERT OR REPLACE where a resumed job may repeat an episode.
+// Plain INSERT where nothing can be replaced (the common case), INSERT OR REPLACE where a resumed
+// job may repeat an episode.
 constexpr const char* kInsertEpisode =
     "INSERT INTO episodes (run_id, idx, agent, n_obs, episode, ret, outcome, steps, "
     "nav_time_s, mean_alpha, data) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)";
@@ -150,84 +282,124 @@ constexpr const char* kReplaceEpisode =
 constexpr const char* kReplaceMetric =
     "INSERT OR REPLACE INTO metrics (run_id, key, step, value) VALUES (?1, ?2, ?3, ?4)";
 
-// Rows per multi-row metrics INSERT (each count is its own cached statement).
-constexpr size_t kMetricsPerStatement = 32;
+// New rows waiting for a multi-row INSERT into one table: after the shared ?1 (the run id) come
+// `columns` values per row, `per_statement` rows at most per statement (each row count is its
+// own cached statement). SQLite's cost per statement dominates small rows, so this is the main
+// lever of ingest speed. OR FAIL, not the default ABORT: the batch's transaction undoes
+// everything on an error anyway, and without ABORT's statement journal a many-row statement
+// costs less per row, not more (with foreign-key checks off: see Db::BulkTransaction).
+class PendingRows {
+ public:
+  PendingRows(const char* insert_head, size_t columns, size_t per_statement, int64_t run_id)
+      : head_(insert_head), columns_(columns), per_statement_(per_statement), params_{run_id} {}
 
-// What one AppendEvents batch knows about its run's episodes, to spare a query per event.
-struct EpisodeCursor {
-  int64_t max_idx = -1;  // the highest episodes idx of the run; -1: not read yet
+  template <class... Values>
+  Status Add(Db* tx, Values&&... values) {
+    static_assert(sizeof...(Values) > 0);
+    (params_.emplace_back(std::forward<Values>(values)), ...);
+    if (params_.size() >= 1 + columns_ * per_statement_) return Flush(tx);
+    return Status::Ok();
+  }
+  Status Flush(Db* tx) {
+    if (params_.size() == 1) return Status::Ok();
+    std::string sql = head_;
+    for (size_t p = 2; p < params_.size(); p += columns_) {
+      sql += p > 2 ? ", (?1" : "(?1";
+      for (size_t c = 0; c < columns_; ++c) sql += ", ?" + std::to_string(p + c);
+      sql += ")";
+    }
+    StatusOr<int64_t> inserted = tx->Run(sql, params_);
+    params_.resize(1);
+    return inserted.status();
+  }
+
+ private:
+  const char* head_;
+  size_t columns_, per_statement_;
+  std::vector<DbValue> params_;
 };
 
-StatusOr<int64_t> MaxEpisodeIdx(Db* tx, int64_t run_id, EpisodeCursor* cursor) {
-  if (cursor->max_idx < 0) {
+// What one AppendEvents batch carries from event to event. Nothing in a batch reads the events
+// table or new metric points, so those rows may trail the events they come from; new training
+// episodes wait too, until something reads or replaces episodes (FlushEpisodes).
+struct Batch {
+  explicit Batch(int64_t run_id)
+      : events("INSERT OR FAIL INTO events (run_id, seq, type, t, data) VALUES ", 4, 16, run_id),
+        episodes(
+            "INSERT OR FAIL INTO episodes (run_id, idx, agent, n_obs, episode, ret, outcome, "
+            "steps, nav_time_s, mean_alpha, data) VALUES ",
+            10, 16, run_id),
+        metrics("INSERT OR FAIL INTO metrics (run_id, key, step, value) VALUES ", 3, 32, run_id) {}
+  Status FlushEpisodes(Db* tx) {
+    ENGINE_RETURN_IF_ERROR(episodes.Flush(tx));
+    return metrics.Flush(tx);
+  }
+  Status Flush(Db* tx) {
+    ENGINE_RETURN_IF_ERROR(events.Flush(tx));
+    return FlushEpisodes(tx);
+  }
+
+  int64_t max_idx = -1;  // the highest episodes idx of the run (pending included); -1: not read
+  PendingRows events;
+  PendingRows episodes;  // new training episodes only
+  PendingRows metrics;   // new points only
+};
+
+StatusOr<int64_t> MaxEpisodeIdx(Db* tx, int64_t run_id, Batch* batch) {
+  if (batch->max_idx < 0) {
     StatusOr<std::vector<DbRow>> rows =
         tx->Query("SELECT COALESCE(MAX(idx), 0) FROM episodes WHERE run_id = ?1", {run_id});
     if (!rows.ok()) return rows.status();
-    cursor->max_idx = AsInt(rows->at(0)[0]);
+    batch->max_idx = AsInt(rows->at(0)[0]);
   }
-  return cursor->max_idx;
+  return batch->max_idx;
 }
 
 // A training (or flight) "episode": idx is the job's episode number; numeric fields become
 // metric points at step = episode. Metric steps only ever come with their episode row, so an
 // episode above the run's highest idx has no rows to replace.
-Status StoreTrainEpisode(Db* tx, int64_t run_id, size_t index, const json& data,
-                         const std::string& text, EpisodeCursor* cursor) {
+Status StoreTrainEpisode(Db* tx, int64_t run_id, size_t index, const TopLevel& data,
+                         const std::string& text, Batch* batch) {
   EventFields f(data, index);
   DbValue episode = f.Integer("episode", true);
   DbValue agent = f.Text("agent", false);
-  std::vector<DbValue> params = {run_id,
-                                 episode,
-                                 IsNull(agent) ? DbValue(std::string()) : agent,
-                                 f.Integer("n_obs", false),
-                                 episode,
-                                 f.Number("return", false),
-                                 f.Text("outcome", false),
-                                 f.Integer("steps", false),
-                                 f.Number("nav_time_s", false),
-                                 f.Number("mean_alpha", false),
-                                 text};
+  if (IsNull(agent)) agent = std::string();
+  DbValue n_obs = f.Integer("n_obs", false);
+  DbValue ret = f.Number("return", false);
+  DbValue outcome = f.Text("outcome", false);
+  DbValue steps = f.Integer("steps", false);
+  DbValue nav_time_s = f.Number("nav_time_s", false);
+  DbValue mean_alpha = f.Number("mean_alpha", false);
   ENGINE_RETURN_IF_ERROR(f.status());
   const int64_t step = AsInt(episode);
-  StatusOr<int64_t> max_idx = MaxEpisodeIdx(tx, run_id, cursor);
+  StatusOr<int64_t> max_idx = MaxEpisodeIdx(tx, run_id, batch);
   if (!max_idx.ok()) return max_idx.status();
-  const bool fresh = step > *max_idx;
-  StatusOr<int64_t> inserted = tx->Run(fresh ? kInsertEpisode : kReplaceEpisode, params);
-  if (!inserted.ok()) return inserted.status();
-  cursor->max_idx = std::max(cursor->max_idx, step);
-  if (!fresh) {  // a resumed job's repeat: row by row, replacing
+  if (step > *max_idx) {  // new: its rows wait for multi-row statements
+    batch->max_idx = step;
+    ENGINE_RETURN_IF_ERROR(batch->episodes.Add(tx, episode, agent, n_obs, episode, ret, outcome,
+                                               steps, nav_time_s, mean_alpha, text));
+    for (size_t i = 0; i < data.size(); ++i) {
+      const TopLevel::Member& m = data[i];
+      if (!EventFields::IsNumber(m) || m.key == "episode") continue;
+      ENGINE_RETURN_IF_ERROR(batch->metrics.Add(tx, m.key, step, m.number));
+    }
+    return Status::Ok();
+  }
+  {  // a resumed job's repeat: replaced row by row, after the pending new rows
+    ENGINE_RETURN_IF_ERROR(batch->FlushEpisodes(tx));
+    ENGINE_RETURN_IF_ERROR(tx->Run(kReplaceEpisode, {run_id, episode, agent, n_obs, episode, ret,
+                                                     outcome, steps, nav_time_s, mean_alpha, text})
+                               .status());
     std::vector<DbValue> point = {run_id, std::string(), step, 0.0};
-    for (auto it = data.begin(); it != data.end(); ++it) {
-      if (!it.value().is_number() || it.key() == "episode") continue;
-      point[1] = it.key();
-      point[3] = it.value().get<double>();
+    for (size_t i = 0; i < data.size(); ++i) {
+      const TopLevel::Member& m = data[i];
+      if (!EventFields::IsNumber(m) || m.key == "episode") continue;
+      point[1] = m.key;
+      point[3] = m.number;
       ENGINE_RETURN_IF_ERROR(tx->Run(kReplaceMetric, point).status());
     }
     return Status::Ok();
   }
-  // New points: one multi-row INSERT per event (SQLite's per-statement cost dominates small rows).
-  // OR FAIL instead of the default ABORT: the batch's transaction undoes everything on an error
-  // anyway, and without ABORT's statement journal a many-row statement is cheaper, not dearer.
-  std::vector<DbValue> points = {run_id, step};
-  std::string sql;
-  auto flush = [&]() -> Status {
-    if (points.size() == 2) return Status::Ok();
-    sql = "INSERT OR FAIL INTO metrics (run_id, key, step, value) VALUES ";
-    for (size_t p = 3; p <= points.size(); p += 2) {
-      if (p > 3) sql += ", ";
-      sql += "(?1, ?" + std::to_string(p) + ", ?2, ?" + std::to_string(p + 1) + ")";
-    }
-    StatusOr<int64_t> rows = tx->Run(sql, points);
-    points.resize(2);
-    return rows.status();
-  };
-  for (auto it = data.begin(); it != data.end(); ++it) {
-    if (!it.value().is_number() || it.key() == "episode") continue;
-    points.push_back(it.key());
-    points.push_back(it.value().get<double>());
-    if (points.size() >= 2 + 2 * kMetricsPerStatement) ENGINE_RETURN_IF_ERROR(flush());
-  }
-  return flush();
 }
 
 // The idx of the evaluation episode (agent, n_obs, episode), or NULL when not stored.
@@ -243,8 +415,8 @@ StatusOr<DbValue> EvalEpisodeIdx(Db* tx, int64_t run_id, const DbValue& agent, c
 
 // An "eval_episode": idx is the next running index of the run (1-based), or the existing one
 // when the same (agent, n_obs, episode) comes again (a resumed evaluation).
-Status StoreEvalEpisode(Db* tx, int64_t run_id, size_t index, const json& data,
-                        const std::string& text, EpisodeCursor* cursor) {
+Status StoreEvalEpisode(Db* tx, int64_t run_id, size_t index, const TopLevel& data,
+                        const std::string& text, Batch* batch) {
   EventFields f(data, index);
   DbValue agent = f.Text("agent", true);
   DbValue n_obs = f.Integer("n_obs", true);
@@ -261,14 +433,15 @@ Status StoreEvalEpisode(Db* tx, int64_t run_id, size_t index, const json& data,
                                  f.Number("mean_alpha", false),
                                  text};
   ENGINE_RETURN_IF_ERROR(f.status());
+  ENGINE_RETURN_IF_ERROR(batch->FlushEpisodes(tx));  // the lookup reads episodes
   StatusOr<DbValue> idx = EvalEpisodeIdx(tx, run_id, agent, n_obs, episode);
   if (!idx.ok()) return idx.status();
   const bool fresh = IsNull(*idx);
   if (fresh) {
-    StatusOr<int64_t> max_idx = MaxEpisodeIdx(tx, run_id, cursor);
+    StatusOr<int64_t> max_idx = MaxEpisodeIdx(tx, run_id, batch);
     if (!max_idx.ok()) return max_idx.status();
     *idx = *max_idx + 1;
-    cursor->max_idx = *max_idx + 1;
+    batch->max_idx = *max_idx + 1;
   }
   params[1] = *idx;
   return tx->Run(fresh ? kInsertEpisode : kReplaceEpisode, params).status();
@@ -276,17 +449,19 @@ Status StoreEvalEpisode(Db* tx, int64_t run_id, size_t index, const json& data,
 
 // A "trajectory" ({"episode", "steps": [...]}, plus "agent" and "n_obs" in evaluations): stored
 // under the episode's idx. An evaluation trajectory needs its eval_episode stored first.
-Status StoreTrajectory(Db* tx, int64_t run_id, size_t index, const json& data,
-                       const std::string& text) {
+Status StoreTrajectory(Db* tx, int64_t run_id, size_t index, const TopLevel& data,
+                       const std::string& text, Batch* batch) {
   EventFields f(data, index);
   DbValue episode = f.Integer("episode", true);
-  f.Require(data.contains("steps") && data["steps"].is_array(), "steps", "must be an array");
-  const bool eval = data.contains("agent");
+  const TopLevel::Member* steps = data.Find("steps");
+  f.Require(steps != nullptr && steps->kind == TopLevel::Kind::kArray, "steps", "must be an array");
+  const bool eval = data.Find("agent") != nullptr;
   DbValue agent = eval ? f.Text("agent", true) : DbValue(nullptr);
   DbValue n_obs = eval ? f.Integer("n_obs", true) : DbValue(nullptr);
   ENGINE_RETURN_IF_ERROR(f.status());
   DbValue key = episode;
   if (eval) {
+    ENGINE_RETURN_IF_ERROR(batch->FlushEpisodes(tx));  // the lookup reads episodes
     StatusOr<DbValue> idx = EvalEpisodeIdx(tx, run_id, agent, n_obs, episode);
     if (!idx.ok()) return idx.status();
     if (IsNull(*idx)) {
@@ -303,7 +478,7 @@ Status StoreTrajectory(Db* tx, int64_t run_id, size_t index, const json& data,
 
 // An "eval_row" ({"agent", "n_obs", ...}): one row per (agent, n_obs); a repeat replaces the
 // data and keeps the row's place.
-Status StoreEvalRow(Db* tx, int64_t run_id, size_t index, const json& data,
+Status StoreEvalRow(Db* tx, int64_t run_id, size_t index, const TopLevel& data,
                     const std::string& text) {
   EventFields f(data, index);
   DbValue agent = f.Text("agent", true);
@@ -317,36 +492,6 @@ Status StoreEvalRow(Db* tx, int64_t run_id, size_t index, const json& data,
           {run_id, agent, n_obs, text})
       .status();
 }
-
-// Event rows waiting for one multi-row INSERT (see the metrics insert for OR FAIL). Nothing in a
-// batch reads the events table, so the rows may trail the tables derived from them.
-class EventRows {
- public:
-  static constexpr size_t kPerStatement = 16;
-  explicit EventRows(int64_t run_id) : params_{run_id} {}
-  void Add(int64_t seq, const std::string& type, double t, const std::string& data) {
-    params_.push_back(seq);
-    params_.push_back(type);
-    params_.push_back(t);
-    params_.push_back(data);
-  }
-  bool full() const { return params_.size() >= 1 + 4 * kPerStatement; }
-  Status Flush(Db* tx) {
-    if (params_.size() == 1) return Status::Ok();
-    std::string sql = "INSERT OR FAIL INTO events (run_id, seq, type, t, data) VALUES ";
-    for (size_t p = 2; p < params_.size(); p += 4) {
-      if (p > 2) sql += ", ";
-      sql += "(?1, ?" + std::to_string(p) + ", ?" + std::to_string(p + 1) + ", ?" +
-             std::to_string(p + 2) + ", ?" + std::to_string(p + 3) + ")";
-    }
-    StatusOr<int64_t> inserted = tx->Run(sql, params_);
-    params_.resize(1);
-    return inserted.status();
-  }
-
- private:
-  std::vector<DbValue> params_;  // run_id, then (seq, type, t, data) per row
-};
 
 enum class EventKind { kPlain, kEpisode, kEvalEpisode, kTrajectory, kEvalRow };
 
@@ -376,9 +521,8 @@ Status RunStore::AppendEvents(int64_t run_id, const std::vector<StoredEvent>& ev
     if (!last.ok()) return last.status();
     int64_t last_seq = *last;
     const double now = UnixNow();
-    EpisodeCursor cursor;
-    EventRows rows(run_id);
-    json data;
+    Batch batch(run_id);
+    TopLevel data;
     for (size_t i = 0; i < events.size(); ++i) {
       const StoredEvent& e = events[i];
       auto where = [i](const char* field) { return "events[" + std::to_string(i) + "]." + field; };
@@ -393,28 +537,25 @@ Status RunStore::AppendEvents(int64_t run_id, const std::vector<StoredEvent>& ev
         const char* problem = JsonObjectProblem(e.data_json);
         if (problem != nullptr) return Status::InvalidArgument(where("data"), problem);
       } else {
-        data = json::parse(e.data_json, nullptr, /*allow_exceptions=*/false);
-        if (!data.is_object()) {
-          return Status::InvalidArgument(
-              where("data"), data.is_discarded() ? "is not valid JSON" : "must be a JSON object");
-        }
+        const char* problem = data.Parse(e.data_json);
+        if (problem != nullptr) return Status::InvalidArgument(where("data"), problem);
       }
-      rows.Add(e.seq, e.type, e.t > 0.0 ? e.t : now, e.data_json);
-      if (rows.full()) ENGINE_RETURN_IF_ERROR(rows.Flush(tx));
+      ENGINE_RETURN_IF_ERROR(
+          batch.events.Add(tx, e.seq, e.type, e.t > 0.0 ? e.t : now, e.data_json));
       if (kind == EventKind::kPlain) {
         // Stored in events only.
       } else if (kind == EventKind::kEpisode) {
-        ENGINE_RETURN_IF_ERROR(StoreTrainEpisode(tx, run_id, i, data, e.data_json, &cursor));
+        ENGINE_RETURN_IF_ERROR(StoreTrainEpisode(tx, run_id, i, data, e.data_json, &batch));
       } else if (kind == EventKind::kEvalEpisode) {
-        ENGINE_RETURN_IF_ERROR(StoreEvalEpisode(tx, run_id, i, data, e.data_json, &cursor));
+        ENGINE_RETURN_IF_ERROR(StoreEvalEpisode(tx, run_id, i, data, e.data_json, &batch));
       } else if (kind == EventKind::kTrajectory) {
-        ENGINE_RETURN_IF_ERROR(StoreTrajectory(tx, run_id, i, data, e.data_json));
+        ENGINE_RETURN_IF_ERROR(StoreTrajectory(tx, run_id, i, data, e.data_json, &batch));
       } else {
         ENGINE_RETURN_IF_ERROR(StoreEvalRow(tx, run_id, i, data, e.data_json));
       }
       last_seq = e.seq;
     }
-    return rows.Flush(tx);
+    return batch.Flush(tx);
   });
 }
 

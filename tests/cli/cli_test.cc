@@ -64,7 +64,7 @@ const std::string& TrainedModel() {
     const std::string m = Dir() + "/tiny.model";
     const Result r =
         RunArtiqn("train --config " + TinyConfig() + " --frames 400 --seed 2 --quiet --out " + m +
-            " --events " + Dir() + "/events.jsonl");
+                  " --events " + Dir() + "/events.jsonl");
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return m;
   }();
@@ -99,7 +99,8 @@ TEST(Cli, TrainWritesAModelAndJsonLinesEvents) {
 }
 
 TEST(Cli, EvalPrintsTheTableRows) {
-  const Result r = RunArtiqn("eval --iqn " + TrainedModel() + " --n-obs 2,6 --episodes 3 --json --quiet");
+  const Result r =
+      RunArtiqn("eval --iqn " + TrainedModel() + " --n-obs 2,6 --episodes 3 --json --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json report = json::parse(r.out);
   ASSERT_EQ(report["rows"].size(), 6u * 2u);  // 5 fixed alphas + ART, x 2 n_obs
@@ -115,8 +116,8 @@ TEST(Cli, EvalPrintsTheTableRows) {
 
 TEST(Cli, EvalTraceHasOneLinePerStep) {
   const std::string trace = Dir() + "/trace.jsonl";
-  const Result r =
-      RunArtiqn("eval --iqn " + TrainedModel() + " --n-obs 2 --episodes 1 --quiet --trace " + trace);
+  const Result r = RunArtiqn("eval --iqn " + TrainedModel() +
+                             " --n-obs 2 --episodes 1 --quiet --trace " + trace);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::ifstream in(trace);
   std::string line;

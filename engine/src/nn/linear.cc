@@ -1,7 +1,5 @@
 #include "engine/nn/linear.h"
 
-#include <omp.h>
-
 #include <cmath>
 
 namespace engine {
@@ -45,25 +43,13 @@ void Linear::ForwardRelu(const Matrix& x, Matrix* y) const {
 }
 
 void Linear::Backward(const Matrix& x, const Matrix& dy, Matrix* dx) {
-  if (dx != nullptr) EnsureShape(dx, dy.rows(), weight.rows());
-  // dW = x^T dy and dx = dy W^T are independent (and equal in size for the square hidden layers).
-  // When two GEMM threads are allowed, each runs whole on its own core: Eigen does not split a
-  // product inside an OpenMP region, and two one-thread GEMMs side by side beat one product split
-  // over two threads. Each product is computed exactly as it would be alone.
-  const bool concurrent = dx != nullptr && Eigen::nbThreads() > 1 && omp_in_parallel() == 0;
-#pragma omp parallel sections num_threads(2) if (concurrent)
-  {
-#pragma omp section
-    {
-      grad_weight.noalias() = x.transpose() * dy;
-      // Row by row keeps the reduction on contiguous, vectorised rows of the row-major dy.
-      grad_bias.setZero();
-      for (Eigen::Index r = 0; r < dy.rows(); ++r) grad_bias += dy.row(r);
-    }
-#pragma omp section
-    {
-      if (dx != nullptr) dx->noalias() = dy * weight.transpose();
-    }
+  grad_weight.noalias() = x.transpose() * dy;
+  // Row by row keeps the reduction on contiguous, vectorised rows of the row-major dy.
+  grad_bias.setZero();
+  for (Eigen::Index r = 0; r < dy.rows(); ++r) grad_bias += dy.row(r);
+  if (dx != nullptr) {
+    EnsureShape(dx, dy.rows(), weight.rows());
+    dx->noalias() = dy * weight.transpose();
   }
 }
 

@@ -39,17 +39,10 @@ class IqnLearner final : public Learner {
     FillUniformTaus(rng, &taus_);
     FillUniformTaus(rng, &target_taus_);
 
-    // The target and online forwards are independent: with two threads each runs on its own core
-    // (a one-thread GEMM each, Eigen does not nest its parallelism inside an OpenMP region), which
-    // beats splitting every product over two threads. Results equal the sequential ones.
-    const bool concurrent = config_.threads > 1;
-#pragma omp parallel sections num_threads(2) if (concurrent)
-    {
-#pragma omp section
-      target_.Forward(batch.next_states, target_taus_, &target_ws_);
-#pragma omp section
-      online_.Forward(batch.states, taus_, &online_ws_);
-    }
+    // Each product uses Eigen's threads. Running the two forwards side by side on one thread
+    // each was measured slower (14.9 vs 10.3 ms per step), so they run one after the other.
+    target_.Forward(batch.next_states, target_taus_, &target_ws_);
+    online_.Forward(batch.states, taus_, &online_ws_);
 
     const Matrix& zt = target_ws_.quantiles;  // (B*N') x A
     for (int b = 0; b < b_size; ++b) {
@@ -117,14 +110,8 @@ class DqnLearner final : public Learner {
   LearnStats Learn(const ReplayBatch& batch, Rng* /*rng*/) override {
     const int b_size = static_cast<int>(batch.states.rows());
     EnsureShape(&d_q_, b_size, config_.net.n_actions);
-    const bool concurrent = config_.threads > 1;
-#pragma omp parallel sections num_threads(2) if (concurrent)
-    {
-#pragma omp section
-      target_.Forward(batch.next_states, &target_ws_);
-#pragma omp section
-      online_.Forward(batch.states, &online_ws_);
-    }
+    target_.Forward(batch.next_states, &target_ws_);
+    online_.Forward(batch.states, &online_ws_);
     d_q_.setZero();
     LearnStats stats;
     const float kappa = 1.0f;

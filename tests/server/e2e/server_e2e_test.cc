@@ -200,8 +200,7 @@ TEST_F(ServerTest, SqlMetacharactersInNamesAreJustText) {
                            .dump());
   ASSERT_EQ(created.status, 201) << created.text;
   WaitJob(*client_, created.body["id"]);
-  Reply found =
-      Call(*client_, "GET", "/api/v1/runs?name=" + UrlEncode("DROP TABLE"));
+  Reply found = Call(*client_, "GET", "/api/v1/runs?name=" + UrlEncode("DROP TABLE"));
   ASSERT_EQ(found.status, 200);
   ASSERT_EQ(found.body["total"], 1);
   EXPECT_EQ(found.body["runs"][0]["name"], name);
@@ -244,7 +243,8 @@ TEST_F(ServerTest, TrainThenEvaluateThenReport) {
   EXPECT_EQ(run_messages.back()["type"], "done");
   for (const char* key : {"episode", "return", "outcome", "steps", "alpha", "epsilon", "loss",
                           "stage", "frames_per_s"})
-    EXPECT_TRUE(run_messages[1]["data"].contains(key) || run_messages[2]["data"].contains(key)) << key;
+    EXPECT_TRUE(run_messages[1]["data"].contains(key) || run_messages[2]["data"].contains(key))
+        << key;
 
   Reply r = Call(*client_, "GET", "/api/v1/runs/" + std::to_string(run));
   EXPECT_EQ(r.body["status"], "succeeded");
@@ -291,8 +291,9 @@ TEST_F(ServerTest, TrainThenEvaluateThenReport) {
   Reply eval_eps = Call(*client_, "GET", "/api/v1/runs/" + std::to_string(eval_run) + "/episodes");
   ASSERT_EQ(eval_eps.body["episodes"].size(), 6u * 3u);  // 6 agents x 3 episodes
   const int64_t first = eval_eps.body["episodes"][0]["idx"];
-  Reply traj = Call(*client_, "GET", "/api/v1/runs/" + std::to_string(eval_run) +
-                                         "/trajectory?episode=" + std::to_string(first));
+  Reply traj = Call(
+      *client_, "GET",
+      "/api/v1/runs/" + std::to_string(eval_run) + "/trajectory?episode=" + std::to_string(first));
   ASSERT_EQ(traj.status, 200) << traj.text;
   EXPECT_GT(traj.body["steps"].size(), 0u);
   EXPECT_EQ(traj.body["steps"][0].size(), 7u);  // t, x, y, lasers, action, alpha, rtv

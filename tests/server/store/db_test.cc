@@ -181,6 +181,37 @@ TEST(Db, NestedTransactionRunsInsideTheOuterOne) {
   EXPECT_EQ(AsInt(rows->at(0)[0]), 0);
 }
 
+TEST(Db, BulkTransactionSuspendsForeignKeysOnlyWhileItRuns) {
+  std::unique_ptr<Db> db = MustOpen(":memory:");
+  ASSERT_NE(db, nullptr);
+  ASSERT_OK(
+      db->Exec("CREATE TABLE p (id INTEGER PRIMARY KEY);"
+               "CREATE TABLE c (p INTEGER REFERENCES p(id));"));
+  auto foreign_keys = [&db]() {
+    StatusOr<std::vector<DbRow>> rows = db->Query("PRAGMA foreign_keys");
+    return rows.ok() ? AsInt(rows->at(0)[0]) : -1;
+  };
+  int64_t inside = -1;
+  ASSERT_OK(db->BulkTransaction([&](Db* tx) {
+    inside = foreign_keys();
+    return tx->Run("INSERT INTO c VALUES (1)").status();  // unchecked here
+  }));
+  EXPECT_EQ(inside, 0);
+  EXPECT_EQ(foreign_keys(), 1);
+  EXPECT_EQ(db->BulkTransaction([](Db*) { return Status::Internal("x"); }).code(),
+            StatusCode::kInternal);
+  EXPECT_EQ(foreign_keys(), 1);  // restored after a failure too
+  EXPECT_EQ(db->Run("INSERT INTO c VALUES (2)").status().code(), StatusCode::kFailedPrecondition);
+  // Nested in a plain transaction the checks stay on.
+  ASSERT_OK(db->Transaction([&](Db* tx) {
+    return tx->BulkTransaction([&](Db*) {
+      inside = foreign_keys();
+      return Status::Ok();
+    });
+  }));
+  EXPECT_EQ(inside, 1);
+}
+
 TEST(Db, WritesAreVisibleToASecondConnection) {
   TempDir dir;
   std::unique_ptr<Db> writer = MustOpen(dir.File("shared.db"));

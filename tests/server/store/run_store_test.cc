@@ -483,6 +483,54 @@ TEST_F(RunStoreTest, EvaluationEventsFillEpisodesTrajectoriesAndRows) {
   EXPECT_EQ(json::parse(store_->Episodes(run, 1, 0)->at(0))["return"], 99.0);
 }
 
+TEST_F(RunStoreTest, OnlyTopLevelNumbersBecomeMetrics) {
+  const int64_t run = NewRun();
+  const std::string data =
+      R"({"episode": 4, "loss": 1.0, "nested": {"loss": 9, "deep": [1, {"x": 2}]},
+          "list": [3, 4], "ok": true, "note": "7", "none": null, "big": 18446744073709551615,
+          "loss": 2.5})";  // a repeated key: the last one counts
+  ASSERT_OK(store_->AppendEvents(run, {{1, "episode", 0.0, data}}));
+  StatusOr<std::vector<std::string>> keys = store_->MetricKeys(run);
+  ASSERT_OK(keys.status());
+  EXPECT_EQ(*keys, (std::vector<std::string>{"big", "loss"}));
+  StatusOr<std::vector<MetricPoint>> loss = store_->Metrics(run, "loss", 0, 10);
+  ASSERT_OK(loss.status());
+  ASSERT_EQ(loss->size(), 1u);
+  EXPECT_EQ(loss->at(0).step, 4);
+  EXPECT_EQ(loss->at(0).value, 2.5);
+  // The stored texts are the event's own.
+  EXPECT_EQ(store_->EventsSince(run, 0, 10)->at(0).data_json, data);
+  EXPECT_EQ(json::parse(store_->Episodes(run, 1, 0)->at(0))["nested"]["deep"][1]["x"], 2);
+  // After the batch, foreign keys are enforced again.
+  EXPECT_EQ(
+      db_->Run("INSERT INTO events (run_id, seq, type, t, data) VALUES (999, 1, 'x', 0, '{}')")
+          .status()
+          .code(),
+      StatusCode::kFailedPrecondition);
+}
+
+TEST_F(RunStoreTest, RepeatedEpisodesReplaceTheirRows) {
+  const int64_t run = NewRun();
+  ASSERT_OK(store_->AppendEvents(run, {Event(1, "episode", TrainEpisode(1, 1.0, 0.1)),
+                                       Event(2, "episode", TrainEpisode(2, 2.0, 0.2)),
+                                       Event(3, "episode", TrainEpisode(3, 3.0, 0.3))}));
+  // A resumed job starts again from episode 2; one batch even repeats an episode.
+  ASSERT_OK(store_->AppendEvents(run, {Event(4, "episode", TrainEpisode(2, 20.0, 2.0)),
+                                       Event(5, "episode", TrainEpisode(3, 30.0, 3.0)),
+                                       Event(6, "episode", TrainEpisode(4, 40.0, 4.0)),
+                                       Event(7, "episode", TrainEpisode(4, 41.0, 4.1))}));
+  EXPECT_EQ(Count("episodes"), 4);
+  StatusOr<std::vector<MetricPoint>> loss = store_->Metrics(run, "loss", 0, 100);
+  ASSERT_OK(loss.status());
+  ASSERT_EQ(loss->size(), 4u);
+  EXPECT_DOUBLE_EQ(loss->at(0).value, 0.1);
+  EXPECT_DOUBLE_EQ(loss->at(1).value, 2.0);
+  EXPECT_DOUBLE_EQ(loss->at(2).value, 3.0);
+  EXPECT_DOUBLE_EQ(loss->at(3).value, 4.1);
+  EXPECT_EQ(json::parse(store_->Episodes(run, 10, 0)->at(3))["return"], 41.0);
+  EXPECT_EQ(Count("events"), 7);
+}
+
 TEST_F(RunStoreTest, TrainingTrajectoryIsKeyedByEpisode) {
   const int64_t run = NewRun();
   const json steps = json::array({json{{"x", 1.0}, {"y", 2.0}}, json{{"x", 1.5}, {"y", 2.5}}});
@@ -513,6 +561,13 @@ TEST_F(RunStoreTest, OneBadEventWritesNothingOfItsBatch) {
       {{3, "trajectory", 0.0, R"({"episode": 1, "steps": 5})"}, "events[1].data.steps"},
       {{3, "trajectory", 0.0, R"({"agent": "iqn", "n_obs": 2, "episode": 9, "steps": []})"},
        "events[1].data.episode"},  // no such evaluation episode
+      {{3, "episode", 0.0, "5"}, "events[1].data"},
+      {{3, "log", 0.0, "[]"}, "events[1].data"},
+      {{3, "log", 0.0, "{\"a\": }"}, "events[1].data"},
+      {{3, "episode", 0.0, R"({"episode": 2} trailing)"}, "events[1].data"},
+      {{3, "episode", 0.0, R"({"episode": 18446744073709551615})"}, "events[1].data.episode"},
+      {{3, "eval_episode", 0.0, R"({"agent": "", "n_obs": 2, "episode": 1})"},
+       "events[1].data.agent"},
       {{3, "", 0.0, "{}"}, "events[1].type"},
       {{2, "log", 0.0, "{}"}, "events[1].seq"},  // not above the batch's previous seq
   };

@@ -86,8 +86,8 @@ class Trainer {
   int64_t frames_ = 0;
   int64_t next_checkpoint_frames_ = 0;
   int64_t last_checkpoint_frames_ = -1;  // frames of the last periodic checkpoint of this Run()
-  double wall_time_s_ = 0.0;  // accumulated over finished runs
-  double run_start_s_ = 0.0;  // > 0 while Run() is active
+  double wall_time_s_ = 0.0;             // accumulated over finished runs
+  double run_start_s_ = 0.0;             // > 0 while Run() is active
   int64_t nan_losses_ = 0;
 };
 
