@@ -1,6 +1,9 @@
 // The /api/v1 route table: parse -> call -> format, nothing else. Every resource has one path.
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -79,11 +82,34 @@ void Ok(HttpResponse* res, const json& body, int status = 200) {
   WriteJson(res, status, body.dump());
 }
 
+// Recent GET /runs answers keyed by their query, valid while the store's version is unchanged:
+// dashboards and CI poll the same listing far more often than runs change.
+class RunsListCache {
+ public:
+  bool Get(const std::string& key, uint64_t version, std::string* body) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = entries_.find(key);
+    if (it == entries_.end() || it->second.first != version) return false;
+    *body = it->second.second;
+    return true;
+  }
+  void Put(const std::string& key, uint64_t version, const std::string& body) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (entries_.size() >= 64) entries_.clear();  // a handful of distinct queries is the norm
+    entries_[key] = {version, body};
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, std::pair<uint64_t, std::string>> entries_;
+};
+
 }  // namespace
 
 std::vector<Route> ApiRoutes(ServerApp* app) {
   RunStore* store = app->store();
   std::vector<Route> routes;
+  auto runs_cache = std::make_shared<RunsListCache>();
   auto add = [&](const char* method, const char* pattern, bool mutating, const char* summary,
                  HttpHandler h) {
     routes.push_back({method, pattern, std::move(h), mutating, summary});
@@ -157,7 +183,7 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
       });
 
   add("GET", "/api/v1/runs", false, "List runs (filter by kind, status, name; paging)",
-      [store](const HttpRequest& req, HttpResponse* res) {
+      [store, runs_cache](const HttpRequest& req, HttpResponse* res) {
         RunQuery q;
         q.kind = req.Query("kind");
         q.status = req.Query("status");
@@ -177,6 +203,13 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
         if (!QueryInt(req, "offset", 0, 1000000000, 0, &offset, res)) return;
         q.limit = static_cast<int>(limit);
         q.offset = static_cast<int>(offset);
+        // Read the version before the listing: a change committed meanwhile bumps it past this
+        // entry, so a cached answer is never older than the version it is served for.
+        const uint64_t version = store->version();
+        const std::string key = q.kind + '\n' + q.status + '\n' + q.name + '\n' +
+                                std::to_string(limit) + '\n' + std::to_string(offset);
+        std::string cached;
+        if (runs_cache->Get(key, version, &cached)) return WriteJson(res, 200, cached);
         auto runs = store->ListRuns(q);
         if (!runs.ok()) return WriteStatus(res, runs.status());
         std::string body = "{\"runs\":[";
@@ -187,6 +220,7 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
         body += "],\"total\":" + std::to_string(runs->second) +
                 ",\"limit\":" + std::to_string(limit) + ",\"offset\":" + std::to_string(offset) +
                 "}";
+        runs_cache->Put(key, version, body);
         WriteJson(res, 200, body);
       });
   add("GET", "/api/v1/runs/{id}", false, "One run: config, status, summary",

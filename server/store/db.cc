@@ -276,6 +276,24 @@ Status Db::Transaction(const std::function<Status(Db*)>& body) {
   return status;
 }
 
+Status Db::ReadTransaction(const std::function<Status(Db*)>& body) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  if (in_transaction_) return body(this);
+  ENGINE_RETURN_IF_ERROR(Exec("BEGIN DEFERRED"));
+  in_transaction_ = true;
+  Status status;
+  try {
+    status = body(this);
+  } catch (const std::exception& e) {
+    status = Status::Internal(std::string("exception in read transaction: ") + e.what());
+  }
+  // Nothing was written: ending it cannot lose data, only release the snapshot.
+  const Status ended = Exec("COMMIT");
+  if (!ended.ok()) RollbackLocked();
+  in_transaction_ = false;
+  return status.ok() ? ended : status;
+}
+
 Status Db::BulkTransaction(const std::function<Status(Db*)>& body) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   if (in_transaction_) return body(this);  // the pragma is a no-op inside a transaction

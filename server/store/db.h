@@ -57,6 +57,10 @@ class Db {
   // COMMIT): SQLite then skips a parent lookup per row, and a statement inserting many rows needs
   // no statement journal. Inside another transaction it is just Transaction.
   engine::Status BulkTransaction(const std::function<engine::Status(Db*)>& body);
+  // Runs `body` as one read transaction (BEGIN DEFERRED: no write lock, a consistent snapshot),
+  // under the Db's mutex. For several reads that must describe the same moment (a page and its
+  // total). Inside another transaction it just runs the body.
+  engine::Status ReadTransaction(const std::function<engine::Status(Db*)>& body);
   int64_t LastInsertId();
   const std::string& path() const { return path_; }
 

@@ -165,6 +165,7 @@ StatusOr<std::pair<int64_t, int64_t>> RunStore::CreateRun(const std::string& kin
                                                           const std::string& name,
                                                           const std::string& config_json,
                                                           std::optional<int64_t> parent_run) {
+  const VersionBump bump{&version_};
   if (!ValidKind(kind)) return Status::InvalidArgument("kind", "must be train, eval or flight");
   json config;
   ENGINE_RETURN_IF_ERROR(ParseObject(config_json, "config_json", &config));
@@ -192,6 +193,7 @@ StatusOr<std::pair<int64_t, int64_t>> RunStore::CreateRun(const std::string& kin
 }
 
 StatusOr<int64_t> RunStore::CreateJob(int64_t run_id, bool resume) {
+  const VersionBump bump{&version_};
   int64_t job_id = 0;
   Status status = db_->Transaction([&](Db* tx) -> Status {
     ENGINE_RETURN_IF_ERROR(RequireRun(tx, run_id));
@@ -252,8 +254,8 @@ StatusOr<std::pair<std::vector<RunRecord>, int64_t>> RunStore::ListRuns(const Ru
                                " ORDER BY id DESC LIMIT ?" + std::to_string(params.size() + 1) +
                                " OFFSET ?" + std::to_string(params.size() + 2);
   std::pair<std::vector<RunRecord>, int64_t> result;
-  // One transaction: the page and the total describe the same moment.
-  Status status = db_->Transaction([&](Db* tx) -> Status {
+  // One read transaction: the page and the total describe the same moment.
+  Status status = db_->ReadTransaction([&](Db* tx) -> Status {
     StatusOr<std::vector<DbRow>> rows = tx->Query(list_sql, page_params);
     if (!rows.ok()) return rows.status();
     for (const DbRow& r : *rows) result.first.push_back(RunFromRow(r));
@@ -285,6 +287,7 @@ StatusOr<std::vector<JobRecord>> RunStore::ListJobs(int limit) {
 }
 
 Status RunStore::DeleteRun(int64_t id) {
+  const VersionBump bump{&version_};
   StatusOr<int64_t> changed = db_->Run("DELETE FROM runs WHERE id = ?1", {id});
   if (!changed.ok()) return changed.status();
   if (*changed == 0) return Status::NotFound("run " + std::to_string(id) + " not found");
@@ -292,6 +295,7 @@ Status RunStore::DeleteRun(int64_t id) {
 }
 
 Status RunStore::MarkJobRunning(int64_t job_id, int64_t pid) {
+  const VersionBump bump{&version_};
   return db_->Transaction([&](Db* tx) -> Status {
     StatusOr<JobRecord> job = GetJob(job_id);
     if (!job.ok()) return job.status();
@@ -314,6 +318,7 @@ Status RunStore::MarkJobRunning(int64_t job_id, int64_t pid) {
 
 Status RunStore::FinishJob(int64_t job_id, const std::string& status,
                            std::optional<int64_t> exit_code, const std::string& error) {
+  const VersionBump bump{&version_};
   if (!FinishedStatus(status)) {
     return Status::InvalidArgument("status", "must be succeeded, failed, cancelled or interrupted");
   }
@@ -337,6 +342,7 @@ Status RunStore::FinishJob(int64_t job_id, const std::string& status,
 }
 
 Status RunStore::SetRunOutcome(int64_t run_id, const std::string& outcome) {
+  const VersionBump bump{&version_};
   if (!ValidOutcome(outcome)) {
     return Status::InvalidArgument("outcome",
                                    "must be reached, landed, collision, timeout or aborted");
@@ -349,6 +355,7 @@ Status RunStore::SetRunOutcome(int64_t run_id, const std::string& outcome) {
 }
 
 Status RunStore::SetRunProgress(int64_t run_id, double progress, const std::string& summary_json) {
+  const VersionBump bump{&version_};
   if (!std::isfinite(progress) || progress < 0.0 || progress > 1.0) {
     return Status::InvalidArgument("progress", "must be in [0, 1]");
   }
@@ -363,6 +370,7 @@ Status RunStore::SetRunProgress(int64_t run_id, double progress, const std::stri
 }
 
 StatusOr<std::vector<int64_t>> RunStore::MarkInterrupted(const std::string& reason) {
+  const VersionBump bump{&version_};
   std::vector<int64_t> run_ids;
   Status status = db_->Transaction([&](Db* tx) -> Status {
     const std::string live =

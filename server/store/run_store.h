@@ -3,6 +3,7 @@
 // transaction, so a crash never leaves half a run behind. Thread-safe (Db serialises).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -151,8 +152,19 @@ class RunStore {
                                            const std::string& data_json);
   engine::StatusOr<std::vector<StoredEvent>> JobEventsSince(int64_t since_seq, int limit);
 
+  // Grows after every change to runs or jobs, once that change is committed: a cheap validity key
+  // for cached listings (a listing computed after reading version v is never newer than v's data
+  // requires, and never older).
+  uint64_t version() const { return version_.load(std::memory_order_acquire); }
+
  private:
+  // Bumps the version when a mutating call returns (after its transaction committed).
+  struct VersionBump {
+    std::atomic<uint64_t>* version;
+    ~VersionBump() { version->fetch_add(1, std::memory_order_acq_rel); }
+  };
   Db* db_;
+  std::atomic<uint64_t> version_{0};
 };
 
 // "2024-05-01T12:34:56.789Z": the current UTC time with milliseconds.

@@ -307,7 +307,9 @@ TEST_F(ServerTest, TrainThenEvaluateThenReport) {
   ASSERT_EQ(cmp.status, 200);
   EXPECT_EQ(cmp.body["runs"].size(), 2u);
   // A finished run can be deleted; then it is gone.
+  const int64_t listed = RunCount();  // the listing is cached: it must notice the delete
   EXPECT_EQ(Call(*client_, "DELETE", "/api/v1/runs/" + std::to_string(eval_run)).status, 200);
+  EXPECT_EQ(RunCount(), listed - 1);
   EXPECT_EQ(Call(*client_, "GET", "/api/v1/runs/" + std::to_string(eval_run)).status, 404);
 }
 

@@ -163,6 +163,33 @@ TEST(Db, TransactionCommitsOrRollsBack) {
   EXPECT_OK(db->Transaction([](Db* tx) { return tx->Run("INSERT INTO t VALUES (4)").status(); }));
 }
 
+TEST(Db, ReadTransactionSeesOneSnapshotAndTakesNoWriteLock) {
+  TempDir dir;
+  std::unique_ptr<Db> db = MustOpen(dir.File("read.db"));
+  std::unique_ptr<Db> writer = MustOpen(dir.File("read.db"));
+  ASSERT_NE(db, nullptr);
+  ASSERT_NE(writer, nullptr);
+  ASSERT_OK(db->Exec("CREATE TABLE t (x INTEGER)"));
+  ASSERT_OK(db->Run("INSERT INTO t VALUES (1)").status());
+  int64_t first = -1, second = -1;
+  Status status = db->ReadTransaction([&](Db* tx) -> Status {
+    first = AsInt(tx->Query("SELECT COUNT(*) FROM t")->at(0)[0]);
+    // Another connection commits meanwhile: it is not blocked (no write lock held here), and
+    // this transaction keeps seeing its snapshot.
+    ENGINE_RETURN_IF_ERROR(writer->Run("INSERT INTO t VALUES (2)").status());
+    second = AsInt(tx->Query("SELECT COUNT(*) FROM t")->at(0)[0]);
+    return Status::Ok();
+  });
+  ASSERT_OK(status);
+  EXPECT_EQ(first, 1);
+  EXPECT_EQ(second, 1);
+  EXPECT_EQ(AsInt(db->Query("SELECT COUNT(*) FROM t")->at(0)[0]), 2);  // the snapshot ended
+  // A failing body reports its error and leaves the Db usable.
+  EXPECT_EQ(db->ReadTransaction([](Db*) { return Status::Internal("boom"); }).code(),
+            StatusCode::kInternal);
+  EXPECT_OK(db->Run("INSERT INTO t VALUES (3)").status());
+}
+
 TEST(Db, NestedTransactionRunsInsideTheOuterOne) {
   TempDir dir;
   std::unique_ptr<Db> db = MustOpen(dir.File("nested.db"));

@@ -111,6 +111,28 @@ TEST_F(RunStoreTest, CreateAndGetRunAndJob) {
   EXPECT_GT(jobs->at(0).id, jobs->at(1).id);  // newest first
 }
 
+TEST_F(RunStoreTest, VersionGrowsWithEveryChangeToRunsOrJobs) {
+  uint64_t v = store_->version();
+  int64_t job = 0;
+  const int64_t run = NewRun("train", "v", &job);
+  EXPECT_GT(store_->version(), v);
+  v = store_->version();
+  ASSERT_OK(store_->MarkJobRunning(job, 1));
+  EXPECT_GT(store_->version(), v);
+  v = store_->version();
+  ASSERT_OK(store_->SetRunProgress(run, 0.5, "{}"));
+  EXPECT_GT(store_->version(), v);
+  v = store_->version();
+  ASSERT_OK(store_->ListRuns(RunQuery{}).status());  // reads leave it alone
+  ASSERT_OK(store_->GetRun(run).status());
+  EXPECT_EQ(store_->version(), v);
+  ASSERT_OK(store_->FinishJob(job, "succeeded", 0, ""));
+  EXPECT_GT(store_->version(), v);
+  v = store_->version();
+  ASSERT_OK(store_->DeleteRun(run));
+  EXPECT_GT(store_->version(), v);
+}
+
 TEST_F(RunStoreTest, ListRunsFiltersPagesAndCounts) {
   for (int i = 0; i < 7; ++i) NewRun("train", "alpha " + std::to_string(i));
   for (int i = 0; i < 3; ++i) NewRun("eval", "beta " + std::to_string(i));
