@@ -23,8 +23,8 @@ struct JobLaunch {
 };
 
 struct JobRunnerOptions {
-  std::string binary;             // path of the artiqn executable
-  std::string work_dir;           // per-job folders live here
+  std::string binary;    // path of the artiqn executable
+  std::string work_dir;  // per-job folders live here
   int max_jobs = 1;
   double heartbeat_timeout_s = 30.0;
   double cancel_grace_s = 10.0;

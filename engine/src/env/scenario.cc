@@ -7,10 +7,11 @@
 namespace engine {
 namespace {
 
-// Goal boxes. kBox's comes from the EnvConfig (the reference's by default); kDistance's box is where the goal is drawn from by
-// rejection until its distance to the fixed start is in [goal_dist_min_m, goal_dist_max_m]. Both
-// lie above y = 2 m while random obstacles end below y = 1.5 + 0.8 / 2 = 1.9 m, so with the
-// EnvConfig obstacle ranges no obstacle ever covers the goal (as in the reference).
+// Goal boxes. kBox's comes from the EnvConfig (the reference's by default); kDistance's box is
+// where the goal is drawn from by rejection until its distance to the fixed start is in
+// [goal_dist_min_m, goal_dist_max_m]. Both lie above y = 2 m while random obstacles end below y
+// = 1.5 + 0.8 / 2 = 1.9 m, so with the EnvConfig obstacle ranges no obstacle ever covers the goal
+// (as in the reference).
 constexpr float kDistanceGoalXMin_m = -3.0f, kDistanceGoalXMax_m = 3.0f;
 constexpr float kDistanceGoalYMin_m = 2.0f, kDistanceGoalYMax_m = 3.5f;
 

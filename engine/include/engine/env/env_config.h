@@ -58,7 +58,8 @@ struct EnvConfig {
   float obs_height_min_m = 0.2f, obs_height_max_m = 0.8f;
   float obs_cx_min_m = -3.5f, obs_cx_max_m = 3.5f;
   float obs_cy_min_m = -3.0f, obs_cy_max_m = 1.5f;
-  // Curriculum: stage 1 draws n_obs in [0, stage1_max_obs], stage 2 in [stage2_min_obs, stage2_max_obs].
+  // Curriculum: stage 1 draws n_obs in [0, stage1_max_obs], stage 2 in [stage2_min_obs,
+  // stage2_max_obs].
   int stage1_max_obs = 5;
   int stage2_min_obs = 6;
   int stage2_max_obs = 12;
