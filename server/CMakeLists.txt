@@ -5,6 +5,13 @@ add_subdirectory(store)
 add_subdirectory(ws)
 add_subdirectory(jobs)
 
+# Live flights: the 10 Hz session with its safety paths, the flight config and its JSON.
+file(GLOB flight_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/flight/*.cc)
+add_library(artiqn_flight STATIC ${flight_srcs})
+target_include_directories(artiqn_flight PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(artiqn_flight PUBLIC engine hw nlohmann_json::nlohmann_json
+                                    PRIVATE artiqn_flags)
+
 # Server core. httplib is linked through pkg-config only: its .pc carries the OpenSSL/zlib/brotli
 # defines the compiled library was built with (build-notes).
 find_package(PkgConfig REQUIRED)
@@ -18,7 +25,7 @@ file(GLOB server_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cc
 add_library(artiqn_server STATIC ${server_srcs} ${CMAKE_CURRENT_BINARY_DIR}/openapi_doc.cc)
 target_include_directories(artiqn_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(artiqn_server PRIVATE ARTIQN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_link_libraries(artiqn_server PUBLIC artiqn_store artiqn_ws artiqn_jobs engine
+target_link_libraries(artiqn_server PUBLIC artiqn_store artiqn_ws artiqn_jobs artiqn_flight engine
                                     PRIVATE PkgConfig::HTTPLIB artiqn_flags)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)

@@ -4,6 +4,7 @@
 #include <regex>
 
 #include "engine/rl/config_json.h"
+#include "flight/flight_config.h"
 
 namespace server {
 namespace {
@@ -96,6 +97,19 @@ engine::StatusOr<json> ValidateEval(const json& config, JobRequest* out) {
   return norm;
 }
 
+engine::StatusOr<json> ValidateFlight(const json& config, JobRequest* out) {
+  if (!config.contains("model"))
+    return Bad("config.model", "is required (a run id or models/FILE)");
+  auto ref = ParseModelRef(config["model"], "config.model");
+  if (!ref.ok()) return ref.status();
+  out->model = *ref;
+  json rest = config;
+  rest.erase("model");
+  engine::StatusOr<flight::FlightJobConfig> parsed = flight::ParseFlightJobConfig(rest, "config.");
+  if (!parsed.ok()) return parsed.status();
+  return config;
+}
+
 }  // namespace
 
 engine::StatusOr<std::vector<Threshold>> ParseThresholds(const json& config) {
@@ -184,8 +198,9 @@ engine::StatusOr<JobRequest> ParseJobRequest(const std::string& body) {
     if (!norm.ok()) return norm.status();
     req.config = *norm;
   } else {
-    return Status::FailedPrecondition(
-        "flight jobs need the drone layer, which this build does not have yet");
+    engine::StatusOr<json> norm = ValidateFlight(config, &req);
+    if (!norm.ok()) return norm.status();
+    req.config = *norm;
   }
   return req;
 }
@@ -200,6 +215,13 @@ json EvalWorkerConfig(const JobRequest& request, const std::string& iqn_path,
   if (request.config.contains("eta")) c["eta"] = request.config["eta"];
   if (!iqn_path.empty()) c["iqn_model"] = iqn_path;
   if (!dqn_path.empty()) c["dqn_model"] = dqn_path;
+  return c;
+}
+
+json FlightWorkerConfig(const JobRequest& request, const std::string& model_path) {
+  json c = request.config;
+  c.erase("model");
+  c["model_path"] = model_path;
   return c;
 }
 

@@ -35,6 +35,8 @@ struct JobRequest {
   nlohmann::json config;  // normalised (validated) config, stored with the run
   // eval only:
   ModelRef iqn, dqn;
+  // flight only:
+  ModelRef model;
   std::vector<Threshold> thresholds;
 };
 
@@ -42,6 +44,8 @@ engine::StatusOr<JobRequest> ParseJobRequest(const std::string& body);
 // The eval config as the run-job worker reads it, with model paths filled in.
 nlohmann::json EvalWorkerConfig(const JobRequest& request, const std::string& iqn_path,
                                 const std::string& dqn_path);
+// The flight config as the run-job worker reads it: "model" replaced by "model_path".
+nlohmann::json FlightWorkerConfig(const JobRequest& request, const std::string& model_path);
 engine::StatusOr<std::vector<Threshold>> ParseThresholds(const nlohmann::json& config);
 
 }  // namespace server

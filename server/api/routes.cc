@@ -118,14 +118,7 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
   add("POST", "/api/v1/jobs", true, "Launch a train, eval or flight job",
       [app](const HttpRequest& req, HttpResponse* res) {
         engine::StatusOr<JobRequest> request = ParseJobRequest(req.body);
-        if (!request.ok()) {
-          // A flight needs hardware support this build lacks: the request is valid but cannot run.
-          if (request.status().code() == engine::StatusCode::kFailedPrecondition) {
-            WriteError(res, 422, "unprocessable", request.status().message(), "kind");
-            return;
-          }
-          return WriteStatus(res, request.status());
-        }
+        if (!request.ok()) return WriteStatus(res, request.status());
         engine::StatusOr<std::pair<int64_t, int64_t>> ids = app->Launch(*request);
         if (!ids.ok()) return WriteStatus(res, ids.status());
         Ok(res, {{"id", ids->first}, {"run_id", ids->second}, {"status", "queued"}}, 201);
@@ -173,10 +166,21 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
         if (cmd.is_discarded() || !cmd.is_object() || !cmd.contains("op") || !cmd["op"].is_string())
           return WriteError(res, 400, "invalid_argument",
                             "body must be {\"op\": ..., \"value\": ...}", "op");
-        static const char* kOps[] = {"land", "estop", "set_alpha", "set_eta", "resume_art"};
+        static const char* kOps[] = {"land",    "estop",      "set_alpha",
+                                     "set_eta", "resume_art", "keepalive"};
         const std::string op = cmd["op"];
         if (std::find(std::begin(kOps), std::end(kOps), op) == std::end(kOps))
           return WriteError(res, 400, "invalid_argument", "unknown op \"" + op + "\"", "op");
+        if (op == "set_alpha" || op == "set_eta") {
+          const double lo = op == "set_alpha" ? 0.01 : 0.0, hi = op == "set_alpha" ? 1.0 : 100.0;
+          if (!cmd.contains("value") || !cmd["value"].is_number() ||
+              !std::isfinite(cmd["value"].get<double>()) || cmd["value"].get<double>() < lo ||
+              cmd["value"].get<double>() > hi)
+            return WriteError(res, 400, "invalid_argument",
+                              op + " needs a number value in [" +
+                                  (op == "set_alpha" ? "0.01, 1" : "0, 100") + "]",
+                              "value");
+        }
         const Status s = app->Command(id, cmd);
         if (!s.ok()) return WriteStatus(res, s);
         Ok(res, {{"id", id}, {"accepted", op}}, 202);

@@ -170,9 +170,9 @@ engine::Status ServerApp::Submit(int64_t job_id, int64_t run_id, const json& spe
 engine::StatusOr<std::pair<int64_t, int64_t>> ServerApp::Launch(const JobRequest& request) {
   const std::string name = request.name.empty() ? request.kind : request.name;
   // Models are resolved before anything is stored: a bad reference leaves no run behind.
-  if (request.kind == "eval") {
-    for (const auto& [ref, field] :
-         {std::pair{&request.iqn, "iqn"}, std::pair{&request.dqn, "dqn"}}) {
+  if (request.kind == "eval" || request.kind == "flight") {
+    for (const auto& [ref, field] : {std::pair{&request.iqn, "iqn"}, std::pair{&request.dqn, "dqn"},
+                                     std::pair{&request.model, "model"}}) {
       if (ref->run_id > 0 && !store_->GetModel(ref->run_id).ok())
         return engine::Status::InvalidArgument(
             std::string("config.") + field,
@@ -202,6 +202,13 @@ engine::StatusOr<std::pair<int64_t, int64_t>> ServerApp::Launch(const JobRequest
   if (request.kind == "train") {
     spec["config"] = request.config;
     state.total_frames = request.config.value("frames", int64_t{0});
+  } else if (request.kind == "flight") {
+    engine::StatusOr<std::string> model = MaterialiseModel(request.model, dir, "model");
+    if (!model.ok()) {
+      (void)store_->FinishJob(job_id, "failed", std::nullopt, model.status().message());
+      return model.status();
+    }
+    spec["config"] = FlightWorkerConfig(request, *model);
   } else {
     engine::StatusOr<std::string> iqn = MaterialiseModel(request.iqn, dir, "iqn");
     engine::StatusOr<std::string> dqn = MaterialiseModel(request.dqn, dir, "dqn");
@@ -351,6 +358,11 @@ void ServerApp::OnLine(int64_t job_id, const std::string& line) {
       }
     }
     e.erase("path");
+  }
+  if (type == "done" && state.kind == "flight" && e.contains("outcome") &&
+      e["outcome"].is_string()) {
+    (void)store_->SetRunOutcome(run_id, e["outcome"].get<std::string>());
+    (void)store_->SetRunProgress(run_id, 1.0, e.dump());
   }
   if (type == "episode" && state.total_frames > 0) {
     const double progress = std::min(1.0, e.value("frames", 0.0) / state.total_frames);

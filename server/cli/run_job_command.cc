@@ -28,7 +28,8 @@
 //          {"type":"done","status":"succeeded"|"cancelled","frames","episodes","wall_time_s"}
 //   eval:  {"type":"eval_episode", ...EpisodeJson} per finished episode (completion order);
 //          with trace, then per episode in result order {"type":"trajectory","agent","n_obs",
-//          "episode","steps":[{"t","x","y","lasers","action","alpha","rtv"}...]};
+//          "episode","world":{map
+//          JSON},"steps":[{"t","x","y","lasers","action","alpha","rtv"}...]};
 //          {"type":"eval_row", ...EvalRowJson} per row; {"type":"done","status":"succeeded"}
 //   {"type":"warning","message"}                     e.g. an unknown command
 //   {"type":"error","message","field"}               just before exiting 1 or 2
@@ -61,10 +62,13 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/flight_job.h"
+#include "cli/job_io.h"
 #include "cli/json_out.h"
 #include "cli/stop_signal.h"
 #include "engine/blob.h"
 #include "engine/env/env_config.h"
+#include "engine/env/scenario.h"
 #include "engine/rl/config_json.h"
 #include "engine/rl/evaluator.h"
 #include "engine/rl/model.h"
@@ -76,177 +80,6 @@ namespace {
 using nlohmann::json;
 
 constexpr size_t kMaxSpecBytes = size_t{16} << 20;
-constexpr size_t kMaxCommandBytes = size_t{1} << 20;
-
-// The one writer of the event stream.
-class EventWriter {
- public:
-  // Keeps a private copy of fd 1 for events and points fd 1 at stderr.
-  bool Open() {
-    fd_ = fcntl(1, F_DUPFD_CLOEXEC, 3);
-    if (fd_ < 0) return false;
-    std::cout.flush();
-    return dup2(2, 1) >= 0;
-  }
-
-  void Write(const json& event) {
-    std::lock_guard<std::mutex> lock(mu_);
-    WriteLocked(event);
-  }
-
-  // Writes the last event and ends the process at once, still holding the lock so no other
-  // thread writes after it.
-  [[noreturn]] void WriteAndExit(const json& event, int exit_code) {
-    mu_.lock();
-    WriteLocked(event);
-    std::fflush(nullptr);
-    _exit(exit_code);
-  }
-
- private:
-  void WriteLocked(const json& event) {
-    const std::string line = event.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
-    size_t written = 0;
-    while (written < line.size()) {
-      const ssize_t n = ::write(fd_, line.data() + written, line.size() - written);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) return;  // the reader is gone; nothing sensible is left to do
-      written += static_cast<size_t>(n);
-    }
-  }
-
-  std::mutex mu_;
-  int fd_ = -1;
-};
-
-double UnixSeconds() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-// Writes {"type":"heartbeat"} every period_s until destroyed.
-class Heartbeat {
- public:
-  Heartbeat(EventWriter* out, double period_s)
-      : thread_([this, out, period_s] {
-          const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-              std::chrono::duration<double>(period_s));
-          std::unique_lock<std::mutex> lock(mu_);
-          while (!cv_.wait_for(lock, period, [this] { return stop_; })) {
-            out->Write({{"type", "heartbeat"}, {"t", UnixSeconds()}});
-          }
-        }) {}
-  ~Heartbeat() {
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      stop_ = true;
-    }
-    cv_.notify_all();
-    thread_.join();
-  }
-
- private:
-  std::mutex mu_;
-  std::condition_variable cv_;
-  bool stop_ = false;
-  std::thread thread_;  // last: starts after the members it uses exist
-};
-
-// Reads JSON-line commands from stdin until destroyed (or EOF).
-class CommandReader {
- public:
-  CommandReader(EventWriter* out, std::atomic<bool>* cancel)
-      : out_(out), cancel_(cancel), thread_([this] { Loop(); }) {}
-  ~CommandReader() {
-    stop_ = true;
-    thread_.join();
-  }
-
- private:
-  void Loop() {
-    std::string buffer;
-    char chunk[4096];
-    while (!stop_) {
-      pollfd p{0, POLLIN, 0};
-      const int r = poll(&p, 1, 100);
-      if (r < 0 && errno == EINTR) continue;
-      if (r < 0 || (r > 0 && (p.revents & POLLNVAL))) return;
-      if (r == 0) continue;
-      const ssize_t n = ::read(0, chunk, sizeof(chunk));
-      if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
-      if (n <= 0) return;  // EOF or a broken stdin: no more commands, not a cancel
-      buffer.append(chunk, static_cast<size_t>(n));
-      size_t start = 0;
-      for (size_t pos = buffer.find('\n'); pos != std::string::npos;
-           pos = buffer.find('\n', start)) {
-        Handle(buffer.substr(start, pos - start));
-        start = pos + 1;
-      }
-      buffer.erase(0, start);
-      if (buffer.size() > kMaxCommandBytes) {
-        out_->Write({{"type", "warning"}, {"message", "command line too long; dropped"}});
-        buffer.clear();
-      }
-    }
-  }
-
-  void Handle(const std::string& line) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) return;
-    const json command = json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (!command.is_object() || !command.contains("op") || !command["op"].is_string()) {
-      out_->Write({{"type", "warning"},
-                   {"message", "bad command (want {\"op\": ...}): " + line.substr(0, 200)}});
-      return;
-    }
-    const std::string op = command["op"].get<std::string>();
-    if (op == "cancel") {
-      *cancel_ = true;
-      return;
-    }
-    out_->Write({{"type", "warning"}, {"message", "unknown op \"" + op.substr(0, 100) + "\""}});
-  }
-
-  EventWriter* out_;
-  std::atomic<bool>* cancel_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;  // last: starts after the members it uses exist
-};
-
-// ---- strict field readers ----
-
-engine::Status CheckKeys(const json& object, const std::vector<std::string>& allowed,
-                         const std::string& prefix) {
-  for (auto it = object.begin(); it != object.end(); ++it) {
-    if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end())
-      return engine::Status::InvalidArgument(prefix + it.key(), "unknown key");
-  }
-  return engine::Status::Ok();
-}
-
-engine::Status ReadInt(const json& object, const std::string& key, const std::string& prefix,
-                       int64_t lo, int64_t hi, int64_t* out) {
-  if (!object.contains(key)) return engine::Status::Ok();
-  const json& v = object[key];
-  const std::string field = prefix + key;
-  if (!v.is_number_integer()) return engine::Status::InvalidArgument(field, "must be an integer");
-  if (v.is_number_unsigned() && v.get<uint64_t>() > static_cast<uint64_t>(hi))
-    return engine::Status::InvalidArgument(field, "must be at most " + std::to_string(hi));
-  const int64_t value = v.get<int64_t>();
-  if (value < lo || value > hi) {
-    return engine::Status::InvalidArgument(
-        field, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  }
-  *out = value;
-  return engine::Status::Ok();
-}
-
-engine::Status ReadString(const json& object, const std::string& key, const std::string& prefix,
-                          std::string* out) {
-  if (!object.contains(key)) return engine::Status::Ok();
-  if (!object[key].is_string())
-    return engine::Status::InvalidArgument(prefix + key, "must be a string");
-  *out = object[key].get<std::string>();
-  return engine::Status::Ok();
-}
 
 // ---- the spec ----
 
@@ -271,9 +104,9 @@ engine::StatusOr<JobSpec> ParseSpec(const json& doc, const std::string& spec_pat
   ENGINE_RETURN_IF_ERROR(ReadInt(doc, "run_id", "", 0, kMax, &spec.run_id));
   if (!doc.contains("kind")) return engine::Status::InvalidArgument("kind", "is required");
   ENGINE_RETURN_IF_ERROR(ReadString(doc, "kind", "", &spec.kind));
-  if (spec.kind != "train" && spec.kind != "eval") {
-    return engine::Status::InvalidArgument("kind",
-                                           "unknown kind \"" + spec.kind + "\" (train or eval)");
+  if (spec.kind != "train" && spec.kind != "eval" && spec.kind != "flight") {
+    return engine::Status::InvalidArgument(
+        "kind", "unknown kind \"" + spec.kind + "\" (train, eval or flight)");
   }
   if (doc.contains("config")) {
     if (!doc["config"].is_object())
@@ -297,18 +130,6 @@ engine::StatusOr<JobSpec> ParseSpec(const json& doc, const std::string& spec_pat
   }
   return spec;
 }
-
-// The error event, and the same line on stderr (the runner quotes stderr's last line).
-void ReportError(EventWriter* out, const engine::Status& status) {
-  out->Write({{"type", "error"}, {"message", status.ToString()}, {"field", status.field()}});
-  std::cerr << "artiqn run-job: " << status.ToString() << std::endl;
-}
-
-// A stop requested by signal (SIGTERM/SIGINT) or by the cancel command.
-struct StopFlag {
-  std::atomic<bool> command{false};
-  bool requested() const { return command || StopRequested(); }
-};
 
 // ---- train ----
 
@@ -460,6 +281,7 @@ json TrajectoryJson(const engine::EpisodeRecord& e, const std::string& agent) {
           {"agent", agent},
           {"n_obs", e.n_obs},
           {"episode", e.episode},
+          {"world", json::parse(engine::WorldToJson(e.world))},
           {"steps", steps}};
 }
 
@@ -574,9 +396,9 @@ int RunJob(const std::string& spec_path) {
   StopFlag stop;
   Heartbeat heartbeat(&out, spec->heartbeat_s);
   CommandReader commands(&out, &stop.command);
-  const int code =
-      spec->kind == "train" ? RunTrainJob(*spec, &out, stop) : RunEvalJob(*spec, &out, stop);
-  return code;
+  if (spec->kind == "flight")
+    return RunFlightJob(spec->config, spec->out_dir, &out, &stop, &commands);
+  return spec->kind == "train" ? RunTrainJob(*spec, &out, stop) : RunEvalJob(*spec, &out, stop);
 }
 
 }  // namespace

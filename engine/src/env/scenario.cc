@@ -188,6 +188,8 @@ StatusOr<World> MakeWorld(const EnvConfig& config, const ScenarioSpec& spec, Rng
       return MakeUShapeWorld(config);
     case ScenarioKind::kMap:
       return ParseMapJson(spec.map_json);
+    case ScenarioKind::kRoom:
+      return MakeRoomWorld(spec.room);
   }
   return Status::InvalidArgument("kind", "unknown scenario kind");
 }

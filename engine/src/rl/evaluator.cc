@@ -128,6 +128,7 @@ EpisodeRecord RunEpisode(const EnvConfig& env_config, const ScenarioSpec& scenar
     last.alpha = pilot->alpha();
     last.rtv = rec.trace.empty() ? 0.0f : rec.trace.back().rtv;
     rec.trace.push_back(last);
+    rec.world = env.world();
   }
   rec.outcome = step.outcome;
   rec.steps = env.steps();

@@ -2,6 +2,7 @@
 // client, a real SQLite file, real job child processes.
 #include <gtest/gtest.h>
 
+#include "e2e_util.h"
 #include "server/ws/ws_test_client.h"
 #include "server_process.h"
 
@@ -9,66 +10,6 @@ namespace e2e {
 namespace {
 
 using nlohmann::json;
-
-struct Reply {
-  int status = 0;
-  json body;
-  std::string text;
-};
-
-Reply Call(httplib::Client& c, const std::string& method, const std::string& path,
-           const std::string& body = "", const httplib::Headers& headers = {}) {
-  httplib::Result r = method == "GET" ? c.Get(path.c_str(), headers)
-                      : method == "DELETE"
-                          ? c.Delete(path.c_str(), headers)
-                          : c.Post(path.c_str(), headers, body, "application/json");
-  Reply out;
-  if (!r) return out;
-  out.status = r->status;
-  out.text = r->body;
-  out.body = json::parse(r->body, nullptr, false);
-  return out;
-}
-
-std::string UrlEncode(const std::string& s) {
-  std::string out;
-  char buf[4];
-  for (unsigned char c : s) {
-    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~') {
-      out += static_cast<char>(c);
-    } else {
-      std::snprintf(buf, sizeof(buf), "%%%02X", c);
-      out += buf;
-    }
-  }
-  return out;
-}
-
-const char* kTinyTrain = R"({"net": {"hidden": 16, "n_cos": 8}, "n_taus": 4, "n_target_taus": 4,
-  "k_policy": 8, "batch_size": 8, "replay_capacity": 1000, "threads": 1)";
-
-std::string TrainBody(const std::string& name, int64_t frames, int64_t checkpoint_every = 200) {
-  return std::string(R"({"kind": "train", "name": ")") + name + R"(", "config": )" + kTinyTrain +
-         ", \"frames\": " + std::to_string(frames) +
-         ", \"checkpoint_every_frames\": " + std::to_string(checkpoint_every) + "}}";
-}
-
-json WaitJob(httplib::Client& c, int64_t job, int seconds = 120) {
-  return Call(c, "GET", "/api/v1/jobs/" + std::to_string(job) + "?wait=" + std::to_string(seconds))
-      .body;
-}
-
-// Polls until `pred` holds on GET path (or the time runs out).
-json PollUntil(httplib::Client& c, const std::string& path,
-               const std::function<bool(const json&)>& pred, int seconds = 60) {
-  json last;
-  for (int i = 0; i < seconds * 20; ++i) {
-    last = Call(c, "GET", path).body;
-    if (pred(last)) return last;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return last;
-}
 
 class ServerTest : public ::testing::Test {
  protected:
@@ -148,7 +89,16 @@ TEST_F(ServerTest, BadInputGetsTheRightCodeAndChangesNothing) {
       {"POST", "/api/v1/jobs",
        R"({"kind": "eval", "config": {"iqn": 1, "thresholds": [{"agent": "ART-IQN"}]}})", 400,
        "config.thresholds[0].metric"},
-      {"POST", "/api/v1/jobs", R"({"kind": "flight", "config": {}})", 422, "kind"},
+      {"POST", "/api/v1/jobs", R"({"kind": "flight", "config": {}})", 400, "config.model"},
+      {"POST", "/api/v1/jobs", R"({"kind": "flight", "config": {"model": 1, "drone": "tcp://x"}})",
+       400, "config.drone"},
+      {"POST", "/api/v1/jobs", R"({"kind": "flight", "config": {"model": 1, "scenario": "moon"}})",
+       400, "config.scenario"},
+      {"POST", "/api/v1/jobs", R"({"kind": "flight", "config": {"model": 1, "alpha": 0}})", 400,
+       "config.alpha"},
+      {"POST", "/api/v1/jobs",
+       R"({"kind": "flight", "config": {"model": 1, "sim": {"latency_s": -1}}})", 400,
+       "config.sim.latency_s"},
       {"GET", "/api/v1/runs/abc", "", 404, ""},
       {"GET", "/api/v1/runs/999999", "", 404, ""},
       {"GET", "/api/v1/runs?limit=0", "", 400, "limit"},

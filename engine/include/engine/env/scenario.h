@@ -17,6 +17,7 @@ enum class ScenarioKind {
   kRepresentative = 2,  // the reference's fixed 11-obstacle layout, start (0,-3), goal (0,3)
   kUShape = 3,          // a U-shaped trap opening towards the start, goal behind it
   kMap = 4,             // loaded from JSON (see ParseMapJson)
+  kRoom = 5,            // one of three fixed 10 x 10 m cluttered rooms (`room` 1..3)
 };
 
 struct ScenarioSpec {
@@ -24,6 +25,7 @@ struct ScenarioSpec {
   int stage = 1;         // kTraining: 1 or 2
   int n_obs = 6;         // kEval
   std::string map_json;  // kMap: the map document itself
+  int room = 1;          // kRoom: 1, 2 or 3
 };
 
 // Builds the world of one episode. InvalidArgument for a bad spec or map.
@@ -33,6 +35,10 @@ StatusOr<World> MakeWorld(const EnvConfig& config, const ScenarioSpec& spec, Rng
 World MakeRandomWorld(const EnvConfig& config, int n_obs, bool training_start, Rng* rng);
 World MakeRepresentativeWorld(const EnvConfig& config);
 World MakeUShapeWorld(const EnvConfig& config);
+// Three 10 x 10 m rooms furnished like the paper's real test rooms (boxes, a slanted shelf, an
+// L-shaped counter), start (0, -3) and goal (0, 3) as in its real flights. InvalidArgument for
+// a room other than 1..3.
+StatusOr<World> MakeRoomWorld(int room);
 
 // Map JSON: {"arena_half_width_m": 4, "start": [x, y], "goal": [x, y], "obstacles": [
 //   {"type": "rect", "center": [x, y], "size": [w, h]},

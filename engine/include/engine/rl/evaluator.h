@@ -57,6 +57,7 @@ struct EpisodeRecord {
   float mean_alpha = 1.0f;
   float mean_rtv = 0.0f;
   std::vector<TraceStep> trace;  // when EvalConfig::trace
+  World world;                   // when EvalConfig::trace: the episode's world, for replays
 };
 
 struct Interval {

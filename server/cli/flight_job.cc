@@ -1,0 +1,215 @@
+#include "cli/flight_job.h"
+
+#include <chrono>
+#include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "cli/commands.h"
+#include "engine/env/scenario.h"
+#include "engine/rl/model.h"
+#include "flight/drone_factory.h"
+#include "flight/flight_config.h"
+#include "flight/flight_json.h"
+#include "flight/flight_session.h"
+
+namespace cli {
+namespace {
+
+using nlohmann::json;
+
+// Streams the session's states and frames from its own thread. The control loop only queues;
+// when the queue stays full (nobody reads our stdout) the controller is treated as lost.
+class FlightStream : public flight::FlightObserver {
+ public:
+  static constexpr size_t kMaxQueued = 200;  // 20 s of frames at 10 Hz
+
+  explicit FlightStream(EventWriter* out) : out_(out), thread_([this] { Loop(); }) {}
+  ~FlightStream() override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+
+  void OnState(flight::FlightState state, const std::string& reason) override {
+    // Also on stderr (the job's log file): it outlives a dead server, for the post-mortem.
+    std::fprintf(stderr, "artiqn flight: %s%s%s\n", flight::FlightStateName(state),
+                 reason.empty() ? "" : ": ", reason.c_str());
+    Push({{"type", "flight_state"}, {"state", flight::FlightStateName(state)}, {"reason", reason}},
+         /*droppable=*/false);
+  }
+
+  void OnFrame(const flight::FlightFrame& frame) override {
+    json e = flight::FrameJson(frame);
+    e["type"] = "frame";
+    steps_.push_back(flight::TrajectoryStepJson(frame));  // control thread only
+    Push(std::move(e), /*droppable=*/true);
+  }
+
+  bool reader_stalled() const { return stalled_; }
+  json TakeSteps() { return std::move(steps_); }
+
+ private:
+  void Push(json event, bool droppable) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (droppable && queue_.size() >= kMaxQueued) {
+        stalled_ = true;
+        return;
+      }
+      queue_.push_back(std::move(event));
+    }
+    cv_.notify_one();
+  }
+
+  void Loop() {
+    std::unique_lock<std::mutex> lock(mu_);
+    for (;;) {
+      cv_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stop_ and drained
+      json e = std::move(queue_.front());
+      queue_.pop_front();
+      lock.unlock();
+      out_->Write(e);
+      lock.lock();
+    }
+  }
+
+  EventWriter* out_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<json> queue_;
+  bool stop_ = false;
+  std::atomic<bool> stalled_{false};
+  json steps_ = json::array();
+  std::thread thread_;  // last: starts after the members it uses exist
+};
+
+}  // namespace
+
+int RunFlightJob(const json& config, const std::string& /*out_dir*/, EventWriter* out,
+                 StopFlag* stop, CommandReader* commands) {
+  // A dead server closes our stdout: writes must fail (and be ignored), not kill a flying job.
+  std::signal(SIGPIPE, SIG_IGN);
+  const std::string p = "config.";
+  if (!config.contains("model_path") || !config["model_path"].is_string()) {
+    ReportError(out, engine::Status::InvalidArgument(p + "model_path", "is required (a string)"));
+    return kExitBadInput;
+  }
+  json rest = config;
+  rest.erase("model_path");
+  engine::StatusOr<flight::FlightJobConfig> parsed = flight::ParseFlightJobConfig(rest, p);
+  if (!parsed.ok()) {
+    ReportError(out, parsed.status());
+    return kExitBadInput;
+  }
+  flight::FlightJobConfig fc = *parsed;
+  // A flight never starts without a validated model: LoadModel checks magic, sizes and CRC.
+  engine::StatusOr<engine::Model> loaded = engine::LoadModel(config["model_path"]);
+  if (!loaded.ok()) {
+    ReportError(out, engine::Status::InvalidArgument(p + "model", loaded.status().message()));
+    return kExitBadInput;
+  }
+  const auto model = std::make_unique<engine::Model>(std::move(loaded.value()));
+  engine::StatusOr<engine::World> world = flight::FlightWorld(fc);
+  if (!world.ok()) {
+    ReportError(out, world.status());
+    return kExitBadInput;
+  }
+
+  const engine::EnvConfig env = engine::TrainingEnvConfig(model->info);
+  fc.session.goal_radius_m = env.goal_radius_m;
+  fc.session.laser_range_m = env.laser_range_m;
+  fc.sim.laser_range_m = env.laser_range_m;
+  fc.sim.drone_radius_m = env.drone_radius_m;
+  engine::PilotConfig pc = engine::DefaultPilotConfig(model->info);
+  pc.v_max_mps = env.v_max_mps;
+  pc.with_rtv = true;
+  pc.adaptive = fc.art;
+  pc.alpha = fc.art ? 1.0f : fc.alpha;
+  if (fc.eta >= 0) pc.ewaf.eta = fc.eta;
+  const bool iqn = model->info.algo == engine::Algo::kIqn;
+  engine::Pilot pilot = iqn ? engine::Pilot(&model->iqn, pc) : engine::Pilot(&model->dqn, pc);
+  pilot.ResetEpisode();
+  engine::Rng policy_rng(fc.seed ^ 0x9117u);
+  flight::Policy policy = [&pilot,
+                           &policy_rng](const engine::Observation& obs) -> const engine::Decision& {
+    return pilot.Decide(obs, &policy_rng);
+  };
+
+  engine::StatusOr<std::unique_ptr<hw::Drone>> drone = flight::OpenDrone(fc.drone, *world, fc.sim);
+  if (!drone.ok()) {
+    ReportError(out, engine::Status::InvalidArgument(p + "drone", drone.status().message()));
+    return kExitBadInput;
+  }
+
+  const json world_json = json::parse(engine::WorldToJson(*world));
+  json world_event = world_json;
+  world_event["type"] = "world";
+  world_event["scenario"] = fc.scenario;
+  out->Write(world_event);
+
+  auto stream = std::make_unique<FlightStream>(out);
+  flight::FlightSession session(drone->get(), policy, &pilot, *world, fc.session, stream.get());
+  commands->set_handler(
+      [&session](const json& command) {
+        flight::FlightOp op;
+        if (!flight::ParseFlightOp(command["op"].get<std::string>(), &op)) return false;
+        float value = 0.0f;
+        if (command.contains("value") && command["value"].is_number())
+          value = command["value"].get<float>();
+        session.Post(op, value);
+        return true;
+      },
+      [&session] { session.Post(flight::FlightOp::kControllerLost); });
+
+  // Cancel (command or SIGTERM) and a stalled event reader become a landing.
+  std::atomic<bool> done{false};
+  std::atomic<bool> cancelled{false};
+  std::thread supervisor([&] {
+    bool lost_posted = false;
+    while (!done) {
+      if (!cancelled && stop->requested()) {
+        cancelled = true;
+        session.Post(flight::FlightOp::kLand);
+      }
+      if (!lost_posted && stream->reader_stalled()) {
+        lost_posted = true;
+        session.Post(flight::FlightOp::kControllerLost);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  const flight::FlightResult result = session.Run();
+  done = true;
+  supervisor.join();
+  commands->set_handler(nullptr, nullptr);
+  drone.value()->Disconnect();
+
+  json steps = stream->TakeSteps();
+  stream.reset();  // every frame is out before the trajectory and the end
+  out->Write({{"type", "trajectory"}, {"episode", 1}, {"world", world_json}, {"steps", steps}});
+  const bool ok = result.outcome == flight::FlightOutcome::kReached ||
+                  result.outcome == flight::FlightOutcome::kLanded ||
+                  result.outcome == flight::FlightOutcome::kTimeout;
+  const char* status = cancelled ? "cancelled" : ok ? "succeeded" : "failed";
+  std::fprintf(stderr, "artiqn flight: %s\n", flight::ResultJson(result).dump().c_str());
+  json done_event = flight::ResultJson(result);
+  done_event["type"] = "done";
+  done_event["status"] = status;
+  if (!ok)
+    ReportError(out, engine::Status::Internal(
+                         "flight " + std::string(flight::FlightOutcomeName(result.outcome)) + ": " +
+                         result.reason));
+  out->Write(done_event);
+  return cancelled ? kExitCancelled : ok ? kExitOk : kExitFailure;
+}
+
+}  // namespace cli

@@ -1,0 +1,184 @@
+// Flights end to end: a real server, a real `run-job` flight child flying a SimDrone, the HTTP
+// command route, the WebSocket frames, and the safety of a flight whose controlling client or
+// server goes away.
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "e2e_util.h"
+#include "server/ws/ws_test_client.h"
+#include "server_process.h"
+
+namespace e2e {
+namespace {
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A 20 x 20 m arena with one box: an untrained pilot cannot reach a wall or the goal (6 m away)
+// in the few metres these flights last, so each ends the way the test means it to.
+const char* kWideMap = R"({"arena_half_width_m": 10, "start": [0, -3], "goal": [0, 3],
+  "obstacles": [{"type": "rect", "center": [6, 6], "size": [1, 1]}]})";
+
+class FlightTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    server_ = std::make_unique<ServerProcess>(MakeTempDir("artiqn_flight"));
+    ASSERT_TRUE(server_->Start()) << "server did not start; see " << server_->data_dir();
+    client_ = server_->Client();
+    // A tiny trained model: the flight needs a valid one, not a good one.
+    Reply train = Call(*client_, "POST", "/api/v1/jobs", TrainBody("pilot", 300));
+    ASSERT_EQ(train.status, 201) << train.text;
+    ASSERT_EQ(WaitJob(*client_, train.body["id"])["status"], "succeeded");
+    model_run_ = train.body["run_id"];
+  }
+
+  Reply LaunchFlight(const std::string& extra_config) {
+    return Call(*client_, "POST", "/api/v1/jobs",
+                R"({"kind": "flight", "name": "fly", "config": {"model": )" +
+                    std::to_string(model_run_) + R"(, "drone": "sim", "scenario": "map", "map": )" +
+                    kWideMap + extra_config + "}}");
+  }
+
+  // Reads the run's WebSocket until a flight_state `state` (true) or the time runs out.
+  bool WaitForState(server::wstest::TestWsClient* ws, const std::string& state) {
+    while (std::optional<json> m = ws->ReadJson(std::chrono::milliseconds(10000))) {
+      if ((*m)["type"] == "flight_state" && (*m)["data"]["state"] == state) return true;
+    }
+    return false;
+  }
+
+  std::unique_ptr<ServerProcess> server_;
+  std::unique_ptr<httplib::Client> client_;
+  int64_t model_run_ = 0;
+};
+
+TEST_F(FlightTest, AFlightStreamsFramesStoresItsTrajectoryAndEndsWithAnOutcome) {
+  Reply created = LaunchFlight(R"(, "time_scale": 4, "max_steps": 30)");
+  ASSERT_EQ(created.status, 201) << created.text;
+  const int64_t job = created.body["id"], run = created.body["run_id"];
+  server::wstest::TestWsClient live(server_->ws_port());
+  ASSERT_TRUE(live.Connect("/ws?topics=run:" + std::to_string(run) + "&since=0").ok);
+  const json done = WaitJob(*client_, job, 60);
+  ASSERT_EQ(done["status"], "succeeded") << done.dump();
+
+  int frames = 0;
+  bool saw_world = false;
+  std::vector<std::string> states;
+  json last_frame;
+  while (std::optional<json> m = live.ReadJson(std::chrono::milliseconds(3000))) {
+    const std::string type = (*m)["type"];
+    if (type == "world") saw_world = (*m)["data"]["obstacles"].size() == 1;
+    if (type == "flight_state") states.push_back((*m)["data"]["state"]);
+    if (type == "frame") {
+      ++frames;
+      last_frame = (*m)["data"];
+    }
+    if (type == "done") break;
+  }
+  EXPECT_TRUE(saw_world);
+  EXPECT_EQ(frames, 30);
+  for (const char* key : {"t", "x", "y", "vx", "vy", "lasers", "action", "alpha", "rtv",
+                          "quantiles", "taus", "q", "link", "cmd_vx", "cmd_vy"})
+    EXPECT_TRUE(last_frame.contains(key)) << key;
+  EXPECT_EQ(last_frame["lasers"].size(), 4u);
+  EXPECT_EQ(last_frame["quantiles"].size(), 12u * last_frame["taus"].size());
+  ASSERT_GE(states.size(), 5u);
+  EXPECT_EQ(states.front(), "connecting");
+  EXPECT_EQ(states.back(), "landed");
+
+  Reply r = Call(*client_, "GET", "/api/v1/runs/" + std::to_string(run));
+  EXPECT_EQ(r.body["status"], "succeeded");
+  EXPECT_EQ(r.body["outcome"], "timeout");
+  Reply traj =
+      Call(*client_, "GET", "/api/v1/runs/" + std::to_string(run) + "/trajectory?episode=1");
+  ASSERT_EQ(traj.status, 200) << traj.text;
+  EXPECT_EQ(traj.body["steps"].size(), 30u);
+  EXPECT_TRUE(traj.body["world"]["obstacles"].is_array());
+  // A finished flight takes no more commands.
+  Reply late = Call(*client_, "POST", "/api/v1/jobs/" + std::to_string(job) + "/command",
+                    R"({"op": "land"})");
+  EXPECT_EQ(late.status, 409) << late.text;
+}
+
+TEST_F(FlightTest, LandCommandEndsTheFlightLandedAndBadCommandsAreRefused) {
+  Reply created = LaunchFlight(R"(, "max_steps": 100000)");
+  ASSERT_EQ(created.status, 201) << created.text;
+  const int64_t job = created.body["id"], run = created.body["run_id"];
+  server::wstest::TestWsClient live(server_->ws_port());
+  ASSERT_TRUE(live.Connect("/ws?topics=run:" + std::to_string(run) + "&since=0").ok);
+  ASSERT_TRUE(WaitForState(&live, "flying"));
+  const std::string cmd = "/api/v1/jobs/" + std::to_string(job) + "/command";
+  EXPECT_EQ(Call(*client_, "POST", cmd, R"({"op": "set_alpha", "value": 2})").status, 400);
+  EXPECT_EQ(Call(*client_, "POST", cmd, R"({"op": "set_alpha"})").body["error"]["field"], "value");
+  EXPECT_EQ(Call(*client_, "POST", cmd, R"({"op": "warp"})").body["error"]["field"], "op");
+  EXPECT_EQ(Call(*client_, "POST", cmd, R"({"op": "set_alpha", "value": 0.3})").status, 202);
+  // The next frames fly at the alpha set.
+  bool alpha_set = false;
+  while (std::optional<json> m = live.ReadJson(std::chrono::milliseconds(3000))) {
+    if ((*m)["type"] == "frame" && std::abs((*m)["data"]["alpha"].get<double>() - 0.3) < 1e-6) {
+      alpha_set = true;
+      break;
+    }
+  }
+  EXPECT_TRUE(alpha_set);
+  EXPECT_EQ(Call(*client_, "POST", cmd, R"({"op": "land"})").status, 202);
+  const json done = WaitJob(*client_, job, 30);
+  EXPECT_EQ(done["status"], "succeeded") << done.dump();
+  EXPECT_EQ(Call(*client_, "GET", "/api/v1/runs/" + std::to_string(run)).body["outcome"], "landed");
+}
+
+TEST_F(FlightTest, AControllingClientThatGoesQuietMakesTheDroneLand) {
+  // The dashboard holds a lease with keepalives; when they stop (tab closed, network gone) the
+  // flight lands on its own.
+  Reply created = LaunchFlight(R"(, "max_steps": 100000, "lease_s": 0.5)");
+  ASSERT_EQ(created.status, 201) << created.text;
+  const int64_t job = created.body["id"], run = created.body["run_id"];
+  const std::string cmd = "/api/v1/jobs/" + std::to_string(job) + "/command";
+  server::wstest::TestWsClient live(server_->ws_port());
+  ASSERT_TRUE(live.Connect("/ws?topics=run:" + std::to_string(run) + "&since=0").ok);
+  ASSERT_TRUE(WaitForState(&live, "flying"));
+  for (int i = 0; i < 8; ++i) {  // 1.6 s of keepalives: still flying
+    EXPECT_EQ(Call(*client_, "POST", cmd, R"({"op": "keepalive"})").status, 202);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  EXPECT_EQ(Call(*client_, "GET", "/api/v1/jobs/" + std::to_string(job)).body["status"], "running");
+  const json done = WaitJob(*client_, job, 30);  // the client goes quiet
+  EXPECT_EQ(done["status"], "failed");
+  EXPECT_NE(done["error"].get<std::string>().find("keepalive"), std::string::npos) << done.dump();
+  Reply r = Call(*client_, "GET", "/api/v1/runs/" + std::to_string(run));
+  EXPECT_EQ(r.body["outcome"], "aborted");
+  Reply traj =
+      Call(*client_, "GET", "/api/v1/runs/" + std::to_string(run) + "/trajectory?episode=1");
+  EXPECT_GE(traj.body["steps"].size(), 15u);
+}
+
+TEST_F(FlightTest, AServerKilledMidFlightLeavesTheDroneLanded) {
+  Reply created = LaunchFlight(R"(, "max_steps": 100000)");
+  ASSERT_EQ(created.status, 201) << created.text;
+  const int64_t job = created.body["id"], run = created.body["run_id"];
+  server::wstest::TestWsClient live(server_->ws_port());
+  ASSERT_TRUE(live.Connect("/ws?topics=run:" + std::to_string(run) + "&since=0").ok);
+  ASSERT_TRUE(WaitForState(&live, "flying"));
+  server_->Stop(SIGKILL);
+  // The job sees its stdin close, lands and says so in its own log.
+  const std::string log = server_->data_dir() + "/jobs/job-" + std::to_string(job) + "/stderr.log";
+  std::string text;
+  for (int i = 0; i < 100 && text.find("safe_command_latency_ms") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    text = ReadAll(log);
+  }
+  EXPECT_NE(text.find("landing: the controlling process is gone"), std::string::npos) << text;
+  EXPECT_NE(text.find("artiqn flight: landed"), std::string::npos) << text;
+  const size_t at = text.find("safe_command_latency_ms\":");
+  ASSERT_NE(at, std::string::npos) << text;
+  EXPECT_LT(std::stod(text.substr(at + 25)), 200.0) << text;
+}
+
+}  // namespace
+}  // namespace e2e
