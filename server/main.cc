@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   cli::AddBenchCommand(&app, &exit_code);
   cli::AddRunJobCommand(&app, &exit_code);
   cli::AddServeCommand(&app, &exit_code);
+  cli::AddFlyCommand(&app, &exit_code);
+  cli::AddFakeCrazyflieCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

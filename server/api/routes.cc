@@ -86,22 +86,24 @@ void Ok(HttpResponse* res, const json& body, int status = 200) {
 // dashboards and CI poll the same listing far more often than runs change.
 class RunsListCache {
  public:
-  bool Get(const std::string& key, uint64_t version, std::string* body) {
+  using Body = std::shared_ptr<const std::string>;
+  // Only a pointer is copied under the lock: with 32 workers on 2 cores a thread preempted while
+  // holding it would stall every other reader (measured as a p99 of tens of ms).
+  Body Get(const std::string& key, uint64_t version) {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = entries_.find(key);
-    if (it == entries_.end() || it->second.first != version) return false;
-    *body = it->second.second;
-    return true;
+    if (it == entries_.end() || it->second.first != version) return nullptr;
+    return it->second.second;
   }
-  void Put(const std::string& key, uint64_t version, const std::string& body) {
+  void Put(const std::string& key, uint64_t version, Body body) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (entries_.size() >= 64) entries_.clear();  // a handful of distinct queries is the norm
-    entries_[key] = {version, body};
+    entries_[key] = {version, std::move(body)};
   }
 
  private:
   std::mutex mutex_;
-  std::map<std::string, std::pair<uint64_t, std::string>> entries_;
+  std::map<std::string, std::pair<uint64_t, Body>> entries_;
 };
 
 }  // namespace
@@ -212,8 +214,8 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
         const uint64_t version = store->version();
         const std::string key = q.kind + '\n' + q.status + '\n' + q.name + '\n' +
                                 std::to_string(limit) + '\n' + std::to_string(offset);
-        std::string cached;
-        if (runs_cache->Get(key, version, &cached)) return WriteJson(res, 200, cached);
+        if (RunsListCache::Body cached = runs_cache->Get(key, version))
+          return WriteJson(res, 200, *cached);
         auto runs = store->ListRuns(q);
         if (!runs.ok()) return WriteStatus(res, runs.status());
         std::string body = "{\"runs\":[";
@@ -224,7 +226,7 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
         body += "],\"total\":" + std::to_string(runs->second) +
                 ",\"limit\":" + std::to_string(limit) + ",\"offset\":" + std::to_string(offset) +
                 "}";
-        runs_cache->Put(key, version, body);
+        runs_cache->Put(key, version, std::make_shared<const std::string>(body));
         WriteJson(res, 200, body);
       });
   add("GET", "/api/v1/runs/{id}", false, "One run: config, status, summary",

@@ -9,6 +9,8 @@
 #include <mutex>
 #include <thread>
 
+#include <Eigen/Core>
+
 #include "cli/commands.h"
 #include "engine/env/scenario.h"
 #include "engine/rl/model.h"
@@ -28,7 +30,8 @@ class FlightStream : public flight::FlightObserver {
  public:
   static constexpr size_t kMaxQueued = 200;  // 20 s of frames at 10 Hz
 
-  explicit FlightStream(EventWriter* out) : out_(out), thread_([this] { Loop(); }) {}
+  explicit FlightStream(std::function<void(const json&)> emit)
+      : emit_(std::move(emit)), thread_([this] { Loop(); }) {}
   ~FlightStream() override {
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -77,12 +80,12 @@ class FlightStream : public flight::FlightObserver {
       json e = std::move(queue_.front());
       queue_.pop_front();
       lock.unlock();
-      out_->Write(e);
+      emit_(e);
       lock.lock();
     }
   }
 
-  EventWriter* out_;
+  std::function<void(const json&)> emit_;
   std::mutex mu_;
   std::condition_variable cv_;
   std::deque<json> queue_;
@@ -94,33 +97,33 @@ class FlightStream : public flight::FlightObserver {
 
 }  // namespace
 
-int RunFlightJob(const json& config, const std::string& /*out_dir*/, EventWriter* out,
-                 StopFlag* stop, CommandReader* commands) {
+int RunFlight(const json& config, const FlightIo& io) {
+  auto report = io.report_error;
   // A dead server closes our stdout: writes must fail (and be ignored), not kill a flying job.
   std::signal(SIGPIPE, SIG_IGN);
   const std::string p = "config.";
   if (!config.contains("model_path") || !config["model_path"].is_string()) {
-    ReportError(out, engine::Status::InvalidArgument(p + "model_path", "is required (a string)"));
+    report(engine::Status::InvalidArgument(p + "model_path", "is required (a string)"));
     return kExitBadInput;
   }
   json rest = config;
   rest.erase("model_path");
   engine::StatusOr<flight::FlightJobConfig> parsed = flight::ParseFlightJobConfig(rest, p);
   if (!parsed.ok()) {
-    ReportError(out, parsed.status());
+    report(parsed.status());
     return kExitBadInput;
   }
   flight::FlightJobConfig fc = *parsed;
   // A flight never starts without a validated model: LoadModel checks magic, sizes and CRC.
   engine::StatusOr<engine::Model> loaded = engine::LoadModel(config["model_path"]);
   if (!loaded.ok()) {
-    ReportError(out, engine::Status::InvalidArgument(p + "model", loaded.status().message()));
+    report(engine::Status::InvalidArgument(p + "model", loaded.status().message()));
     return kExitBadInput;
   }
   const auto model = std::make_unique<engine::Model>(std::move(loaded.value()));
   engine::StatusOr<engine::World> world = flight::FlightWorld(fc);
   if (!world.ok()) {
-    ReportError(out, world.status());
+    report(world.status());
     return kExitBadInput;
   }
 
@@ -135,6 +138,9 @@ int RunFlightJob(const json& config, const std::string& /*out_dir*/, EventWriter
   pc.adaptive = fc.art;
   pc.alpha = fc.art ? 1.0f : fc.alpha;
   if (fc.eta >= 0) pc.ewaf.eta = fc.eta;
+  // One decision is a small product: a second GEMM thread only adds the risk of waiting for a
+  // descheduled helper (tens of ms on a busy machine), which the overrun check would punish.
+  Eigen::setNbThreads(1);
   const bool iqn = model->info.algo == engine::Algo::kIqn;
   engine::Pilot pilot = iqn ? engine::Pilot(&model->iqn, pc) : engine::Pilot(&model->dqn, pc);
   pilot.ResetEpisode();
@@ -146,7 +152,7 @@ int RunFlightJob(const json& config, const std::string& /*out_dir*/, EventWriter
 
   engine::StatusOr<std::unique_ptr<hw::Drone>> drone = flight::OpenDrone(fc.drone, *world, fc.sim);
   if (!drone.ok()) {
-    ReportError(out, engine::Status::InvalidArgument(p + "drone", drone.status().message()));
+    report(engine::Status::InvalidArgument(p + "drone", drone.status().message()));
     return kExitBadInput;
   }
 
@@ -154,21 +160,22 @@ int RunFlightJob(const json& config, const std::string& /*out_dir*/, EventWriter
   json world_event = world_json;
   world_event["type"] = "world";
   world_event["scenario"] = fc.scenario;
-  out->Write(world_event);
+  io.emit(world_event);
 
-  auto stream = std::make_unique<FlightStream>(out);
+  auto stream = std::make_unique<FlightStream>(io.emit);
   flight::FlightSession session(drone->get(), policy, &pilot, *world, fc.session, stream.get());
-  commands->set_handler(
-      [&session](const json& command) {
-        flight::FlightOp op;
-        if (!flight::ParseFlightOp(command["op"].get<std::string>(), &op)) return false;
-        float value = 0.0f;
-        if (command.contains("value") && command["value"].is_number())
-          value = command["value"].get<float>();
-        session.Post(op, value);
-        return true;
-      },
-      [&session] { session.Post(flight::FlightOp::kControllerLost); });
+  if (io.commands)
+    io.commands->set_handler(
+        [&session](const json& command) {
+          flight::FlightOp op;
+          if (!flight::ParseFlightOp(command["op"].get<std::string>(), &op)) return false;
+          float value = 0.0f;
+          if (command.contains("value") && command["value"].is_number())
+            value = command["value"].get<float>();
+          session.Post(op, value);
+          return true;
+        },
+        [&session] { session.Post(flight::FlightOp::kControllerLost); });
 
   // Cancel (command or SIGTERM) and a stalled event reader become a landing.
   std::atomic<bool> done{false};
@@ -176,7 +183,7 @@ int RunFlightJob(const json& config, const std::string& /*out_dir*/, EventWriter
   std::thread supervisor([&] {
     bool lost_posted = false;
     while (!done) {
-      if (!cancelled && stop->requested()) {
+      if (!cancelled && io.stop && io.stop->requested()) {
         cancelled = true;
         session.Post(flight::FlightOp::kLand);
       }
@@ -190,12 +197,12 @@ int RunFlightJob(const json& config, const std::string& /*out_dir*/, EventWriter
   const flight::FlightResult result = session.Run();
   done = true;
   supervisor.join();
-  commands->set_handler(nullptr, nullptr);
+  if (io.commands) io.commands->set_handler(nullptr, nullptr);
   drone.value()->Disconnect();
 
   json steps = stream->TakeSteps();
   stream.reset();  // every frame is out before the trajectory and the end
-  out->Write({{"type", "trajectory"}, {"episode", 1}, {"world", world_json}, {"steps", steps}});
+  io.emit({{"type", "trajectory"}, {"episode", 1}, {"world", world_json}, {"steps", steps}});
   const bool ok = result.outcome == flight::FlightOutcome::kReached ||
                   result.outcome == flight::FlightOutcome::kLanded ||
                   result.outcome == flight::FlightOutcome::kTimeout;
@@ -205,11 +212,19 @@ int RunFlightJob(const json& config, const std::string& /*out_dir*/, EventWriter
   done_event["type"] = "done";
   done_event["status"] = status;
   if (!ok)
-    ReportError(out, engine::Status::Internal(
-                         "flight " + std::string(flight::FlightOutcomeName(result.outcome)) + ": " +
-                         result.reason));
-  out->Write(done_event);
+    report(engine::Status::Internal(
+        "flight " + std::string(flight::FlightOutcomeName(result.outcome)) + ": " + result.reason));
+  io.emit(done_event);
   return cancelled ? kExitCancelled : ok ? kExitOk : kExitFailure;
+}
+
+int RunFlightJob(const json& config, EventWriter* out, StopFlag* stop, CommandReader* commands) {
+  FlightIo io;
+  io.emit = [out](const json& e) { out->Write(e); };
+  io.report_error = [out](const engine::Status& s) { ReportError(out, s); };
+  io.commands = commands;
+  io.stop = stop;
+  return RunFlight(config, io);
 }
 
 }  // namespace cli

@@ -7,6 +7,7 @@
 // reader never stalls the control loop; a reader that stays stalled counts as a lost controller.
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -15,9 +16,20 @@
 
 namespace cli {
 
+// Where a flight's events go and where its commands come from.
+struct FlightIo {
+  std::function<void(const nlohmann::json&)> emit;  // thread-safe; called off the control loop
+  std::function<void(const engine::Status&)> report_error;
+  CommandReader* commands = nullptr;  // stdin commands; null for none (`artiqn fly`)
+  const StopFlag* stop = nullptr;     // a stop request lands the drone
+};
+
 // config: the API's flight config with "model_path" (a model file) in place of "model".
 // Returns the process exit code (0 succeeded, 1 failed, 2 bad spec, 3 cancelled).
-int RunFlightJob(const nlohmann::json& config, const std::string& out_dir, EventWriter* out,
-                 StopFlag* stop, CommandReader* commands);
+int RunFlight(const nlohmann::json& config, const FlightIo& io);
+
+// The run-job flavour: events on the job's stream, commands from stdin.
+int RunFlightJob(const nlohmann::json& config, EventWriter* out, StopFlag* stop,
+                 CommandReader* commands);
 
 }  // namespace cli

@@ -396,8 +396,7 @@ int RunJob(const std::string& spec_path) {
   StopFlag stop;
   Heartbeat heartbeat(&out, spec->heartbeat_s);
   CommandReader commands(&out, &stop.command);
-  if (spec->kind == "flight")
-    return RunFlightJob(spec->config, spec->out_dir, &out, &stop, &commands);
+  if (spec->kind == "flight") return RunFlightJob(spec->config, &out, &stop, &commands);
   return spec->kind == "train" ? RunTrainJob(*spec, &out, stop) : RunEvalJob(*spec, &out, stop);
 }
 

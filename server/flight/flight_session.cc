@@ -221,7 +221,10 @@ bool FlightSession::CheckState(const hw::DroneState& s, int step) {
 }
 
 void FlightSession::Watchdog() {
-  const double stall_s = static_cast<double>(config_.limits.stall_s) / config_.time_scale;
+  // Drone time runs time_scale times faster in a sped-up simulation, compute does not: the
+  // limit shrinks with the scale but never below 100 ms of wall-clock time.
+  const double stall_s =
+      std::max(0.1, static_cast<double>(config_.limits.stall_s) / config_.time_scale);
   while (!finished_) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
     if (!armed_) continue;

@@ -148,6 +148,26 @@ TEST(Cli, DecideGivesQuantilesAtTheRtvTaus) {
   EXPECT_GE(d["rtv"].get<float>(), 0.0f);
 }
 
+TEST(Cli, FlyFliesTheSimulatorAndReportsTheOutcome) {
+  // Five steps (at most 0.5 m) from room 1's start cannot reach an obstacle: a timeout landing.
+  const std::string events = Dir() + "/fly.jsonl";
+  Result r = RunArtiqn("fly --model " + TrainedModel() +
+                       " --scenario room1 --time-scale 4 --max-steps 5 --json --events " + events);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json result = json::parse(r.out);
+  EXPECT_EQ(result["outcome"], "timeout");
+  EXPECT_EQ(result["final_state"], "landed");
+  EXPECT_EQ(result["steps"], 5);
+  int frames = 0;
+  std::istringstream lines(ReadAll(events));
+  for (std::string line; std::getline(lines, line);)
+    frames += json::parse(line)["type"] == "frame" ? 1 : 0;
+  EXPECT_EQ(frames, 5);
+  r = RunArtiqn("fly --model " + TrainedModel() + " --drone tcp://nowhere --json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("config.drone"), std::string::npos) << r.err;
+}
+
 TEST(Cli, BadInputIsRefusedWithTheFieldNamed) {
   Result r = RunArtiqn("decide --model " + TrainedModel() + " --obs 1,2,3 --json");
   EXPECT_EQ(r.exit_code, 2);
