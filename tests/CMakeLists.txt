@@ -53,3 +53,5 @@ foreach(t server_e2e_test flight_e2e_test)
   add_dependencies(${t} artiqn)
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server/e2e)
 endforeach()
+target_link_libraries(flight_e2e_test PRIVATE hw)  # the CRTP emulator runs in the test
+

@@ -4,6 +4,7 @@
 
 #include "bench/bench.h"
 #include "cli/commands.h"
+#include "flight/flight_bench.h"
 #include "store/store_bench.h"
 #include "ws/ws_bench.h"
 
@@ -15,15 +16,18 @@ void AddBenchCommand(CLI::App* app, int* exit_code) {
   CLI::App* cmd = app->add_subcommand("bench", "Benchmark env, decision, learning step, loops");
   cmd->add_flag("--json", *json, "print one JSON object");
   cmd->add_flag("--quick", options->quick, "short runs (noisier figures)");
-  cmd->add_option("--only", options->only,
-                  "env | sgemm | decide | learn | train | eval | store | ws (default: all)")
-      ->check(CLI::IsMember({"env", "sgemm", "decide", "learn", "train", "eval", "store", "ws"}));
+  cmd->add_option(
+         "--only", options->only,
+         "env | sgemm | decide | learn | train | eval | store | ws | flight (default: all)")
+      ->check(CLI::IsMember(
+          {"env", "sgemm", "decide", "learn", "train", "eval", "store", "ws", "flight"}));
   cmd->add_option("--train-frames", options->train_frames, "frames timed by the training bench")
       ->check(CLI::Range(500, 1000000));
   cmd->callback([options, json, exit_code] {
     options->progress = [](const std::string& line) { std::cerr << line << "\n"; };
     nlohmann::json result = nlohmann::json::object();
-    const bool engine_only = options->only != "store" && options->only != "ws";
+    const bool engine_only =
+        options->only != "store" && options->only != "ws" && options->only != "flight";
     if (engine_only) result = bench::RunBenchmarks(*options);
     if (options->only.empty() || options->only == "store") {
       // Batched transactions (the server's ingest) against one transaction per event.
@@ -41,6 +45,10 @@ void AddBenchCommand(CLI::App* app, int* exit_code) {
     if (options->only.empty() || options->only == "ws") {
       result.update(server::BenchWsFanout(100, 10.0, options->quick ? 3.0 : 10.0));
       options->progress("ws: done");
+    }
+    if (options->only.empty() || options->only == "flight") {
+      result.update(flight::BenchFlightLoop(options->quick ? 50 : 200, 2));
+      options->progress("flight: done");
     }
     std::cout << (*json ? result.dump() : result.dump(2)) << "\n";
     *exit_code = kExitOk;

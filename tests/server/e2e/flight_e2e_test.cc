@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include "e2e_util.h"
+#include "engine/env/scenario.h"
+#include "hw/fake_crazyflie.h"
 #include "server/ws/ws_test_client.h"
 #include "server_process.h"
 
@@ -178,6 +180,70 @@ TEST_F(FlightTest, AServerKilledMidFlightLeavesTheDroneLanded) {
   const size_t at = text.find("safe_command_latency_ms\":");
   ASSERT_NE(at, std::string::npos) << text;
   EXPECT_LT(std::stod(text.substr(at + 25)), 200.0) << text;
+}
+
+// The Crazyflie path: the flight job speaks CRTP over UDP to the firmware emulator, here in the
+// test process so its state can be read directly.
+class CrazyflieFlightTest : public FlightTest {
+ protected:
+  void SetUp() override {
+    FlightTest::SetUp();
+    engine::StatusOr<engine::World> world = engine::ParseMapJson(kWideMap);
+    ASSERT_TRUE(world.ok()) << world.status().ToString();
+    emulator_ = std::make_unique<hw::FakeCrazyflie>(*world, hw::FakeCrazyflieConfig{});
+    ASSERT_TRUE(emulator_->Start().ok());
+  }
+  Reply LaunchCrazyflie(const std::string& extra_config) {
+    return LaunchFlight(R"(, "drone": ")" + emulator_->uri() + "\"" + extra_config);
+  }
+  std::unique_ptr<hw::FakeCrazyflie> emulator_;
+};
+
+TEST_F(CrazyflieFlightTest, AFlightOverCrtpTakesOffFliesAndLands) {
+  Reply created = LaunchCrazyflie(R"(, "max_steps": 20)");
+  ASSERT_EQ(created.status, 201) << created.text;
+  const json done = WaitJob(*client_, created.body["id"], 60);
+  ASSERT_EQ(done["status"], "succeeded") << done.dump();
+  const hw::FakeCrazyflieState s = emulator_->state();
+  EXPECT_GE(s.estimator_resets, 1);
+  EXPECT_GE(s.setpoints, 20);  // the policy's commands arrived as setpoints
+  EXPECT_FALSE(s.flying);      // landed at the end
+  EXPECT_FALSE(s.motors_on);
+  const int64_t run = created.body["run_id"];
+  Reply traj =
+      Call(*client_, "GET", "/api/v1/runs/" + std::to_string(run) + "/trajectory?episode=1");
+  ASSERT_EQ(traj.body["steps"].size(), 20u);
+  // Positions come from the drone's estimate, shifted to the world's start: near (0, -3).
+  EXPECT_NEAR(traj.body["steps"][0]["x"].get<double>(), 0.0, 0.3);
+  EXPECT_NEAR(traj.body["steps"][0]["y"].get<double>(), -3.0, 0.3);
+}
+
+TEST_F(CrazyflieFlightTest, AKilledFlightJobLeavesTheDroneToItsWatchdog) {
+  // Nothing in the dead process can land the drone: the firmware's watchdog must stop it.
+  Reply created = LaunchCrazyflie(R"(, "max_steps": 100000)");
+  ASSERT_EQ(created.status, 201) << created.text;
+  const int64_t job = created.body["id"], run = created.body["run_id"];
+  server::wstest::TestWsClient live(server_->ws_port());
+  ASSERT_TRUE(live.Connect("/ws?topics=run:" + std::to_string(run) + "&since=0").ok);
+  ASSERT_TRUE(WaitForState(&live, "flying"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ASSERT_TRUE(emulator_->state().flying);
+  const json running = Call(*client_, "GET", "/api/v1/jobs/" + std::to_string(job)).body;
+  ASSERT_TRUE(running["pid"].is_number()) << running.dump();
+  kill(running["pid"].get<int>(), SIGKILL);
+  const auto killed = std::chrono::steady_clock::now();
+  auto since_ms = [&killed] {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - killed)
+        .count();
+  };
+  while (emulator_->state().mode != hw::FakeFlightMode::kLevelOut && since_ms() < 3000)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_LT(since_ms(), 500.0 + 150.0);  // 500 ms watchdog, plus the last setpoint's age
+  while (emulator_->state().motors_on && since_ms() < 5000)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_FALSE(emulator_->state().motors_on);
+  EXPECT_LT(since_ms(), 2000.0 + 150.0);
+  EXPECT_EQ(WaitJob(*client_, job, 30)["status"], "failed");
 }
 
 }  // namespace
