@@ -12,7 +12,7 @@ RUN ./scripts/test
 FROM debian:12-slim AS runtime
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-      libcpp-httplib0.11 libsqlite3-0 libgomp1 ca-certificates \
+      libcpp-httplib0.11 libsqlite3-0 libgomp1 libusb-1.0-0 ca-certificates \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /src/build/artiqn /usr/local/bin/artiqn
 COPY --from=build /src/web /opt/artiqn/web
