@@ -45,6 +45,42 @@ void Adam::Step() {
   }
 }
 
+void Adam::StepWithSoftUpdate(const ParamList& target, float tau, int threads) {
+  assert(target.size() == params_.size());
+  ++step_count;
+  const double t = static_cast<double>(step_count);
+  const double bias_correction1 = 1.0 - std::pow(static_cast<double>(config_.beta1), t);
+  const double bias_correction2 = 1.0 - std::pow(static_cast<double>(config_.beta2), t);
+  const float step_size = static_cast<float>(static_cast<double>(config_.lr) / bias_correction1);
+  const float bias_correction2_sqrt = static_cast<float>(std::sqrt(bias_correction2));
+  const float beta1 = config_.beta1, beta2 = config_.beta2;
+  const float one_minus_beta1 = 1.0f - beta1, one_minus_beta2 = 1.0f - beta2;
+  const float eps = config_.eps, keep = 1.0f - tau;
+  // Fixed 16k-float chunks (a multiple of every SIMD width) so the work splits the same way for
+  // any thread count.
+  constexpr int64_t kChunk = 16384;
+  if (chunks_.empty()) {
+    for (size_t s = 0; s < params_.size(); ++s)
+      for (int64_t start = 0; start < params_[s].size; start += kChunk)
+        chunks_.push_back({s, start, std::min(kChunk, params_[s].size - start)});
+  }
+  const int64_t n_chunks = static_cast<int64_t>(chunks_.size());
+#pragma omp parallel for num_threads(std::max(1, threads)) schedule(static)
+  for (int64_t c = 0; c < n_chunks; ++c) {
+    const Chunk& ch = chunks_[static_cast<size_t>(c)];
+    const Eigen::Index n = static_cast<Eigen::Index>(ch.size);
+    Eigen::Map<Eigen::ArrayXf> p(params_[ch.span].value + ch.start, n);
+    const Eigen::Map<const Eigen::ArrayXf> g(params_[ch.span].grad + ch.start, n);
+    Eigen::Map<Eigen::ArrayXf> ms(m[ch.span].data() + ch.start, n);
+    Eigen::Map<Eigen::ArrayXf> vs(v[ch.span].data() + ch.start, n);
+    Eigen::Map<Eigen::ArrayXf> tgt(target[ch.span].value + ch.start, n);
+    ms = beta1 * ms + one_minus_beta1 * g;
+    vs = beta2 * vs + one_minus_beta2 * g * g;
+    p -= step_size * ms / (vs.sqrt() / bias_correction2_sqrt + eps);
+    tgt = tau * p + keep * tgt;
+  }
+}
+
 float GlobalGradNorm(const ParamList& params) {
   // Vectorised float sums over short chunks, chunks added in double: accurate like a double sum
   // (each float partial adds only 1024 squares) at float speed (a double cast does not vectorise).

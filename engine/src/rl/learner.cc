@@ -75,8 +75,7 @@ class IqnLearner final : public Learner {
 
     const ParamList params = online_.Params();
     stats.grad_norm = ClipGradNorm(params, config_.grad_clip_norm);
-    adam_.Step();
-    SoftUpdate(params, target_.Params(), config_.target_update_tau);
+    adam_.StepWithSoftUpdate(target_.Params(), config_.target_update_tau, config_.threads);
     return stats;
   }
 
@@ -126,8 +125,7 @@ class DqnLearner final : public Learner {
     online_.Backward(batch.states, d_q_, &online_ws_);
     const ParamList params = online_.Params();
     stats.grad_norm = ClipGradNorm(params, config_.grad_clip_norm);
-    adam_.Step();
-    SoftUpdate(params, target_.Params(), config_.target_update_tau);
+    adam_.StepWithSoftUpdate(target_.Params(), config_.target_update_tau, config_.threads);
     return stats;
   }
 

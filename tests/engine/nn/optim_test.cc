@@ -115,6 +115,50 @@ TEST(TargetUpdate, SoftUpdateBlends) {
   EXPECT_EQ(src.values[0][0], 1.0f);  // the source is read only
 }
 
+// Spans larger than one 16k chunk and of odd sizes, with varied values and gradients.
+Buffers MakeNet(float offset) {
+  Buffers b;
+  for (int size : {40000, 7, 16384, 513}) {
+    std::vector<float> v(static_cast<size_t>(size)), g(static_cast<size_t>(size));
+    for (int i = 0; i < size; ++i) {
+      v[static_cast<size_t>(i)] = offset + 0.001f * static_cast<float>(i % 97) - 0.05f;
+      g[static_cast<size_t>(i)] = 0.01f * static_cast<float>((i * 7919) % 211 - 105);
+    }
+    b.values.push_back(v);
+    b.grads.push_back(g);
+  }
+  return b;
+}
+
+TEST(Adam, FusedStepWithSoftUpdateMatchesStepThenSoftUpdate) {
+  Buffers online_a = MakeNet(0.0f), target_a = MakeNet(0.3f);
+  Buffers online_b = MakeNet(0.0f), target_b = MakeNet(0.3f);
+  Buffers online_c = MakeNet(0.0f), target_c = MakeNet(0.3f);
+  Adam a(AdamConfig{}, online_a.Params()), b(AdamConfig{}, online_b.Params()),
+      c(AdamConfig{}, online_c.Params());
+  for (int step = 0; step < 3; ++step) {
+    a.Step();
+    SoftUpdate(online_a.Params(), target_a.Params(), 0.01f);
+    b.StepWithSoftUpdate(target_b.Params(), 0.01f, 1);
+    c.StepWithSoftUpdate(target_c.Params(), 0.01f, 2);
+  }
+  EXPECT_EQ(b.step_count, 3);
+  for (size_t s = 0; s < online_a.values.size(); ++s) {
+    for (size_t i = 0; i < online_a.values[s].size(); ++i) {
+      // The same formula (a fused multiply-add may round the last bit differently) ...
+      ASSERT_NEAR(online_b.values[s][i], online_a.values[s][i], 1e-6f) << s << " " << i;
+      ASSERT_NEAR(target_b.values[s][i], target_a.values[s][i], 1e-6f) << s << " " << i;
+      ASSERT_NEAR(b.v[s][i], a.v[s][i], 1e-9f);
+      // ... and bit for bit the same on one thread and on two.
+      ASSERT_EQ(online_c.values[s][i], online_b.values[s][i]) << s << " " << i;
+      ASSERT_EQ(target_c.values[s][i], target_b.values[s][i]) << s << " " << i;
+      ASSERT_EQ(c.m[s][i], b.m[s][i]);
+    }
+  }
+  // The step moved the weights (a test of nothing would pass the comparisons above too).
+  EXPECT_NE(online_b.values[0][5], MakeNet(0.0f).values[0][5]);
+}
+
 TEST(TargetUpdate, CopyParamsCopiesValuesNotGradients) {
   Buffers src{{{1.0f, 2.0f}, {3.0f}}, {{5.0f, 5.0f}, {5.0f}}};
   Buffers dst{{{0.0f, 0.0f}, {0.0f}}, {{0.0f, 0.0f}, {0.0f}}};

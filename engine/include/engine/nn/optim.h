@@ -23,14 +23,24 @@ class Adam {
   Adam() = default;
   Adam(const AdamConfig& config, const ParamList& params);
   void Step();
+  // Step(), then target = tau * p + (1 - tau) * target from the new weights, in one pass over
+  // memory instead of two, in fixed chunks on up to `threads` OpenMP threads. The chunks do not
+  // depend on the thread count, so neither do the results (they may differ from Step() followed
+  // by SoftUpdate() in the last bit, where the compiler fuses a multiply-add differently).
+  void StepWithSoftUpdate(const ParamList& target, float tau, int threads);
 
   const AdamConfig& config() const { return config_; }
   int64_t step_count = 0;                // t
   std::vector<std::vector<float>> m, v;  // one per span, same sizes
 
  private:
+  struct Chunk {
+    size_t span;
+    int64_t start, size;
+  };
   AdamConfig config_;
   ParamList params_;
+  std::vector<Chunk> chunks_;  // built on first use
 };
 
 // sqrt(sum of all squared gradients).
