@@ -41,6 +41,7 @@ endforeach()
 # Server routes and specs without sockets, and the whole server as a process.
 artiqn_add_tests(server/api artiqn_server)
 artiqn_add_tests(server/flight artiqn_flight)
+artiqn_add_tests(server/figures artiqn_figures)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(Boost 1.74 REQUIRED)
@@ -55,3 +56,18 @@ foreach(t server_e2e_test flight_e2e_test)
 endforeach()
 target_link_libraries(flight_e2e_test PRIVATE hw)  # the CRTP emulator runs in the test
 
+# The web dashboard in a real browser (tests/web): a real server, Debian's /usr/bin/chromium and
+# the npm packages of web/ (scripts/setup installs all three). It trains, evaluates and flies a
+# simulated drone in real time, so it runs alone: a flight aborts when its 10 Hz policy step
+# overruns on a machine loaded by parallel tests. Screenshots land in build/tests/web/.
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE)
+  add_test(NAME web_dashboard
+           COMMAND ${NODE_EXECUTABLE} --test-reporter=spec
+                   ${CMAKE_CURRENT_SOURCE_DIR}/web/dashboard.test.mjs
+                   $<TARGET_FILE:artiqn> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/web)
+else()
+  add_test(NAME web_dashboard
+           COMMAND sh -c "echo 'web_dashboard: node is missing (scripts/setup with ARTIQN_SETUP_TEST=1 installs it)'; exit 1")
+endif()
+set_tests_properties(web_dashboard PROPERTIES LABELS web TIMEOUT 300 RUN_SERIAL TRUE)

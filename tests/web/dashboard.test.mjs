@@ -1,0 +1,433 @@
+// The dashboard end to end in a real browser: a real `artiqn serve` on loopback ephemeral ports
+// with a fresh data folder, Debian's chromium driven headless by playwright-core (never a
+// downloaded browser). Every step goes through the page as a person would: forms, links,
+// sliders, buttons; the API is only read to wait for jobs and to check what the page claims.
+//
+//   node --test-reporter=spec tests/web/dashboard.test.mjs ARTIQN_BINARY SOURCE_DIR OUT_DIR
+//
+// (or ARTIQN_BINARY / ARTIQN_SOURCE_DIR / ARTIQN_WEB_OUT in the environment). Screenshots of
+// every page go to OUT_DIR. Any console error or uncaught exception on a page fails its test,
+// except the 4xx answers a test provokes on purpose.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { pathToFileURL } from 'node:url';
+
+const here = path.dirname(new URL(import.meta.url).pathname);
+const binary = process.argv[2] || process.env.ARTIQN_BINARY || path.resolve(here, '../../build/artiqn');
+const sourceDir = path.resolve(process.argv[3] || process.env.ARTIQN_SOURCE_DIR || path.resolve(here, '../..'));
+const outDir = path.resolve(process.argv[4] || process.env.ARTIQN_WEB_OUT || path.join(os.tmpdir(), 'artiqn-web-test'));
+const chromiumPath = process.env.ARTIQN_CHROMIUM || '/usr/bin/chromium';
+
+const state = { ok: 0, steps: 0, server: null, dataDir: null, base: null, browser: null, context: null, page: null, errors: [], trainRun: null, evalRuns: [] };
+
+function fail(message) {
+  throw new Error(message);
+}
+
+async function loadPlaywright() {
+  const entry = path.join(sourceDir, 'web/node_modules/playwright-core/index.mjs');
+  if (!fs.existsSync(entry)) fail(`${entry} is missing: run "npm ci" in ${sourceDir}/web (scripts/setup does)`);
+  return import(pathToFileURL(entry).href);
+}
+
+async function startServer() {
+  state.dataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'artiqn-web-'));
+  const portFile = path.join(state.dataDir, 'ports.json');
+  const log = fs.openSync(path.join(state.dataDir, 'server.log'), 'a');
+  state.server = spawn(binary, ['serve', '--port', '0', '--ws-port', '0', '--data', state.dataDir,
+    '--web', path.join(sourceDir, 'web'), '--migrations', path.join(sourceDir, 'migrations'),
+    '--models', path.join(sourceDir, 'models'), '--port-file', portFile, '--max-jobs', '2'],
+  { stdio: ['ignore', log, log] });
+  let exited = null;
+  state.server.on('exit', (code) => { exited = code; });
+  for (let i = 0; i < 300; i++) {
+    if (exited !== null) fail(`artiqn serve exited with ${exited}; see ${state.dataDir}/server.log`);
+    if (fs.existsSync(portFile)) {
+      const ports = JSON.parse(fs.readFileSync(portFile, 'utf8'));
+      state.base = `http://127.0.0.1:${ports.http_port}`;
+      return;
+    }
+    await sleep(100);
+  }
+  fail('artiqn serve did not write its port file within 30 s');
+}
+
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+async function api(pathname, options = {}) {
+  const res = await fetch(state.base + '/api/v1' + pathname, {
+    method: options.method || 'GET',
+    headers: options.body ? { 'Content-Type': 'application/json' } : {},
+    body: options.body ? JSON.stringify(options.body) : options.method === 'POST' ? '' : undefined,
+  });
+  const text = await res.text();
+  let body = null;
+  try { body = JSON.parse(text); } catch { body = text; }
+  return { status: res.status, body };
+}
+
+async function waitUntil(what, fn, timeoutMs = 60000, everyMs = 250) {
+  const end = Date.now() + timeoutMs;
+  let last;
+  while (Date.now() < end) {
+    last = await fn();
+    if (last) return last;
+    await sleep(everyMs);
+  }
+  fail(`timed out after ${timeoutMs / 1000} s waiting for ${what}`);
+}
+
+async function shot(name) {
+  await state.page.screenshot({ path: path.join(outDir, `${name}.png`), fullPage: true });
+}
+
+// Console errors since the last check, less the ones matching `allowed` (regexps on "text @ url").
+function takeErrors(allowed = []) {
+  const errors = state.errors.filter((e) => !allowed.some((re) => re.test(e)));
+  state.errors = [];
+  return errors;
+}
+function assertNoConsoleErrors(allowed = []) {
+  const errors = takeErrors(allowed);
+  assert.deepEqual(errors, [], `console errors on the page:\n${errors.join('\n')}`);
+}
+
+async function goto(hash) {
+  await state.page.goto(`${state.base}/${hash}`);
+}
+
+async function points(testId) {
+  return Number(await state.page.getAttribute(`[data-plot="${testId}"]`, 'data-points'));
+}
+
+before(async () => {
+  fs.mkdirSync(outDir, { recursive: true });
+  if (!fs.existsSync(binary)) fail(`artiqn binary not found at ${binary}`);
+  if (!fs.existsSync(chromiumPath)) fail(`${chromiumPath} is missing: apt-get install chromium (scripts/setup with ARTIQN_SETUP_TEST=1)`);
+  const { chromium } = await loadPlaywright();
+  await startServer();
+  state.browser = await chromium.launch({
+    executablePath: chromiumPath,
+    headless: true,
+    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync'],
+  });
+  state.context = await state.browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
+  state.page = await state.context.newPage();
+  state.page.setDefaultTimeout(30000);
+  state.page.on('console', (m) => {
+    if (m.type() === 'error') state.errors.push(`${m.text()} @ ${m.location().url}`);
+  });
+  state.page.on('pageerror', (e) => state.errors.push(`uncaught: ${e.message}`));
+});
+
+after(async () => {
+  if (state.browser) await state.browser.close();
+  if (state.server && state.server.exitCode === null) {
+    state.server.kill('SIGTERM');
+    await Promise.race([new Promise((r) => state.server.once('exit', r)), sleep(10000)]);
+    if (state.server.exitCode === null) state.server.kill('SIGKILL');
+  }
+  if (state.dataDir && state.ok === state.steps) fs.rmSync(state.dataDir, { recursive: true, force: true });
+  else if (state.dataDir) console.log(`server data and log kept for a look: ${state.dataDir}`);
+  console.log(`screenshots: ${outDir}`);
+});
+
+// A test whose completion is counted: the server's data folder is removed when all completed.
+function step(name, fn) {
+  state.steps++;
+  test(name, async (t) => {
+    await fn(t);
+    state.ok++;
+  });
+}
+
+// A provoked 400 shows up as a failed resource load on the jobs endpoint: expected there only.
+const LAUNCH_REFUSED = /Failed to load resource: the server responded with a status of (400|422).*\/api\/v1\/jobs$/;
+
+step('the launch form names a bad field, from its own checks and from the API', async () => {
+  const page = state.page;
+  await goto('#/launch');
+  await page.fill('input[name=frames]', '0');
+  await page.click('[data-testid=submit]');
+  const own = page.locator('[data-error-for="config.frames"]');
+  await assert.doesNotReject(own.filter({ hasText: 'must be in [1, 10,000,000]' }).waitFor());
+  assert.equal((await api('/runs')).body.total, 0, 'a refused form must not launch anything');
+  await page.fill('input[name=frames]', '12.5');
+  await page.click('[data-testid=submit]');
+  await own.filter({ hasText: 'must be an integer' }).waitFor();
+  await shot('launch-field-error');
+
+  // The API's own verdict: a model file the server does not have.
+  await page.click('[data-testid=tab-eval]');
+  await page.waitForSelector('[data-testid=eval-form]');
+  await page.fill('input[name="config.iqn-file"]', 'models/not-there.model');
+  await page.fill('input[name=episodes]', '5');
+  await page.click('[data-testid=submit]');
+  const fromApi = page.locator('[data-error-for="config.iqn"]');
+  await fromApi.filter({ hasText: 'does not exist' }).waitFor();
+  assert.match(await fromApi.textContent(), /models\/not-there\.model does not exist/);
+  assert.equal((await api('/runs')).body.total, 0);
+  await shot('launch-api-error');
+  assertNoConsoleErrors([LAUNCH_REFUSED]);
+});
+
+step('a training launched from the form shows its curves growing live', async () => {
+  const page = state.page;
+  await goto('#/launch?kind=train');
+  await page.fill('input[name=name]', 'web-train');
+  await page.selectOption('select[name=preset]', 'paper');
+  await page.fill('input[name=frames]', '1000');
+  await page.fill('input[name=seed]', '7');
+  await page.fill('textarea[name=advanced]', '{"threads": 1}');
+  await page.click('[data-testid=submit]');
+  await page.waitForURL(/#\/runs\/\d+$/);
+  state.trainRun = Number(page.url().match(/#\/runs\/(\d+)$/)[1]);
+  assert.equal(await page.textContent('[data-testid=run-name]'), 'web-train');
+
+  // The return plot gains points from WebSocket events, without a reload.
+  const first = await waitUntil('a first episode on the return plot', async () => (await points('return')) >= 1 && (await points('return')), 90000);
+  const grown = await waitUntil('more episodes on the return plot', async () => {
+    const n = await points('return');
+    return n > first ? n : 0;
+  }, 90000, 200);
+  assert.ok(grown > first);
+  assert.ok((await points('rates')) >= 1, 'rates plot has points');
+  assert.ok((await points('loss')) >= 1, 'loss plot has points');
+  assert.ok((await points('explore')) >= 1, 'epsilon/alpha plot has points');
+  const episodesShown = Number((await page.textContent('[data-testid=fig-episodes]')).replace(/,/g, ''));
+  assert.ok(episodesShown >= 2, `episodes figure ${episodesShown}`);
+  assert.match(await page.textContent('[data-testid=fig-fps]'), /^\d+(\.\d)?$/);
+  await shot('train-live');
+
+  // The runs list follows the status live on the `jobs` topic.
+  await goto('#/runs');
+  const badge = page.locator(`tr[data-run="${state.trainRun}"] .badge`);
+  await badge.waitFor();
+  await page.locator(`tr[data-run="${state.trainRun}"] .badge[data-status=succeeded]`).waitFor({ timeout: 150000 });
+  await shot('runs-after-training');
+
+  // The stored run draws the same history from the decimated metrics.
+  await goto(`#/runs/${state.trainRun}`);
+  await page.locator('[data-testid=run-status] [data-status=succeeded]').waitFor();
+  const stored = await waitUntil('the stored curve', async () => points('return'), 15000);
+  assert.ok(stored >= grown, `stored curve ${stored} points, live had ${grown}`);
+  await shot('train-done');
+  assertNoConsoleErrors();
+});
+
+async function launchEvalFromForm(seed, name) {
+  const page = state.page;
+  await goto('#/launch?kind=eval');
+  await page.waitForSelector(`select[name="config.iqn-run"] option[value="${state.trainRun}"]`, { state: 'attached' });
+  await page.fill('input[name=name]', name);
+  await page.selectOption('select[name="config.iqn-run"]', String(state.trainRun));
+  await page.fill('input[name=n_obs]', '2, 6');
+  await page.fill('input[name=episodes]', '4');
+  await page.fill('input[name=seed]', String(seed));
+  await page.click('[data-testid=submit]');
+  await page.waitForURL(/#\/runs\/\d+$/);
+  const run = Number(page.url().match(/#\/runs\/(\d+)$/)[1]);
+  await page.locator('[data-testid=run-status] [data-status=succeeded]').waitFor({ timeout: 90000 });
+  // 6 agents (IQN at 5 alphas and ART-IQN) x 2 n_obs.
+  await waitUntil('Table II on the eval page', async () => (await page.locator('[data-testid=table2] tbody tr').count()) === 6, 20000);
+  return run;
+}
+
+step('two evaluations of the trained model compare in Table II, with a CSV', async () => {
+  assert.ok(state.trainRun, 'needs the training run of the previous test');
+  const page = state.page;
+  const a = await launchEvalFromForm(11, 'web-eval-a');
+  await waitUntil('the episode list', async () => /^48 \/ 48 episodes/.test(await page.textContent('[data-testid=episode-count]')), 20000);
+  await shot('eval-run');
+  const b = await launchEvalFromForm(12, 'web-eval-b');
+  state.evalRuns = [a, b];
+
+  await goto(`#/compare?runs=${a},${b}`);
+  const table = page.locator('[data-testid=table2]');
+  await table.waitFor();
+  const groups = await table.locator('thead th.group').allTextContents();
+  assert.deepEqual(groups, ['n_obs = 2', 'n_obs = 6']);
+  const sub = await table.locator('thead tr').nth(1).locator('th').allTextContents();
+  assert.deepEqual(sub.slice(0, 5), ['Return', 'Success', 'Collision', 'Timeout', 'Nav. time (s)']);
+  assert.equal(await table.locator('tbody tr').count(), 12, '6 agents x 2 runs');
+  const labels = await table.locator('tbody td.agent').allTextContents();
+  assert.ok(labels.includes(`run ${a} · ART-IQN`) && labels.includes(`run ${b} · IQN(0.1)`), labels.join(', '));
+  // The marked cells are exactly the best of their column (highest return and success, lowest
+  // collision, timeout and navigation time), computed here from the API's rows; a column whose
+  // values are all equal has no best.
+  const { body: cmp } = await api(`/compare?runs=${a},${b}`);
+  const expected = [];
+  const metrics = { return: ['return_mean', 1], success: ['success_rate', 1], collision: ['collision_rate', -1], timeout: ['timeout_rate', -1], nav: ['nav_time_s', -1] };
+  for (const n of [2, 6]) {
+    for (const [col, [key, sign]] of Object.entries(metrics)) {
+      const cells = cmp.runs.flatMap((r) => r.eval.filter((x) => x.n_obs === n && Number.isFinite(x[key])).map((x) => ({ label: `run ${r.id} · ${x.agent}`, v: x[key] })));
+      if (cells.length < 2) continue;
+      const top = Math.max(...cells.map((c) => sign * c.v));
+      if (cells.every((c) => Math.abs(sign * c.v - top) < 1e-12)) continue;
+      for (const c of cells) if (Math.abs(sign * c.v - top) < 1e-12) expected.push(`${c.label}|${n}:${col}`);
+    }
+  }
+  const marked = await table.locator('td.best').evaluateAll((tds) => tds.map((td) => `${td.closest('tr').querySelector('td.agent').textContent}|${td.dataset.col}`));
+  assert.deepEqual(marked.sort(), expected.sort(), 'best-in-column marks');
+  // Each rate cell carries its confidence interval.
+  assert.match(await table.locator('tbody tr').first().locator('td[data-col="2:success"]').textContent(), /\d+%\[\d+%, \d+%\]/);
+  await page.locator('[data-plot=success-vs-nobs]').waitFor();
+
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('[data-testid=csv]')]);
+  const csv = fs.readFileSync(await download.path(), 'utf8').trim().split('\n');
+  assert.match(csv[0], /^run_id,run_name,agent,n_obs,episodes,return_mean,return_sd,return_ci_lo,return_ci_hi,success_rate/);
+  assert.equal(csv.length, 1 + 24, 'a header and 2 runs x 6 agents x 2 n_obs rows');
+  await shot('compare');
+  assertNoConsoleErrors();
+});
+
+step('a replay scrubs the arena, lasers and plots in step', async () => {
+  assert.ok(state.evalRuns.length, 'needs the evaluation runs of the previous test');
+  const page = state.page;
+  const run = state.evalRuns[0];
+  const episode = 7;
+  // The stored steps, to check the page against: an untrained policy may dither around its
+  // start, so the check goes to the step farthest from it, not to the last one.
+  const { body: traj } = await api(`/runs/${run}/trajectory?episode=${episode}`);
+  const steps = traj.steps;
+  let far = 1;
+  const from0 = (s) => Math.hypot(s.x - steps[0].x, s.y - steps[0].y);
+  steps.forEach((s, i) => { if (i > 0 && from0(s) > from0(steps[far])) far = i; });
+  assert.ok(from0(steps[far]) > 0.01, 'the episode moves the drone');
+
+  await goto(`#/runs/${run}/replay?episode=${episode}`);
+  const arena = page.locator('canvas[data-testid=arena]');
+  await page.waitForSelector('canvas[data-testid=arena][data-drone-x]');
+  assert.equal(await arena.getAttribute('data-obstacles'), '2', 'n_obs 2: two obstacles drawn');
+  assert.ok((await points('risk-time')) === steps.length, 'the RTV / alpha plot has every step');
+  const slider = page.locator('[data-testid=slider]');
+  const max = Number(await slider.getAttribute('max'));
+  assert.equal(max, steps.length - 1);
+  const droneAt = async (i) => {
+    const x = Number(await arena.getAttribute('data-drone-x'));
+    const y = Number(await arena.getAttribute('data-drone-y'));
+    return Math.abs(x - steps[i].x) < 2e-3 && Math.abs(y - steps[i].y) < 2e-3;
+  };
+  assert.ok(await droneAt(0), 'the replay opens at the first step');
+  for (const i of [far, max]) {
+    await slider.fill(String(i));
+    await waitUntil(`the drone at step ${i}`, () => droneAt(i), 5000);
+    assert.equal(await page.textContent('[data-testid=position]'), `${i + 1} / ${max + 1}`);
+    // The canvas redraws on the next animation frame: the trail follows the slider there.
+    await waitUntil(`the trail drawn up to step ${i}`, async () => Number(await arena.getAttribute('data-trail')) === i + 1, 5000);
+    if (i === far) await shot('replay');
+  }
+  assert.match(await page.textContent('[data-testid=readout]'), /x -?\d+\.\d\d m · y -?\d+\.\d\d m/);
+  // The keyboard steps back one frame.
+  await page.locator('body').press('ArrowLeft');
+  await waitUntil('one step back', () => droneAt(max - 1), 5000);
+  await shot('replay-end');
+  assertNoConsoleErrors();
+});
+
+step('a flight in the simulator streams risk live and STOP lands it', async (t) => {
+  assert.ok(state.trainRun, 'needs the training run');
+  const page = state.page;
+  await goto(`#/launch?kind=flight&model=${state.trainRun}`);
+  await page.waitForSelector('[data-testid=flight-form]');
+  await page.fill('input[name=name]', 'web-flight');
+  await page.selectOption('select[name=drone]', 'sim');
+  await page.selectOption('select[name=scenario]', 'representative');
+  await page.fill('input[name=alpha]', '0.5');
+  // Bounded even if STOP were ignored: 600 steps at 10 Hz.
+  await page.fill('textarea[name=advanced]', '{"max_steps": 600}');
+  await page.click('[data-testid=submit]');
+  // Whichever comes first: the run's page, or the form's verdict (the loser times out quietly).
+  const outcome = await Promise.race([
+    page.waitForURL(/#\/runs\/\d+$/, { timeout: 20000 }).then(() => 'launched', () => null),
+    page.locator('[data-testid=form-error], .field.invalid').first().waitFor({ timeout: 20000 }).then(() => 'refused', () => null),
+  ]);
+  if (!outcome) fail('the flight form neither launched nor showed an error within 20 s');
+  if (outcome === 'refused') {
+    const status = await page.locator('[data-testid=form-error]').getAttribute('data-status').catch(() => null);
+    const text = (await page.locator('[data-testid=form-error], .field-error').allTextContents()).join(' ').trim();
+    if (status === '422') {
+      await shot('flight-unavailable');
+      assertNoConsoleErrors([LAUNCH_REFUSED]);
+      t.skip(`SKIPPED: this server answered 422 to a flight job (${text}); the flight view is untested here`);
+      return;
+    }
+    fail(`the flight form was refused: ${text}`);
+  }
+  const run = Number(page.url().match(/#\/runs\/(\d+)$/)[1]);
+  const arena = page.locator('canvas[data-testid=arena]');
+  // The first frames, or the server's reason why the flight ended without any.
+  await waitUntil('the first flight frames', async () => {
+    if ((await arena.getAttribute('data-drone-x')) !== null) return true;
+    const r = (await api(`/runs/${run}`)).body;
+    if (['succeeded', 'failed', 'cancelled'].includes(r.status)) {
+      await shot('flight-failed');
+      fail(`the flight ended before streaming a frame: ${r.status}, outcome ${r.outcome}: ${r.error}`);
+    }
+    return false;
+  }, 60000);
+  const x0 = Number(await arena.getAttribute('data-drone-x'));
+  const y0 = Number(await arena.getAttribute('data-drone-y'));
+  const rtv0 = await points('risk-time');
+  await waitUntil('the drone to move and RTV/alpha to update', async () => {
+    const x = Number(await arena.getAttribute('data-drone-x'));
+    const y = Number(await arena.getAttribute('data-drone-y'));
+    const frames = Number(await page.textContent('[data-testid=frame-count]'));
+    return Math.hypot(x - x0, y - y0) > 0.05 && frames >= 15 && (await points('risk-time')) > rtv0 + 3;
+  }, 30000, 100);
+  assert.ok(Number(await arena.getAttribute('data-obstacles')) > 0, 'the world arrived and is drawn');
+  assert.equal(await points('dist'), 8, 'the return distribution at the 8 RTV taus');
+  assert.equal(await page.locator('.actions-table tr.chosen').count(), 1, 'the chosen action is highlighted');
+  const stop = page.locator('[data-testid=stop-land]');
+  assert.ok(await stop.isVisible(), 'STOP / LAND is on screen');
+  await shot('flight-live');
+
+  const status = (await api(`/runs/${run}`)).body;
+  if (status.status !== 'running') fail(`the flight ended before STOP was pressed: ${status.status} ${status.outcome} ${status.error}`);
+  await stop.click();
+  await page.locator('[data-testid=run-outcome]', { hasText: 'outcome: landed' }).waitFor({ timeout: 45000 });
+  await page.locator('[data-testid=flight-state]', { hasText: 'landed' }).waitFor();
+  assert.ok(await stop.isDisabled(), 'the session is over');
+  const final = (await api(`/runs/${run}`)).body;
+  assert.equal(final.outcome, 'landed');
+  await shot('flight-landed');
+
+  // The stored flight replays like an episode.
+  await goto(`#/runs/${run}/replay?episode=1`);
+  await page.waitForSelector('canvas[data-testid=arena][data-drone-x]');
+  assert.ok(Number(await page.getAttribute('[data-testid=slider]', 'max')) >= 3);
+  await shot('flight-replay');
+  assertNoConsoleErrors();
+});
+
+step('the runs list filters, searches and deletes', async () => {
+  const page = state.page;
+  await goto('#/runs');
+  await page.waitForSelector('tr[data-run]');
+  await page.selectOption('[data-testid=filter-kind]', 'eval');
+  await waitUntil('only evaluations listed', async () => {
+    const kinds = await page.locator('tr[data-run]').evaluateAll((rows) => rows.map((r) => r.dataset.kind));
+    return kinds.length === state.evalRuns.length && kinds.every((k) => k === 'eval');
+  }, 10000);
+  assert.match(page.url(), /#\/runs\?kind=eval$/, 'the filter is in the address');
+  await page.selectOption('[data-testid=filter-kind]', '');
+  await page.fill('[data-testid=search]', 'web-train');
+  await waitUntil('the search result', async () => {
+    const ids = await page.locator('tr[data-run]').evaluateAll((rows) => rows.map((r) => Number(r.dataset.run)));
+    return ids.length === 1 && ids[0] === state.trainRun;
+  }, 10000);
+  await page.fill('[data-testid=search]', '');
+  const victim = state.evalRuns[1];
+  await page.waitForSelector(`tr[data-run="${victim}"]`);
+  await page.click(`[data-testid=delete-${victim}]`);
+  await page.click(`[data-testid=delete-${victim}]`);  // the second click confirms
+  await page.waitForSelector(`tr[data-run="${victim}"]`, { state: 'detached' });
+  assert.equal((await api(`/runs/${victim}`)).status, 404);
+  await shot('runs');
+  assertNoConsoleErrors();
+});

@@ -1,0 +1,205 @@
+// uPlot wrappers: sizing to the container, a points count for tests, and three small draw
+// plugins (curriculum stage marks, a time marker, the CVaR-alpha shading). The axes, scales,
+// legends and lines are all uPlot's own.
+import uPlot from '/node_modules/uplot/dist/uPlot.esm.js';
+import { h } from './dom.js';
+
+export { uPlot };
+
+// Tick labels with as many decimals as the tick spacing needs (uPlot's default formatter keeps
+// at most three, which turns a loss axis of 0.0002 steps into a column of zeros).
+export function tickValues(u, splits) {
+  const step = splits.length > 1 ? Math.abs(splits[1] - splits[0]) : 1;
+  let decimals = 0;
+  while (decimals < 8 && step > 0 && Math.abs(step * 10 ** decimals - Math.round(step * 10 ** decimals)) > 1e-6) decimals++;
+  return splits.map((v) => (v === null || v === undefined ? '' : Math.abs(v) >= 1e5 ? v.toExponential(1) : v.toFixed(decimals)));
+}
+
+// Room for the widest tick label, so "0.0012" is not cut at the left edge.
+export function axisSize(u, values) {
+  const longest = values && values.length ? Math.max(...values.map((v) => String(v).length)) : 4;
+  return Math.max(50, Math.ceil(longest * 7.5 + 28));  // + tick length, gap and padding
+}
+
+// Whole-number spacings for axes that count something (episodes, n_obs).
+const INTEGER_INCRS = [1, 2, 5, 10, 20, 25, 50, 100, 200, 250, 500, 1000, 2000, 2500, 5000, 10000, 20000, 50000, 100000, 200000, 500000, 1e6];
+
+export const AXIS = { stroke: '#3c4756', grid: { stroke: '#e6eaf0', width: 1 }, ticks: { stroke: '#c9d1db', width: 1 }, values: tickValues };
+
+// A titled plot card appended to `parent`. `series` excludes the x series (added here).
+// Returns {u, el, setData(data, resetScales), redraw(), destroy()}.
+export function makePlot(parent, {
+  title, height = 210, xLabel = '', yLabel = '', series, data, scales = {}, axes = null,
+  plugins = [], syncKey = null, xRange = null, testId = null, legend = true, xInteger = false,
+}) {
+  const box = h('div', { class: 'plot', 'data-plot': testId || title, 'data-points': '0' },
+    title ? h('h3', {}, title) : null);
+  parent.appendChild(box);
+  const width = Math.max(240, box.clientWidth - 14);
+  const opts = {
+    width,
+    height,
+    legend: { show: legend },
+    cursor: syncKey ? { sync: { key: syncKey } } : {},
+    scales: { x: { time: false, ...(xRange ? { range: xRange } : {}) }, ...scales },
+    axes: axes || [
+      { ...AXIS, label: xLabel, labelSize: xLabel ? 18 : 0, ...(xInteger ? { incrs: INTEGER_INCRS } : {}) },
+      { ...AXIS, label: yLabel, labelSize: yLabel ? 18 : 0, size: axisSize },
+    ],
+    series: [{ label: xLabel || 'x' }, ...series],
+    plugins,
+  };
+  const initial = data || [[], ...series.map(() => [])];
+  const u = new uPlot(opts, initial, box);
+  box.dataset.points = String(initial[0].length);
+
+  // Follow the card's width (window resizes, sidebars) without redrawing every pixel change.
+  let lastWidth = width;
+  const ro = new ResizeObserver(() => {
+    const w = Math.max(240, box.clientWidth - 14);
+    if (Math.abs(w - lastWidth) >= 4) {
+      lastWidth = w;
+      u.setSize({ width: w, height });
+    }
+  });
+  ro.observe(box);
+
+  return {
+    u,
+    el: box,
+    setData(d, resetScales = true) {
+      u.setData(d, resetScales);
+      box.dataset.points = String(d[0].length);
+    },
+    redraw() { u.redraw(false, false); },
+    destroy() {
+      ro.disconnect();
+      u.destroy();
+    },
+  };
+}
+
+// Curriculum stages on the x axis: a dashed line where each stage starts, a light band over
+// it, and its name at the top. marks() returns [{x, label}] sorted by x.
+export function stageMarksPlugin(marks) {
+  return {
+    hooks: {
+      drawAxes: [(u) => {
+        const list = marks();
+        if (!list.length) return;
+        const { ctx, bbox } = u;
+        ctx.save();
+        for (let i = 0; i < list.length; i++) {
+          const x0 = u.valToPos(list[i].x, 'x', true);
+          const x1 = i + 1 < list.length ? u.valToPos(list[i + 1].x, 'x', true) : bbox.left + bbox.width;
+          const left = Math.max(bbox.left, x0);
+          const right = Math.min(bbox.left + bbox.width, x1);
+          if (right <= left) continue;
+          ctx.fillStyle = i % 2 === 0 ? 'rgba(230, 159, 0, 0.10)' : 'rgba(0, 114, 178, 0.08)';
+          ctx.fillRect(left, bbox.top, right - left, bbox.height);
+        }
+        ctx.restore();
+      }],
+      draw: [(u) => {
+        const list = marks();
+        const { ctx, bbox } = u;
+        const dpr = devicePixelRatio || 1;
+        ctx.save();
+        ctx.font = `${11 * dpr}px system-ui, sans-serif`;
+        ctx.textAlign = 'left';  // uPlot leaves the y axis' right alignment behind
+        ctx.textBaseline = 'alphabetic';
+        for (const m of list) {
+          const x = u.valToPos(m.x, 'x', true);
+          if (x < bbox.left - 1 || x > bbox.left + bbox.width + 1) continue;
+          ctx.strokeStyle = '#9a6700';
+          ctx.lineWidth = 1.5 * dpr;
+          ctx.setLineDash([5 * dpr, 4 * dpr]);
+          ctx.beginPath();
+          ctx.moveTo(x, bbox.top);
+          ctx.lineTo(x, bbox.top + bbox.height);
+          ctx.stroke();
+          ctx.setLineDash([]);
+          // A tick below the axis line: the stage is marked on the x axis itself.
+          ctx.fillStyle = '#9a6700';
+          ctx.beginPath();
+          ctx.moveTo(x, bbox.top + bbox.height);
+          ctx.lineTo(x - 5 * dpr, bbox.top + bbox.height + 8 * dpr);
+          ctx.lineTo(x + 5 * dpr, bbox.top + bbox.height + 8 * dpr);
+          ctx.closePath();
+          ctx.fill();
+          ctx.fillText(m.label, x + 4 * dpr, bbox.top + 12 * dpr);
+        }
+        ctx.restore();
+      }],
+    },
+  };
+}
+
+// A vertical marker at x = at() (the replay's current time).
+export function markerPlugin(at) {
+  return {
+    hooks: {
+      draw: [(u) => {
+        const x = at();
+        if (x === null || x === undefined) return;
+        const px = u.valToPos(x, 'x', true);
+        const { ctx, bbox } = u;
+        if (px < bbox.left || px > bbox.left + bbox.width) return;
+        ctx.save();
+        ctx.strokeStyle = '#b42318';
+        ctx.lineWidth = 2 * (devicePixelRatio || 1);
+        ctx.beginPath();
+        ctx.moveTo(px, bbox.top);
+        ctx.lineTo(px, bbox.top + bbox.height);
+        ctx.stroke();
+        ctx.restore();
+      }],
+    },
+  };
+}
+
+// Shades tau in [0, alpha]: the part of the return distribution that CVaR-alpha averages.
+export function cvarShadePlugin(alpha) {
+  return {
+    hooks: {
+      drawAxes: [(u) => {
+        const a = alpha();
+        if (!Number.isFinite(a)) return;
+        const { ctx, bbox } = u;
+        const x0 = u.valToPos(0, 'x', true);
+        const x1 = Math.min(bbox.left + bbox.width, u.valToPos(a, 'x', true));
+        if (x1 <= x0) return;
+        ctx.save();
+        ctx.fillStyle = 'rgba(213, 94, 0, 0.12)';
+        ctx.fillRect(Math.max(bbox.left, x0), bbox.top, x1 - Math.max(bbox.left, x0), bbox.height);
+        ctx.fillStyle = '#a04000';
+        const dpr = devicePixelRatio || 1;
+        ctx.font = `${11 * dpr}px system-ui, sans-serif`;
+        ctx.textAlign = 'left';  // uPlot leaves the y axis' right alignment behind
+        ctx.textBaseline = 'alphabetic';
+        ctx.fillText(`CVaR α = ${a.toFixed(2)}`, Math.max(bbox.left, x0) + 4 * dpr, bbox.top + 12 * dpr);
+        ctx.restore();
+      }],
+    },
+  };
+}
+
+// Trailing moving average over `window` points (nulls skipped), for the smoothed return: the
+// same value a live update computes when the point arrives.
+export function movingAverage(values, window) {
+  const out = new Array(values.length).fill(null);
+  let sum = 0;
+  let count = 0;
+  const q = [];
+  for (let i = 0; i < values.length; i++) {
+    const v = values[i];
+    q.push(v);
+    if (v !== null && Number.isFinite(v)) { sum += v; count++; }
+    if (q.length > window) {
+      const old = q.shift();
+      if (old !== null && Number.isFinite(old)) { sum -= old; count--; }
+    }
+    out[i] = count ? sum / count : null;
+  }
+  return out;
+}

@@ -1,0 +1,135 @@
+// The paper's Table II: agents x n_obs, with return, success, collision and timeout rates and
+// navigation time; 95% intervals (Wilson for rates, from the server; mean ± 1.96 SE for the
+// return); the best value of every column marked. Also its CSV and a success-vs-n_obs plot.
+import { h } from './dom.js';
+import { AGENTS } from './validate.js';
+import { makePlot } from './plots.js';
+import { num, pct, color } from './format.js';
+
+const COLUMNS = [
+  { key: 'return', label: 'Return', better: 'max', value: (r) => r.return_mean },
+  { key: 'success', label: 'Success', better: 'max', value: (r) => r.success_rate },
+  { key: 'collision', label: 'Collision', better: 'min', value: (r) => r.collision_rate },
+  { key: 'timeout', label: 'Timeout', better: 'min', value: (r) => r.timeout_rate },
+  { key: 'nav', label: 'Nav. time (s)', better: 'min', value: (r) => r.nav_time_s },
+];
+
+export function returnCi(r) {
+  if (!Number.isFinite(r.return_mean) || !Number.isFinite(r.return_sd) || !(r.episodes > 0)) return null;
+  const half = 1.96 * r.return_sd / Math.sqrt(r.episodes);
+  return [r.return_mean - half, r.return_mean + half];
+}
+
+const agentOrder = (a) => {
+  const i = AGENTS.indexOf(a);
+  return i < 0 ? AGENTS.length : i;
+};
+
+// [{run, rows}] -> the table's rows: one per (run, agent), cells by n_obs.
+function layout(entries) {
+  const nObs = [...new Set(entries.flatMap((e) => e.rows.map((r) => r.n_obs)))].sort((a, b) => a - b);
+  const lines = [];
+  for (const { run, rows } of entries) {
+    const agents = [...new Set(rows.map((r) => r.agent))].sort((a, b) => agentOrder(a) - agentOrder(b));
+    for (const agent of agents) {
+      const cells = new Map(rows.filter((r) => r.agent === agent).map((r) => [r.n_obs, r]));
+      lines.push({ run, agent, cells, label: entries.length > 1 ? `run ${run.id} · ${agent}` : agent });
+    }
+  }
+  // Best per (n_obs, column), across every line; ties are all marked.
+  const best = new Map();
+  for (const n of nObs) {
+    for (const col of COLUMNS) {
+      const values = lines.map((l) => l.cells.get(n)).filter(Boolean).map(col.value).filter(Number.isFinite);
+      if (values.length < 2) continue;  // one agent is not a comparison
+      const top = col.better === 'max' ? Math.max(...values) : Math.min(...values);
+      if (values.every((v) => Math.abs(v - top) < 1e-12)) continue;  // all equal: nobody is best
+      best.set(`${n}|${col.key}`, top);
+    }
+  }
+  return { nObs, lines, best };
+}
+
+function cell(col, r) {
+  if (!r) return ['–', null];
+  if (col.key === 'return') {
+    const ci = returnCi(r);
+    return [num(r.return_mean, 2), ci ? `[${num(ci[0], 2)}, ${num(ci[1], 2)}]` : null];
+  }
+  if (col.key === 'nav') return [num(r.nav_time_s, 2), null];
+  const ci = r[`${col.key}_ci`];
+  return [pct(col.value(r), 0), Array.isArray(ci) ? `[${pct(ci[0], 0)}, ${pct(ci[1], 0)}]` : null];
+}
+
+export function renderTable2(entries) {
+  const { nObs, lines, best } = layout(entries);
+  if (!lines.length) return h('p', { class: 'muted' }, 'No evaluation rows yet.');
+  const head1 = h('tr', {}, h('th', { class: 'agent', rowspan: 2 }, 'Agent'),
+    nObs.map((n) => h('th', { class: 'group group-start', colspan: COLUMNS.length }, `n_obs = ${n}`)));
+  const head2 = h('tr', {}, nObs.flatMap((n) => COLUMNS.map((c, i) => h('th', { class: i === 0 ? 'group-start' : '' }, c.label))));
+  const body = lines.map((l) => h('tr', { 'data-agent': l.agent, 'data-run': l.run.id },
+    h('td', { class: 'agent' }, l.label),
+    nObs.flatMap((n) => COLUMNS.map((c, i) => {
+      const r = l.cells.get(n);
+      const [text, ci] = cell(c, r);
+      const b = best.get(`${n}|${c.key}`);
+      const isBest = r && b !== undefined && Number.isFinite(c.value(r)) && Math.abs(c.value(r) - b) < 1e-12;
+      return h('td', { class: [i === 0 ? 'group-start' : '', isBest ? 'best' : ''].join(' ').trim(), 'data-col': `${n}:${c.key}`, title: isBest ? 'best in this column' : null },
+        text, ci ? h('span', { class: 'ci' }, ci) : null);
+    }))));
+  return h('div', { class: 'table-wrap' }, h('table', { class: 'grid table2', 'data-testid': 'table2' }, h('thead', {}, head1, head2), h('tbody', {}, body)));
+}
+
+function csvCell(v) {
+  if (v === null || v === undefined) return '';
+  const s = String(v);
+  return /[",\n]/.test(s) ? `"${s.replace(/"/g, '""')}"` : s;
+}
+
+export function table2Csv(entries) {
+  const header = ['run_id', 'run_name', 'agent', 'n_obs', 'episodes', 'return_mean', 'return_sd', 'return_ci_lo', 'return_ci_hi',
+    'success_rate', 'success_ci_lo', 'success_ci_hi', 'collision_rate', 'collision_ci_lo', 'collision_ci_hi',
+    'timeout_rate', 'timeout_ci_lo', 'timeout_ci_hi', 'nav_time_s'];
+  const out = [header.join(',')];
+  for (const { run, rows } of entries) {
+    for (const r of [...rows].sort((a, b) => agentOrder(a.agent) - agentOrder(b.agent) || a.n_obs - b.n_obs)) {
+      const ci = returnCi(r) || [null, null];
+      const pair = (k) => (Array.isArray(r[k]) ? r[k] : [null, null]);
+      out.push([run.id, run.name, r.agent, r.n_obs, r.episodes, r.return_mean, r.return_sd, ci[0], ci[1],
+        r.success_rate, ...pair('success_ci'), r.collision_rate, ...pair('collision_ci'),
+        r.timeout_rate, ...pair('timeout_ci'), r.nav_time_s].map(csvCell).join(','));
+    }
+  }
+  return out.join('\n') + '\n';
+}
+
+export function downloadText(filename, text, type = 'text/plain') {
+  const url = URL.createObjectURL(new Blob([text], { type }));
+  const a = h('a', { href: url, download: filename, style: { display: 'none' } });
+  document.body.appendChild(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 10000);
+}
+
+// Success rate against n_obs, one line per (run, agent): the curves of Table II.
+export function successCurves(parent, entries) {
+  const nObs = [...new Set(entries.flatMap((e) => e.rows.map((r) => r.n_obs)))].sort((a, b) => a - b);
+  const series = [];
+  const data = [nObs];
+  let i = 0;
+  for (const { run, rows } of entries) {
+    const agents = [...new Set(rows.map((r) => r.agent))].sort((a, b) => agentOrder(a) - agentOrder(b));
+    for (const agent of agents) {
+      const art = agent === 'ART-IQN';
+      series.push({ label: entries.length > 1 ? `${run.id} ${agent}` : agent, stroke: color(i++), width: art ? 3 : 1.5,
+        dash: art ? undefined : [6, 3], points: { show: true, size: 6 } });
+      data.push(nObs.map((n) => {
+        const r = rows.find((x) => x.agent === agent && x.n_obs === n);
+        return r ? r.success_rate : null;
+      }));
+    }
+  }
+  return makePlot(parent, { title: 'Success rate against n_obs', testId: 'success-vs-nobs', height: 240, xLabel: 'n_obs', xInteger: true,
+    scales: { y: { range: [0, 1.02] } }, series, data });
+}

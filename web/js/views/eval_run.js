@@ -1,0 +1,134 @@
+// An evaluation run: the paper's Table II for its rows, success against n_obs per agent, and
+// the list of episodes with a replay link each. Live: `eval_episode` events fill the list and
+// the progress, `eval_row` events the table.
+import { h, rafThrottle } from '../dom.js';
+import { api } from '../api.js';
+import { subscribe, openedOrTimeout } from '../ws.js';
+import { num, sig, TERMINAL } from '../format.js';
+import { renderTable2, table2Csv, downloadText, successCurves } from '../table2.js';
+
+const PAGE = 100;
+
+export async function mountEvalRun(container, run, header) {
+  const id = run.id;
+  const cfg = run.config || {};
+  const agents = (cfg.iqn !== undefined ? 6 : 0) + (cfg.dqn !== undefined ? 1 : 0);
+  const expected = agents * (cfg.n_obs || []).length * (cfg.episodes || 0);
+
+  const tableBox = h('div', { 'data-testid': 'table2-box' });
+  const curvesBox = h('div', { class: 'plots' });
+  const csvBtn = h('button', { type: 'button', 'data-testid': 'csv' }, 'Download CSV');
+  const counter = h('span', { class: 'muted small', 'data-testid': 'episode-count' });
+  const filters = {
+    agent: h('select', { 'aria-label': 'agent filter' }, h('option', { value: '' }, 'all agents')),
+    nObs: h('select', { 'aria-label': 'n_obs filter' }, h('option', { value: '' }, 'all n_obs')),
+    outcome: h('select', { 'aria-label': 'outcome filter' }, ['', 'goal', 'collision', 'timeout'].map((o) => h('option', { value: o }, o || 'all outcomes'))),
+  };
+  const more = h('button', { type: 'button', class: 'small' }, 'Show more');
+  const tbody = h('tbody');
+  container.append(
+    h('h2', {}, 'Table II'), h('div', { class: 'toolbar' }, csvBtn, h('span', { class: 'muted small' },
+      `${cfg.episodes} episodes per agent and n_obs, seed ${cfg.seed}; 95% Wilson intervals for rates, mean ± 1.96 SE for return.`)),
+    tableBox, curvesBox,
+    h('h2', {}, 'Episodes'),
+    h('div', { class: 'toolbar' }, filters.agent, filters.nObs, filters.outcome, counter),
+    h('div', { class: 'table-wrap' }, h('table', { class: 'grid', 'data-testid': 'episodes-table' },
+      h('thead', {}, h('tr', {}, ['#', 'agent', 'n_obs', 'episode', 'return', 'outcome', 'steps', 'nav time (s)', 'mean alpha', 'mean RTV', ''].map((t) => h('th', {}, t)))),
+      tbody)),
+    more);
+
+  let rows = [];
+  const episodes = [];
+  let shown = PAGE;
+  let curves = null;
+
+  const renderRows = () => {
+    tableBox.replaceChildren(renderTable2([{ run, rows }]));
+    if (curves) curves.destroy();
+    curves = rows.length ? successCurves(curvesBox, [{ run, rows }]) : null;
+  };
+  const matches = (e) => (!filters.agent.value || e.agent === filters.agent.value) &&
+    (!filters.nObs.value || String(e.n_obs) === filters.nObs.value) &&
+    (!filters.outcome.value || e.outcome === filters.outcome.value);
+  const renderEpisodes = rafThrottle(() => {
+    const list = episodes.filter(matches);
+    counter.textContent = `${episodes.length}${expected ? ' / ' + expected : ''} episodes` + (list.length !== episodes.length ? `, ${list.length} shown by the filter` : '');
+    more.hidden = list.length <= shown;
+    tbody.replaceChildren(...list.slice(0, shown).map((e) => h('tr', {},
+      h('td', { class: 'num' }, String(e.idx ?? '')), h('td', {}, e.agent), h('td', { class: 'num' }, String(e.n_obs)),
+      h('td', { class: 'num' }, String(e.episode)), h('td', { class: 'num' }, num(e.return, 2)), h('td', {}, e.outcome),
+      h('td', { class: 'num' }, String(e.steps ?? '')), h('td', { class: 'num' }, num(e.nav_time_s, 1)),
+      h('td', { class: 'num' }, num(e.mean_alpha, 2)), h('td', { class: 'num' }, sig(e.mean_rtv, 3)),
+      h('td', {}, e.idx && cfg.trace !== false ? h('a', { href: `#/runs/${id}/replay?episode=${e.idx}` }, 'replay') : ''))));
+    // Filter choices from what has been seen.
+    for (const [sel, key] of [[filters.agent, 'agent'], [filters.nObs, 'n_obs']]) {
+      const have = new Set([...sel.options].map((o) => o.value));
+      for (const v of [...new Set(episodes.map((e) => String(e[key])))]) {
+        if (!have.has(v)) sel.appendChild(h('option', { value: v }, v));
+      }
+    }
+    if (expected && !TERMINAL.has(run.status)) header.setProgress(Math.min(1, episodes.length / expected));
+  });
+  for (const sel of Object.values(filters)) sel.addEventListener('change', () => { shown = PAGE; renderEpisodes(); });
+  more.addEventListener('click', () => { shown += PAGE; renderEpisodes(); });
+  csvBtn.addEventListener('click', () => downloadText(`run-${id}-table2.csv`, table2Csv([{ run, rows }]), 'text/csv'));
+
+  const seen = new Set();
+  const addEpisode = (e) => {
+    const key = `${e.agent}|${e.n_obs}|${e.episode}`;
+    if (seen.has(key)) return;
+    seen.add(key);
+    episodes.push(e);
+  };
+
+  const buffer = [];
+  let ready = false;
+  let sub = null;
+  if (!TERMINAL.has(run.status)) {
+    sub = subscribe(`run:${id}`, {
+      onMessage(m) {
+        if (!ready) { buffer.push(m); return; }
+        handle(m);
+      },
+    });
+    await openedOrTimeout(sub);
+  }
+  function handle(m) {
+    if (m.type === 'eval_episode') {
+      addEpisode(m.data);
+      renderEpisodes();
+    } else if (m.type === 'eval_row') {
+      const i = rows.findIndex((r) => r.agent === m.data.agent && r.n_obs === m.data.n_obs);
+      if (i >= 0) rows[i] = m.data; else rows.push(m.data);
+      renderRows();
+    } else if (m.type === 'done') {
+      reload();
+    }
+  }
+
+  async function reload() {
+    const [report, eps] = await Promise.all([api.report(id).catch(() => ({ eval: [] })), api.episodes(id, 10000, 0).catch(() => ({ episodes: [] }))]);
+    rows = report.eval || [];
+    for (const e of eps.episodes) {
+      const key = `${e.agent}|${e.n_obs}|${e.episode}`;
+      if (seen.has(key)) {
+        const i = episodes.findIndex((x) => `${x.agent}|${x.n_obs}|${x.episode}` === key);
+        if (i >= 0) episodes[i] = e;  // the stored row has its idx for the replay link
+      } else addEpisode(e);
+    }
+    episodes.sort((a, b) => (a.idx ?? 1e12) - (b.idx ?? 1e12));
+    renderRows();
+    renderEpisodes();
+  }
+  await reload();
+  ready = true;
+  for (const m of buffer) handle(m);
+
+  return {
+    onRun(r) { run = r; if (TERMINAL.has(r.status)) reload(); },
+    destroy() {
+      if (sub) sub.close();
+      if (curves) curves.destroy();
+    },
+  };
+}

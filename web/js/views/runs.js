@@ -1,0 +1,234 @@
+// #/runs?kind=&status=&q= : every run with its status, progress and key figures; filter and
+// search (server-side), select runs to compare, cancel or delete. Status changes arrive live on
+// the `jobs` WebSocket topic; progress is re-read (a cached listing) while something runs.
+import { h, toast } from '../dom.js';
+import { api, ApiError } from '../api.js';
+import { subscribe } from '../ws.js';
+import { num, pct, int, when, statusBadge, progressBar, TERMINAL } from '../format.js';
+
+const KINDS = ['', 'train', 'eval', 'flight'];
+const STATUSES = ['', 'queued', 'running', 'succeeded', 'failed', 'cancelled', 'interrupted'];
+const evalFigures = new Map();  // run id -> text; finished evaluations do not change
+
+export async function mountRuns(container, { query }) {
+  const state = {
+    kind: KINDS.includes(query.get('kind')) ? query.get('kind') : '',
+    status: STATUSES.includes(query.get('status')) ? query.get('status') : '',
+    q: (query.get('q') || '').slice(0, 200),
+    runs: [],
+    total: 0,
+    selected: new Set(),
+    jobs: new Map(),  // run id -> newest job
+  };
+  let destroyed = false;
+
+  const kindSel = h('select', { 'aria-label': 'kind', 'data-testid': 'filter-kind' },
+    KINDS.map((k) => h('option', { value: k, selected: k === state.kind }, k || 'all kinds')));
+  const statusSel = h('select', { 'aria-label': 'status', 'data-testid': 'filter-status' },
+    STATUSES.map((s) => h('option', { value: s, selected: s === state.status }, s || 'any status')));
+  const search = h('input', { type: 'search', placeholder: 'search names', value: state.q, 'data-testid': 'search', 'aria-label': 'search names' });
+  const compareBtn = h('button', { type: 'button', disabled: true, 'data-testid': 'compare-selected' }, 'Compare selected');
+  const totalEl = h('span', { class: 'muted small' });
+  const tbody = h('tbody');
+  const empty = h('p', { class: 'muted', hidden: true }, 'No runs match. ', h('a', { href: '#/launch' }, 'Launch one.'));
+
+  container.append(
+    h('div', { class: 'run-head' }, h('h1', {}, 'Runs'), h('a', { class: 'button primary', href: '#/launch' }, 'Launch a job')),
+    h('div', { class: 'toolbar' }, kindSel, statusSel, search, compareBtn, totalEl),
+    h('div', { class: 'table-wrap' }, h('table', { class: 'grid', 'data-testid': 'runs-table' },
+      h('thead', {}, h('tr', {},
+        h('th', {}, ''), h('th', { class: 'num' }, 'id'), h('th', {}, 'kind'), h('th', {}, 'name'),
+        h('th', {}, 'status'), h('th', {}, 'progress'), h('th', {}, 'key figures'), h('th', {}, 'created'), h('th', {}, ''))),
+      tbody)),
+    empty);
+
+  function syncAddress() {
+    const p = new URLSearchParams();
+    if (state.kind) p.set('kind', state.kind);
+    if (state.status) p.set('status', state.status);
+    if (state.q) p.set('q', state.q);
+    const text = p.toString();
+    history.replaceState(null, '', '#/runs' + (text ? '?' + text : ''));
+  }
+
+  function figures(run) {
+    const s = run.summary || {};
+    if (run.kind === 'train') {
+      if (s.episode === undefined) return '–';
+      return `ep ${int(s.episode)} · ${int(s.frames)} frames · return ${num(s.return, 2)} · success ${pct(s.success_rate)} · stage ${s.stage ?? '–'}`;
+    }
+    if (run.kind === 'eval') {
+      if (evalFigures.has(run.id)) return evalFigures.get(run.id);
+      if (s.agent) return `last: ${s.agent}, n_obs ${s.n_obs}, ${s.outcome}`;
+      return '–';
+    }
+    const bits = [];
+    if (run.outcome) bits.push(`outcome ${run.outcome}`);
+    if (s.state) bits.push(s.state);
+    return bits.join(' · ') || '–';
+  }
+
+  // Finished evaluations: the headline of their table, fetched once.
+  async function loadEvalFigures(runs) {
+    const todo = runs.filter((r) => r.kind === 'eval' && r.status === 'succeeded' && !evalFigures.has(r.id)).slice(0, 20);
+    if (!todo.length) return;
+    await Promise.all(todo.map(async (r) => {
+      try {
+        const rep = await api.report(r.id);
+        const rows = rep.eval || [];
+        const art = rows.filter((x) => x.agent === 'ART-IQN');
+        const pick = (art.length ? art : rows).reduce((a, b) => (b.n_obs > (a ? a.n_obs : -1) ? b : a), null);
+        evalFigures.set(r.id, pick
+          ? `${rows.length} rows · ${pick.agent} @ n_obs ${pick.n_obs}: success ${pct(pick.success_rate)}, collision ${pct(pick.collision_rate)}`
+          : 'no table');
+      } catch { evalFigures.set(r.id, '–'); }
+    }));
+    if (!destroyed) render();
+  }
+
+  function deleteButton(run) {
+    const btn = h('button', { type: 'button', class: 'danger small', 'data-testid': `delete-${run.id}` }, 'Delete');
+    let armed = null;
+    btn.addEventListener('click', async () => {
+      if (!armed) {
+        // Two clicks, no modal dialog: the first arms the button for a few seconds.
+        btn.classList.add('armed');
+        btn.textContent = 'Confirm delete';
+        armed = setTimeout(() => { armed = null; btn.classList.remove('armed'); btn.textContent = 'Delete'; }, 4000);
+        return;
+      }
+      clearTimeout(armed);
+      btn.disabled = true;
+      try {
+        await api.deleteRun(run.id);
+        toast(`Run ${run.id} deleted`);
+        state.selected.delete(run.id);
+        await refresh();
+      } catch (err) {
+        toast(err instanceof ApiError ? err.message : String(err), { error: true });
+        btn.disabled = false;
+      }
+    });
+    return btn;
+  }
+
+  function cancelButton(run) {
+    const btn = h('button', { type: 'button', class: 'small' }, 'Cancel');
+    btn.addEventListener('click', async () => {
+      const job = state.jobs.get(run.id);
+      if (!job) return toast('no job found for this run', { error: true });
+      btn.disabled = true;
+      try {
+        await api.cancel(job.id);
+        toast(`Cancelling job ${job.id}`);
+      } catch (err) {
+        toast(err.message, { error: true });
+        btn.disabled = false;
+      }
+    });
+    return btn;
+  }
+
+  function render() {
+    totalEl.textContent = `${state.total} run${state.total === 1 ? '' : 's'}`;
+    empty.hidden = state.runs.length > 0;
+    compareBtn.disabled = state.selected.size < 1;
+    compareBtn.textContent = `Compare selected (${state.selected.size})`;
+    tbody.replaceChildren(...state.runs.map((run) => {
+      const box = h('input', { type: 'checkbox', checked: state.selected.has(run.id), 'aria-label': `select run ${run.id}`, 'data-testid': `select-${run.id}` });
+      box.addEventListener('change', () => {
+        if (box.checked) state.selected.add(run.id); else state.selected.delete(run.id);
+        render();
+      });
+      const live = !TERMINAL.has(run.status);
+      return h('tr', { 'data-run': run.id, 'data-kind': run.kind },
+        h('td', {}, box),
+        h('td', { class: 'num' }, h('a', { href: `#/runs/${run.id}` }, String(run.id))),
+        h('td', {}, h('span', { class: 'kind' }, run.kind)),
+        h('td', {}, h('a', { href: `#/runs/${run.id}` }, run.name)),
+        h('td', { 'data-col': 'status' }, statusBadge(run.status), run.error ? h('div', { class: 'small muted', title: run.error }, run.error.slice(0, 60)) : null),
+        h('td', {}, progressBar(run.progress, run.status === 'succeeded'), ' ', h('span', { class: 'small muted' }, pct(run.progress))),
+        h('td', { class: 'small' }, figures(run)),
+        h('td', { class: 'small muted' }, when(run.created_at)),
+        h('td', {}, h('div', { class: 'row' },
+          (run.kind !== 'train' && run.status === 'succeeded') || run.kind === 'flight'
+            ? h('a', { href: `#/runs/${run.id}/replay?episode=1`, class: 'small' }, 'replay') : null,
+          live ? cancelButton(run) : deleteButton(run))));
+    }));
+  }
+
+  // One listing request at a time; a refresh asked for meanwhile (a new filter, a job event)
+  // runs once more when it ends, so the table always ends up matching the latest filters.
+  let inflight = null;
+  let again = false;
+  async function refresh() {
+    if (inflight) {
+      again = true;
+      return inflight;
+    }
+    inflight = (async () => {
+      try {
+        const res = await api.runs({ kind: state.kind, status: state.status, name: state.q, limit: 100 });
+        if (destroyed) return;
+        state.runs = res.runs;
+        state.total = res.total;
+        if (state.runs.some((r) => !TERMINAL.has(r.status))) {
+          const { jobs } = await api.jobs(500);
+          state.jobs = new Map();
+          for (const j of jobs) if (!state.jobs.has(j.run_id)) state.jobs.set(j.run_id, j);
+        }
+        render();
+        loadEvalFigures(state.runs);
+      } catch (err) {
+        toast(err.message, { error: true });
+      } finally {
+        inflight = null;
+      }
+      if (again && !destroyed) {
+        again = false;
+        await refresh();
+      }
+    })();
+    return inflight;
+  }
+
+  let debounce = null;
+  const refreshSoon = (ms = 250) => {
+    clearTimeout(debounce);
+    debounce = setTimeout(refresh, ms);
+  };
+
+  kindSel.addEventListener('change', () => { state.kind = kindSel.value; syncAddress(); refresh(); });
+  statusSel.addEventListener('change', () => { state.status = statusSel.value; syncAddress(); refresh(); });
+  search.addEventListener('input', () => { state.q = search.value.trim().slice(0, 200); syncAddress(); refreshSoon(); });
+  compareBtn.addEventListener('click', () => {
+    location.hash = `#/compare?runs=${[...state.selected].sort((a, b) => a - b).join(',')}`;
+  });
+
+  // Live status: update the row at once, then re-read the listing for its figures.
+  const sub = subscribe('jobs', {
+    onOpen: () => refreshSoon(50),  // catch up on what happened while the socket was down
+    onMessage(m) {
+      const runId = m.data && m.data.run_id;
+      const status = m.data && m.data.status;
+      const run = state.runs.find((r) => r.id === runId);
+      if (run && status) {
+        run.status = status;
+        const cell = tbody.querySelector(`tr[data-run="${runId}"] td[data-col="status"]`);
+        if (cell) cell.replaceChildren(statusBadge(status));
+      }
+      refreshSoon(run ? 400 : 150);
+    },
+  });
+  const poll = setInterval(() => {
+    if (state.runs.some((r) => !TERMINAL.has(r.status))) refresh();
+  }, 2000);
+
+  await refresh();
+  return () => {
+    destroyed = true;
+    sub.close();
+    clearInterval(poll);
+    clearTimeout(debounce);
+  };
+}

@@ -1,0 +1,219 @@
+// A training run: return (raw and smoothed), success / collision / timeout rates, loss,
+// epsilon and alpha per episode, curriculum stages marked on the x axis, frames/s and ETA.
+// History: GET /metrics?max_points= (decimated by the server: each bucket keeps its first, min and
+// max point, so a 100k-frame run costs the same to draw as a short one) plus the outcomes of
+// GET /episodes for the rates. Live: `episode` events on the run's WebSocket topic, drawn at most
+// once per animation frame.
+import { h, rafThrottle, figure } from '../dom.js';
+import { api, allEpisodes } from '../api.js';
+import { subscribe, openedOrTimeout } from '../ws.js';
+import { uPlot, makePlot, stageMarksPlugin } from '../plots.js';
+import { num, pct, int, duration, TERMINAL } from '../format.js';
+
+const MAX_POINTS = 1500;      // per series from the server
+const MAX_LIVE_POINTS = 6000; // past this, older points are thinned in the browser
+const SMOOTH = 50;            // episodes in the smoothed return
+
+// Rolling outcome rates over the curriculum window (0: cumulative, as the reference counts).
+class Rates {
+  constructor(window) {
+    this.window = window;
+    this.queue = [];
+    this.counts = { goal: 0, collision: 0, timeout: 0 };
+    this.n = 0;
+  }
+  push(outcome) {
+    this.queue.push(outcome);
+    if (outcome in this.counts) this.counts[outcome]++;
+    this.n++;
+    if (this.window > 0 && this.queue.length > this.window) {
+      const old = this.queue.shift();
+      if (old in this.counts) this.counts[old]--;
+      this.n--;
+    }
+    if (this.window === 0) this.queue.length = 0;
+    return [this.counts.goal / this.n, this.counts.collision / this.n, this.counts.timeout / this.n];
+  }
+}
+
+class Mean {
+  constructor(window) { this.window = window; this.queue = []; this.sum = 0; }
+  push(v) {
+    if (!Number.isFinite(v)) return this.queue.length ? this.sum / this.queue.length : null;
+    this.queue.push(v);
+    this.sum += v;
+    if (this.queue.length > this.window) this.sum -= this.queue.shift();
+    return this.sum / this.queue.length;
+  }
+}
+
+// Keeps the newest `tail` points whole and every other point before them.
+function compact(data, tail = 1000) {
+  const n = data[0].length;
+  if (n <= MAX_LIVE_POINTS) return data;
+  const cut = n - tail;
+  return data.map((col) => col.filter((_, i) => i >= cut || i % 2 === 0));
+}
+
+function series(metrics, key) {
+  const s = metrics.series[key];
+  return s ? [s.steps, s.values] : [[], []];
+}
+
+export async function mountTrainRun(container, run, header) {
+  const id = run.id;
+  const totalFrames = (run.config && run.config.frames) || 0;
+  const windowSize = run.config && Number.isInteger(run.config.curriculum_window) ? run.config.curriculum_window : 100;
+  const stageMarks = [];
+  const stages = () => stageMarks;
+
+  const figs = {
+    episodes: h('span', { class: 'value', 'data-testid': 'fig-episodes' }, '–'),
+    frames: h('span', { class: 'value' }, '–'),
+    fps: h('span', { class: 'value', 'data-testid': 'fig-fps' }, '–'),
+    eta: h('span', { class: 'value', 'data-testid': 'fig-eta' }, '–'),
+    elapsed: h('span', { class: 'value' }, '–'),
+    stage: h('span', { class: 'value' }, '–'),
+    success: h('span', { class: 'value' }, '–'),
+    ret: h('span', { class: 'value' }, '–'),
+  };
+  container.append(h('div', { class: 'panel', style: { marginTop: '.8rem' } }, h('div', { class: 'figures' },
+    figure('episodes', figs.episodes), figure('frames', figs.frames), figure('frames/s', figs.fps),
+    figure('ETA', figs.eta), figure('elapsed', figs.elapsed), figure('stage', figs.stage),
+    figure(`success (last ${windowSize || 'all'})`, figs.success), figure('return (smoothed)', figs.ret))));
+
+  const grid = h('div', { class: 'plots' });
+  container.appendChild(grid);
+  const sync = `train-${id}`;
+  const common = { xLabel: 'episode', xInteger: true, syncKey: sync, plugins: [stageMarksPlugin(stages)] };
+  const plots = {
+    ret: makePlot(grid, { ...common, title: 'Return', testId: 'return', series: [
+      { label: 'raw', stroke: 'rgba(0, 114, 178, 0.35)', width: 1 },
+      { label: `mean of ${SMOOTH}`, stroke: '#0b4f8a', width: 2.2 }] }),
+    rates: makePlot(grid, { ...common, title: `Outcome rates (last ${windowSize || 'all'} episodes)`, testId: 'rates',
+      scales: { y: { range: [0, 1] } }, series: [
+        { label: 'success', stroke: '#009E73', width: 2 },
+        { label: 'collision', stroke: '#C0392B', width: 2 },
+        { label: 'timeout', stroke: '#E69F00', width: 2 }] }),
+    loss: makePlot(grid, { ...common, title: 'Loss (quantile Huber, episode mean)', testId: 'loss', series: [
+      { label: 'loss', stroke: '#7a5195', width: 1.4 }] }),
+    explore: makePlot(grid, { ...common, title: 'Exploration and risk', testId: 'explore',
+      scales: { y: { range: [0, 1.05] } }, series: [
+        { label: 'epsilon', stroke: '#444444', width: 2 },
+        { label: 'alpha (per episode)', stroke: '#CC79A7', width: 0, points: { show: true, size: 4, fill: '#CC79A7' } }] }),
+  };
+  const data = {};
+  const redraw = rafThrottle(() => {
+    for (const k of Object.keys(plots)) {
+      data[k] = compact(data[k]);
+      plots[k].setData(data[k]);
+    }
+  });
+
+  let last = run.summary && run.summary.episode !== undefined ? run.summary : null;
+  let etaAt = null;
+  let lastEp = 0;
+  let rates = new Rates(windowSize);
+  let mean = new Mean(SMOOTH);
+  let smoothNow = null;
+
+  function showFigures() {
+    if (!last) return;
+    figs.episodes.textContent = int(last.episode);
+    figs.frames.textContent = `${int(last.frames)}${totalFrames ? ' / ' + int(totalFrames) : ''}`;
+    figs.fps.textContent = num(last.frames_per_s, 1);
+    figs.elapsed.textContent = duration(last.elapsed_s);
+    figs.stage.textContent = String(last.stage ?? '–');
+    figs.success.textContent = pct(last.success_rate);
+    figs.ret.textContent = num(smoothNow, 2);
+    const live = !TERMINAL.has(run.status);
+    figs.eta.textContent = live && etaAt ? duration(Math.max(0, (etaAt - Date.now()) / 1000)) : live ? '–' : 'done';
+  }
+
+  function noteStage(ep, stage) {
+    const cur = stageMarks.length ? stageMarks[stageMarks.length - 1].stage : 1;
+    if (Number.isFinite(stage) && stage > cur) stageMarks.push({ x: ep, stage, label: `stage ${stage}` });
+  }
+
+  // One live episode event.
+  function append(e) {
+    if (!Number.isInteger(e.episode) || e.episode <= lastEp) return;
+    lastEp = e.episode;
+    const [s, c, t] = rates.push(e.outcome);
+    smoothNow = mean.push(e.return);
+    const push = (k, ...vals) => { data[k][0].push(e.episode); vals.forEach((v, i) => data[k][i + 1].push(v ?? null)); };
+    push('ret', e.return, smoothNow);
+    push('rates', s, c, t);
+    push('loss', e.loss);
+    push('explore', e.epsilon, e.alpha);
+    noteStage(e.episode, e.stage);
+    last = e;
+    etaAt = Number.isFinite(e.eta_s) ? Date.now() + 1000 * e.eta_s : null;
+    if (totalFrames) header.setProgress(Math.min(1, e.frames / totalFrames));
+    showFigures();
+    redraw();
+  }
+
+  // Live first (buffered), then history, so no episode falls between the two.
+  const buffer = [];
+  let ready = false;
+  let sub = null;
+  if (!TERMINAL.has(run.status)) {
+    sub = subscribe(`run:${id}`, {
+      onMessage(m) {
+        if (m.type !== 'episode') return;
+        if (ready) append(m.data); else buffer.push(m.data);
+      },
+    });
+    await openedOrTimeout(sub);
+  }
+
+  const [metrics, episodes] = await Promise.all([
+    api.metrics(id, ['return', 'loss', 'epsilon', 'alpha'], MAX_POINTS).catch(() => ({ series: {} })),
+    allEpisodes(id, last ? last.episode : null).catch(() => []),
+  ]);
+
+  // Rates, smoothed return and stage starts from the episodes' own records.
+  const rateCols = [[], [], [], []];
+  const smoothCols = [[], []];
+  for (const e of episodes) {
+    const ep = e.episode ?? e.idx;
+    const [s, c, t] = rates.push(e.outcome);
+    smoothNow = mean.push(e.return);
+    rateCols[0].push(ep); rateCols[1].push(s); rateCols[2].push(c); rateCols[3].push(t);
+    smoothCols[0].push(ep); smoothCols[1].push(smoothNow);
+    noteStage(ep, e.stage);
+    lastEp = Math.max(lastEp, ep);
+  }
+  const thinTo = (cols) => {
+    const n = cols[0].length;
+    if (n <= MAX_POINTS) return cols;
+    const k = Math.ceil(n / MAX_POINTS);
+    return cols.map((c) => c.filter((_, i) => i % k === 0 || i === n - 1));
+  };
+  data.ret = uPlot.join([series(metrics, 'return'), thinTo(smoothCols)]);
+  data.rates = thinTo(rateCols);
+  data.loss = series(metrics, 'loss').map((c) => c.slice());
+  data.explore = uPlot.join([series(metrics, 'epsilon'), series(metrics, 'alpha')]);
+  for (const k of Object.keys(data)) data[k] = data[k].map((c) => Array.from(c));
+  if (episodes.length) last = { ...episodes[episodes.length - 1], ...(last || {}) };
+  if (last && Number.isFinite(last.eta_s)) etaAt = Date.now() + 1000 * last.eta_s;
+  ready = true;
+  for (const e of buffer) append(e);
+  showFigures();
+  redraw();
+
+  const ticker = setInterval(showFigures, 1000);  // the ETA counts down between episodes
+  return {
+    onRun(r) {
+      run = r;
+      if (r.summary && r.summary.episode !== undefined && (!last || r.summary.episode >= last.episode)) last = { ...last, ...r.summary };
+      showFigures();
+    },
+    destroy() {
+      clearInterval(ticker);
+      if (sub) sub.close();
+      for (const p of Object.values(plots)) p.destroy();
+    },
+  };
+}
