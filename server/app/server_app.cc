@@ -209,6 +209,7 @@ engine::StatusOr<std::pair<int64_t, int64_t>> ServerApp::Launch(const JobRequest
       return model.status();
     }
     spec["config"] = FlightWorkerConfig(request, *model);
+    state.total_frames = request.config.value("max_steps", int64_t{600});
   } else {
     engine::StatusOr<std::string> iqn = MaterialiseModel(request.iqn, dir, "iqn");
     engine::StatusOr<std::string> dqn = MaterialiseModel(request.dqn, dir, "dqn");
@@ -363,6 +364,14 @@ void ServerApp::OnLine(int64_t job_id, const std::string& line) {
       e["outcome"].is_string()) {
     (void)store_->SetRunOutcome(run_id, e["outcome"].get<std::string>());
     (void)store_->SetRunProgress(run_id, 1.0, e.dump());
+  }
+  if (type == "frame" && state.total_frames > 0 && e.value("step", 0) % 10 == 0) {
+    // A flight's progress is its step budget; its summary the latest state (not the quantiles).
+    json summary = {{"step", e.value("step", 0)}};
+    for (const char* key : {"t", "x", "y", "alpha", "rtv"})
+      if (e.contains(key)) summary[key] = e[key];
+    const double progress = std::min(1.0, e.value("step", 0.0) / state.total_frames);
+    (void)store_->SetRunProgress(run_id, progress, summary.dump());
   }
   if (type == "episode" && state.total_frames > 0) {
     const double progress = std::min(1.0, e.value("frames", 0.0) / state.total_frames);

@@ -25,6 +25,8 @@ json TrainEventJson(const engine::TrainEvent& e) {
           {"loss", F(e.loss)},
           {"stage", e.stage},
           {"success_rate", Num(e.success_rate)},
+          {"collision_rate", Num(e.collision_rate)},
+          {"timeout_rate", Num(e.timeout_rate)},
           {"frames_per_s", Num(e.frames_per_s)},
           {"elapsed_s", Num(e.elapsed_s)},
           {"eta_s", Num(e.eta_s)}};
@@ -42,7 +44,8 @@ json EvalRowJson(const engine::EvalRow& row) {
           {"success_ci", Ci(row.success_ci)},
           {"collision_ci", Ci(row.collision_ci)},
           {"timeout_ci", Ci(row.timeout_ci)},
-          {"nav_time_s", Num(row.nav_time_s)}};
+          {"nav_time_s", Num(row.nav_time_s)},
+          {"nav_time_sd", Num(row.nav_time_sd)}};
 }
 
 json EpisodeJson(const engine::EpisodeRecord& e, const std::string& agent) {

@@ -56,7 +56,14 @@ json TrajectoryStepJson(const FlightFrame& f) {
           {"alpha", Num(f.decision.alpha)},
           {"rtv", Num(f.decision.rtv)},
           {"cmd_vx", Num(f.cmd_vx_mps)},
-          {"cmd_vy", Num(f.cmd_vy_mps)}};
+          {"cmd_vy", Num(f.cmd_vy_mps)},
+          {"q", NumArray(f.decision.q)},
+          {"taus", NumArray(f.decision.taus)},
+          {"quantiles", NumArray(f.decision.quantiles)},
+          {"link",
+           {{"connected", f.link.connected},
+            {"quality", Num(f.link.quality)},
+            {"battery_v", f.link.battery_v >= 0 ? Num(f.link.battery_v) : json(nullptr)}}}};
 }
 
 json ResultJson(const FlightResult& r) {

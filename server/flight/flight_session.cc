@@ -308,6 +308,16 @@ FlightResult FlightSession::Run() {
   {
     const hw::StatusOr<hw::DroneState> s = drone_->Observe();
     if (!s.ok()) return fail("pre-flight: no state from the drone: " + s.status().ToString());
+    // One decision on the ground warms caches and buffers, so the first airborne step is not
+    // judged an overrun for costs that only the first call pays; then ART starts afresh.
+    engine::Observation obs{};
+    obs[0] = s->x_m;
+    obs[1] = s->y_m;
+    obs[2] = std::hypot(s->x_m - world_.goal.x, s->y_m - world_.goal.y);
+    for (int i = 3; i < 7; ++i) obs[i] = config_.laser_range_m;
+    const engine::Decision& warm = policy_(obs);
+    if (!warm.finite) return fail("pre-flight: the policy produced a non-finite value");
+    if (pilot_) pilot_->ResetEpisode();
   }
 
   SetState(FlightState::kTakeoff);

@@ -108,8 +108,9 @@ TEST(Cli, EvalPrintsTheTableRows) {
   EXPECT_EQ(row["agent"], "IQN(0.1)");
   EXPECT_EQ(row["n_obs"], 2);
   EXPECT_EQ(row["episodes"], 3);
-  for (const char* key : {"return_mean", "return_sd", "success_rate", "collision_rate",
-                          "timeout_rate", "success_ci", "collision_ci", "nav_time_s"})
+  for (const char* key :
+       {"return_mean", "return_sd", "success_rate", "collision_rate", "timeout_rate", "success_ci",
+        "collision_ci", "nav_time_s", "nav_time_sd"})
     EXPECT_TRUE(row.contains(key)) << key;
   EXPECT_EQ(report["rows"].back()["agent"], "ART-IQN");
 }

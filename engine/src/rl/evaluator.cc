@@ -35,13 +35,14 @@ EvalRow Summarise(const std::string& agent, int n_obs,
   row.n_obs = n_obs;
   row.episodes = static_cast<int>(eps.size());
   int successes = 0, collisions = 0, timeouts = 0;
-  double sum = 0, sum_sq = 0, nav_sum = 0;
+  double sum = 0, sum_sq = 0, nav_sum = 0, nav_sum_sq = 0;
   for (const EpisodeRecord* e : eps) {
     sum += static_cast<double>(e->episode_return);
     sum_sq += static_cast<double>(e->episode_return) * static_cast<double>(e->episode_return);
     if (e->outcome == Outcome::kGoal) {
       ++successes;
       nav_sum += static_cast<double>(e->nav_time_s);
+      nav_sum_sq += static_cast<double>(e->nav_time_s) * static_cast<double>(e->nav_time_s);
     } else if (e->outcome == Outcome::kCollision) {
       ++collisions;
     } else {
@@ -59,6 +60,10 @@ EvalRow Summarise(const std::string& agent, int n_obs,
   row.collision_ci = WilsonInterval(collisions, row.episodes);
   row.timeout_ci = WilsonInterval(timeouts, row.episodes);
   row.nav_time_s = successes > 0 ? nav_sum / successes : std::numeric_limits<double>::quiet_NaN();
+  row.nav_time_sd =
+      successes > 0
+          ? std::sqrt(std::max(0.0, nav_sum_sq / successes - row.nav_time_s * row.nav_time_s))
+          : std::numeric_limits<double>::quiet_NaN();
   return row;
 }
 

@@ -135,6 +135,8 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
   }
 
   curriculum_.Record(step.outcome == Outcome::kGoal);
+  recent_outcomes_.push_back(static_cast<uint8_t>(step.outcome));
+  if (recent_outcomes_.size() > kOutcomeWindow) recent_outcomes_.pop_front();
   if (callbacks.on_episode) {
     TrainEvent e;
     e.episode = curriculum_.episodes();
@@ -147,6 +149,14 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
     e.loss = learn_steps > 0 ? static_cast<float>(loss_sum / learn_steps) : 0.0f;
     e.stage = curriculum_.stage();
     e.success_rate = curriculum_.success_rate();
+    int collisions = 0, timeouts = 0;
+    for (uint8_t o : recent_outcomes_) {
+      collisions += o == static_cast<uint8_t>(Outcome::kCollision) ? 1 : 0;
+      timeouts += o == static_cast<uint8_t>(Outcome::kTimeout) ? 1 : 0;
+    }
+    const double n_recent = static_cast<double>(recent_outcomes_.size());
+    e.collision_rate = collisions / n_recent;
+    e.timeout_rate = timeouts / n_recent;
     e.elapsed_s = NowSeconds() - run_start_s;
     const double run_frames = static_cast<double>(frames_ - run_start_frames);
     e.frames_per_s = e.elapsed_s > 0 ? run_frames / e.elapsed_s : 0.0;
@@ -205,6 +215,9 @@ std::vector<uint8_t> Trainer::Checkpoint() const {
   header["wall_time_s"] = wall_time_s();
   header["nan_losses"] = nan_losses_;
   header["build_rev"] = BuildRevision();
+  std::string recent;  // one digit per episode: the Outcome codes
+  for (uint8_t o : recent_outcomes_) recent += static_cast<char>('0' + o);
+  header["recent_outcomes"] = recent;
 
   ByteWriter w;
   WriteParams(learner_->OnlineParams(), &w);
@@ -236,6 +249,11 @@ StatusOr<std::unique_ptr<Trainer>> Trainer::Resume(const std::vector<uint8_t>& c
     t->next_checkpoint_frames_ = header.at("next_checkpoint_frames").get<int64_t>();
     t->wall_time_s_ = header.at("wall_time_s").get<double>();
     t->nan_losses_ = header.value("nan_losses", int64_t{0});
+    for (char ch : header.value("recent_outcomes", std::string())) {  // absent in old checkpoints
+      if (ch < '1' || ch > '3' || t->recent_outcomes_.size() >= kOutcomeWindow)
+        return Status::Corrupt("checkpoint header: recent_outcomes is not valid");
+      t->recent_outcomes_.push_back(static_cast<uint8_t>(ch - '0'));
+    }
   } catch (const json::exception& e) {
     return Status::Corrupt(std::string("checkpoint header: ") + e.what());
   }

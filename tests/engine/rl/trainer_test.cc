@@ -71,6 +71,8 @@ TEST(Trainer, ResumeContinuesBitForBit) {
   for (size_t i = 0; i < rest.events.size(); ++i) {
     EXPECT_EQ(rest.events[i].episode, full.events[offset + i].episode);
     EXPECT_EQ(rest.events[i].episode_return, full.events[offset + i].episode_return);
+    EXPECT_EQ(rest.events[i].collision_rate, full.events[offset + i].collision_rate);
+    EXPECT_EQ(rest.events[i].timeout_rate, full.events[offset + i].timeout_rate);
   }
 }
 
@@ -110,6 +112,14 @@ TEST(Trainer, EventsCarryEpisodeFacts) {
     EXPECT_GE(e.frames_per_s, 0.0);
     steps += e.steps;
     EXPECT_EQ(e.frames, steps);
+    // The outcome rates are over the last 100 episodes: recount them from the log.
+    int collisions = 0, timeouts = 0, n = 0;
+    for (size_t j = i + 1 > 100 ? i + 1 - 100 : 0; j <= i; ++j, ++n) {
+      collisions += log.events[j].outcome == Outcome::kCollision ? 1 : 0;
+      timeouts += log.events[j].outcome == Outcome::kTimeout ? 1 : 0;
+    }
+    EXPECT_DOUBLE_EQ(e.collision_rate, static_cast<double>(collisions) / n) << i;
+    EXPECT_DOUBLE_EQ(e.timeout_rate, static_cast<double>(timeouts) / n) << i;
   }
   EXPECT_LE(steps, c.frames);
 }

@@ -108,7 +108,7 @@ class RecordingObserver : public FlightObserver {
 struct Script {
   engine::Vec2 target{0.0f, 3.0f};
   float speed_mps = 0.8f;
-  int step = 0;
+  int step = -1;  // call -1 is the session's warm-up decision on the ground
   std::function<void(int step, engine::Decision* d)> at_step;
   engine::Decision decision;
 
@@ -200,6 +200,19 @@ TEST(FlightSessionTest, PolicyOverrunLands) {
   EXPECT_NE(r.reason.find("overran"), std::string::npos) << r.reason;
   EXPECT_EQ(r.final_state, FlightState::kLanded);
   EXPECT_LT(f.drone.SafeLatencyMs(broke_at), 200.0);
+}
+
+TEST(FlightSessionTest, ASlowFirstDecisionIsPaidOnTheGround) {
+  // First calls pay for cold caches and buffers; the warm-up decision before take-off absorbs
+  // that, so the first airborne step is not an overrun.
+  Flight f;
+  f.cfg.limits.max_steps = 5;
+  f.script.at_step = [&](int step, engine::Decision*) {
+    if (step == -1) std::this_thread::sleep_for(std::chrono::milliseconds(80));
+  };
+  const FlightResult r = f.Run();
+  EXPECT_EQ(r.outcome, FlightOutcome::kTimeout) << r.reason;
+  EXPECT_EQ(f.observer.frames.size(), 5u);
 }
 
 TEST(FlightSessionTest, StalledLoopCutsTheMotorsFromTheWatchdog) {
@@ -420,8 +433,13 @@ TEST(FlightSessionTest, AlphaAndArtCommandsReachThePilot) {
   Flight f;
   f.cfg.limits.max_steps = 12;
   std::vector<float> alphas;
+  bool warmed_up = false;
   // The decisions come from a real (untrained) pilot; commands are posted mid-flight.
   Policy policy = [&](const engine::Observation& obs) -> const engine::Decision& {
+    if (!warmed_up) {  // the session's warm-up decision on the ground
+      warmed_up = true;
+      return pilot.Decide(obs, &rng);
+    }
     const size_t step = alphas.size();
     if (step == 3) f.session->Post(FlightOp::kSetAlpha, 0.25f);
     if (step == 8) f.session->Post(FlightOp::kResumeArt);

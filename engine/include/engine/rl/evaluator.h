@@ -73,7 +73,8 @@ struct EvalRow {
   double return_mean = 0.0, return_sd = 0.0;
   double success_rate = 0.0, collision_rate = 0.0, timeout_rate = 0.0;
   Interval success_ci, collision_ci, timeout_ci;
-  double nav_time_s = 0.0;  // mean over successful episodes; NaN when none succeeded
+  double nav_time_s = 0.0;   // mean over successful episodes; NaN when none succeeded
+  double nav_time_sd = 0.0;  // their population sd; NaN when none succeeded
 };
 
 struct EvalResult {

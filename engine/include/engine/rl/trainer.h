@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -36,6 +37,8 @@ struct TrainEvent {
   float loss = 0.0f;          // mean learning loss over the episode (0 before learning starts)
   int stage = 1;              // curriculum stage
   double success_rate = 0.0;  // over the curriculum window (or cumulative)
+  // Over the last kOutcomeWindow episodes (for plots; the curriculum uses success_rate).
+  double collision_rate = 0.0, timeout_rate = 0.0;
   double frames_per_s = 0.0;  // since Run() started
   double elapsed_s = 0.0;
   double eta_s = 0.0;  // to the frame budget at the current speed
@@ -83,6 +86,8 @@ class Trainer {
   ReplayBuffer replay_;
   ReplayBatch batch_;
   Curriculum curriculum_;
+  static constexpr size_t kOutcomeWindow = 100;
+  std::deque<uint8_t> recent_outcomes_;  // Outcome codes of the last kOutcomeWindow episodes
   int64_t frames_ = 0;
   int64_t next_checkpoint_frames_ = 0;
   int64_t last_checkpoint_frames_ = -1;  // frames of the last periodic checkpoint of this Run()
