@@ -12,6 +12,12 @@ target_include_directories(artiqn_flight PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(artiqn_flight PUBLIC engine hw nlohmann_json::nlohmann_json
                                     PRIVATE artiqn_flags)
 
+# SVG figures (trajectories over the arena, RTV and alpha over time) from plain structs.
+file(GLOB figures_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/figures/*.cc)
+add_library(artiqn_figures STATIC ${figures_srcs})
+target_include_directories(artiqn_figures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(artiqn_figures PUBLIC engine_env PRIVATE artiqn_flags)
+
 # Server core. httplib is linked through pkg-config only: its .pc carries the OpenSSL/zlib/brotli
 # defines the compiled library was built with (build-notes).
 find_package(PkgConfig REQUIRED)
@@ -31,7 +37,8 @@ target_link_libraries(artiqn_server PUBLIC artiqn_store artiqn_ws artiqn_jobs ar
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_library(artiqn_cli STATIC ${cli_srcs})
 target_include_directories(artiqn_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(artiqn_cli PUBLIC engine artiqn_bench artiqn_server CLI11::CLI11
+target_link_libraries(artiqn_cli PUBLIC engine artiqn_bench artiqn_server artiqn_figures
+                                        CLI11::CLI11
                                  PRIVATE artiqn_flags)
 
 add_executable(artiqn main.cc)

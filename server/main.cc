@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   cli::AddServeCommand(&app, &exit_code);
   cli::AddFlyCommand(&app, &exit_code);
   cli::AddFakeCrazyflieCommand(&app, &exit_code);
+  cli::AddFigureCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

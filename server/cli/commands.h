@@ -21,5 +21,7 @@ void AddServeCommand(CLI::App* app, int* exit_code);
 // fly --model M: one live flight without the server (fly_command.cc).
 void AddFlyCommand(CLI::App* app, int* exit_code);
 void AddFakeCrazyflieCommand(CLI::App* app, int* exit_code);  // fake_crazyflie_command.cc
+// figure --iqn M --out-trajectories F: SVG figures of one evaluation episode (figure_command.cc).
+void AddFigureCommand(CLI::App* app, int* exit_code);
 
 }  // namespace cli
