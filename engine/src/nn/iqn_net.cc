@@ -45,10 +45,16 @@ void IqnNet::Forward(const Matrix& states, const Matrix& taus, IqnWorkspace* ws)
   tau_head.ForwardRelu(ws->cos_features, &ws->tau_embed);
 
   EnsureShape(&ws->product, rows, spec_.hidden);
-  for (Eigen::Index b = 0; b < batch; ++b) {
-    ws->product.middleRows(b * n_taus, n_taus).array() =
-        ws->tau_embed.middleRows(b * n_taus, n_taus).array().rowwise() * ws->head.row(b).array();
-  }
+  ParallelRows(
+      batch,
+      [&](Eigen::Index b0, Eigen::Index b1) {
+        for (Eigen::Index b = b0; b < b1; ++b) {
+          ws->product.middleRows(b * n_taus, n_taus).array() =
+              ws->tau_embed.middleRows(b * n_taus, n_taus).array().rowwise() *
+              ws->head.row(b).array();
+        }
+      },
+      /*min_parallel=*/8);
 
   fc1.ForwardRelu(ws->product, &ws->hidden1);
   fc2.ForwardRelu(ws->hidden1, &ws->hidden2);
@@ -71,19 +77,24 @@ void IqnNet::Backward(const Matrix& states, const Matrix& d_quantiles, IqnWorksp
   // over those rows. Both ReLU masks are applied in the same pass.
   EnsureShape(&ws->d_tau_embed, batch * n_taus, spec_.hidden);
   EnsureShape(&ws->d_head, batch, spec_.hidden);
-  for (Eigen::Index b = 0; b < batch; ++b) {
-    auto d_head_row = ws->d_head.row(b);
-    d_head_row.setZero();
-    const auto head_row = ws->head.row(b);
-    for (Eigen::Index j = 0; j < n_taus; ++j) {
-      const Eigen::Index r = b * n_taus + j;
-      const auto d_z = ws->d_product.row(r).array();
-      const auto phi = ws->tau_embed.row(r).array();
-      d_head_row.array() += d_z * phi;
-      ws->d_tau_embed.row(r).array() = (phi > 0.0f).select(d_z * head_row.array(), 0.0f);
-    }
-    d_head_row.array() = (head_row.array() > 0.0f).select(d_head_row.array(), 0.0f);
-  }
+  ParallelRows(
+      batch,
+      [&](Eigen::Index b0, Eigen::Index b1) {
+        for (Eigen::Index b = b0; b < b1; ++b) {
+          auto d_head_row = ws->d_head.row(b);
+          d_head_row.setZero();
+          const auto head_row = ws->head.row(b);
+          for (Eigen::Index j = 0; j < n_taus; ++j) {
+            const Eigen::Index r = b * n_taus + j;
+            const auto d_z = ws->d_product.row(r).array();
+            const auto phi = ws->tau_embed.row(r).array();
+            d_head_row.array() += d_z * phi;
+            ws->d_tau_embed.row(r).array() = (phi > 0.0f).select(d_z * head_row.array(), 0.0f);
+          }
+          d_head_row.array() = (head_row.array() > 0.0f).select(d_head_row.array(), 0.0f);
+        }
+      },
+      /*min_parallel=*/8);
 
   // Neither the taus nor the states need a gradient: skip both input products.
   tau_head.Backward(ws->cos_features, ws->d_tau_embed, nullptr);

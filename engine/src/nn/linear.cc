@@ -28,18 +28,20 @@ void Linear::InitPytorchDefault(Rng* rng) {
 
 void Linear::Forward(const Matrix& x, Matrix* y) const {
   EnsureShape(y, x.rows(), weight.cols());
-  y->noalias() = x * weight;
-  y->rowwise() += bias;
+  // The bias is written first and the product added to it: Eigen would otherwise zero y on one
+  // thread before the product, and a bias pass would follow.
+  ParallelRows(y->rows(), [&](Eigen::Index r0, Eigen::Index r1) {
+    y->middleRows(r0, r1 - r0).rowwise() = bias;
+  });
+  y->noalias() += x * weight;
 }
 
 void Linear::ForwardRelu(const Matrix& x, Matrix* y) const {
-  EnsureShape(y, x.rows(), weight.cols());
-  y->noalias() = x * weight;
-  // One read-modify-write of y instead of two (bias, then ReLU); y is as large as the GEMM output
-  // and this pass is pure memory traffic.
-  for (Eigen::Index r = 0; r < y->rows(); ++r) {
-    y->row(r) = (y->row(r) + bias).cwiseMax(0.0f);
-  }
+  Forward(x, y);
+  ParallelRows(y->rows(), [&](Eigen::Index r0, Eigen::Index r1) {
+    auto block = y->middleRows(r0, r1 - r0);
+    block = block.cwiseMax(0.0f);
+  });
 }
 
 void Linear::Backward(const Matrix& x, const Matrix& dy, Matrix* dx) {
@@ -61,7 +63,10 @@ void Linear::AppendParams(ParamList* out) {
 void ReluInPlace(Matrix* x) { *x = x->cwiseMax(0.0f); }
 
 void ReluBackwardInPlace(const Matrix& y, Matrix* dy) {
-  *dy = (y.array() > 0.0f).select(dy->array(), 0.0f);
+  ParallelRows(dy->rows(), [&](Eigen::Index r0, Eigen::Index r1) {
+    auto d = dy->middleRows(r0, r1 - r0).array();
+    d = (y.middleRows(r0, r1 - r0).array() > 0.0f).select(d, 0.0f);
+  });
 }
 
 }  // namespace engine

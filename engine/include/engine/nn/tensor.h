@@ -30,6 +30,24 @@ using ParamList = std::vector<ParamSpan>;
 
 int64_t ParamCount(const ParamList& params);
 
+// Runs body(begin, end) over [0, n) in contiguous blocks on Eigen's thread count (the learning
+// step's threads; 1 while acting). The elementwise passes between the GEMMs would otherwise run
+// on one core while the other waits. Each element is computed the same way whatever the split.
+// Below `min_parallel` items a second thread costs more than it saves.
+template <class Body>
+void ParallelRows(Eigen::Index n, const Body& body, Eigen::Index min_parallel = 64) {
+  const int threads = n >= min_parallel ? Eigen::nbThreads() : 1;
+  if (threads <= 1) {
+    body(Eigen::Index{0}, n);
+    return;
+  }
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (int t = 0; t < threads; ++t) {
+    const Eigen::Index begin = n * t / threads, end = n * (t + 1) / threads;
+    body(begin, end);
+  }
+}
+
 // Resizes `m` only when its shape differs, so buffers reused across calls never reallocate.
 inline void EnsureShape(Matrix* m, Eigen::Index rows, Eigen::Index cols) {
   if (m->rows() != rows || m->cols() != cols) m->resize(rows, cols);
