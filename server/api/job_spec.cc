@@ -80,7 +80,7 @@ engine::StatusOr<json> ValidateEval(const json& config, JobRequest* out) {
           v.get<double>() > 100)
         return Bad(field, "must be a number in [0, 100]");
       norm[key] = v;
-    } else if (key == "trace") {
+    } else if (key == "trace" || key == "trace_quantiles") {
       if (!v.is_boolean()) return Bad(field, "must be true or false");
       norm[key] = v;
     } else if (key == "thresholds") {
@@ -91,6 +91,12 @@ engine::StatusOr<json> ValidateEval(const json& config, JobRequest* out) {
   }
   if (out->iqn.empty() && out->dqn.empty())
     return Bad("config.iqn", "an evaluation needs an iqn and/or a dqn model");
+  if (norm.value("trace_quantiles", false) &&
+      norm["episodes"].get<int64_t>() * static_cast<int64_t>(norm["n_obs"].size()) > 60)
+    return Bad("config.trace_quantiles",
+               "is for small evaluations: at most 60 episodes per agent (episodes x n_obs)");
+  if (norm.value("trace_quantiles", false) && !norm.value("trace", true))
+    return Bad("config.trace_quantiles", "needs trace");
   auto thresholds = ParseThresholds(norm);
   if (!thresholds.ok()) return thresholds.status();
   out->thresholds = *thresholds;
@@ -212,6 +218,10 @@ json EvalWorkerConfig(const JobRequest& request, const std::string& iqn_path,
             {"seed", request.config["seed"]},
             {"preset", request.config["preset"]},
             {"trace", request.config["trace"]}};
+  if (request.config.contains("trace_quantiles")) {
+    // Every step's return distribution: ~10x the trace; only for small evaluations.
+    c["trace_quantiles"] = request.config["trace_quantiles"];
+  }
   if (request.config.contains("eta")) c["eta"] = request.config["eta"];
   if (!iqn_path.empty()) c["iqn_model"] = iqn_path;
   if (!dqn_path.empty()) c["dqn_model"] = dqn_path;

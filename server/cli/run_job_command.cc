@@ -14,7 +14,8 @@
 //   "n_obs": [ints in 0..64] (default [2, 6, 12]), "episodes": int (default 100),
 //   "seed": int (default 2022), "preset": "" | "paper" | "reference" (default "": the environment
 //   the model was trained in), "eta": number (ART-IQN's EWAF step size; default: the model's),
-//   "threads": int (default 2), "trace": bool (default true)}
+//   "threads": int (default 2), "trace": bool (default true), "trace_quantiles": bool (default
+//   false: with it every trajectory step also carries q, taus and quantiles)}
 //
 // stdout: JSON lines, one object per line, written whole by one writer under a mutex (there is
 // no buffering to flush). Any other output of the process goes to stderr: fd 1 is pointed at
@@ -26,8 +27,8 @@
 //          out_dir/checkpoint-<frames>.ckpt (written atomically; the last one at the end or stop);
 //          {"type":"model","path","header":{...ModelHeaderJson}} for out_dir/model.model;
 //          {"type":"done","status":"succeeded"|"cancelled","frames","episodes","wall_time_s"}
-//   eval:  {"type":"eval_episode", ...EpisodeJson} per finished episode (completion order);
-//          with trace, then per episode in result order {"type":"trajectory","agent","n_obs",
+//   eval:  {"type":"eval_episode", ...EpisodeJson} per finished episode (completion order),
+//          with trace followed at once by its {"type":"trajectory","agent","n_obs",
 //          "episode","world":{map
 //          JSON},"steps":[{"t","x","y","lasers","action","alpha","rtv"}...]};
 //          {"type":"eval_row", ...EvalRowJson} per row; {"type":"done","status":"succeeded"}
@@ -218,14 +219,15 @@ struct EvalSpec {
   double eta = -1.0;  // < 0: the model's
   int64_t threads = 2;
   bool trace = true;
+  bool trace_quantiles = false;
 };
 
 engine::StatusOr<EvalSpec> ParseEvalSpec(const json& c) {
   const std::string p = "config.";
-  ENGINE_RETURN_IF_ERROR(CheckKeys(
-      c,
-      {"iqn_model", "dqn_model", "n_obs", "episodes", "seed", "preset", "eta", "threads", "trace"},
-      p));
+  ENGINE_RETURN_IF_ERROR(CheckKeys(c,
+                                   {"iqn_model", "dqn_model", "n_obs", "episodes", "seed", "preset",
+                                    "eta", "threads", "trace", "trace_quantiles"},
+                                   p));
   EvalSpec e;
   ENGINE_RETURN_IF_ERROR(ReadString(c, "iqn_model", p, &e.iqn_model));
   ENGINE_RETURN_IF_ERROR(ReadString(c, "dqn_model", p, &e.dqn_model));
@@ -261,6 +263,11 @@ engine::StatusOr<EvalSpec> ParseEvalSpec(const json& c) {
       return engine::Status::InvalidArgument(p + "trace", "must be true or false");
     e.trace = c["trace"].get<bool>();
   }
+  if (c.contains("trace_quantiles")) {
+    if (!c["trace_quantiles"].is_boolean())
+      return engine::Status::InvalidArgument(p + "trace_quantiles", "must be true or false");
+    e.trace_quantiles = c["trace_quantiles"].get<bool>();
+  }
   return e;
 }
 
@@ -276,6 +283,15 @@ json TrajectoryJson(const engine::EpisodeRecord& e, const std::string& agent) {
                      {"action", s.action},
                      {"alpha", Num(static_cast<double>(s.alpha))},
                      {"rtv", Num(static_cast<double>(s.rtv))}});
+    if (!s.quantiles.empty()) {
+      json& step = steps.back();
+      step["q"] = json::array();
+      step["taus"] = json::array();
+      step["quantiles"] = json::array();
+      for (float v : s.q) step["q"].push_back(Num(static_cast<double>(v)));
+      for (float v : s.taus) step["taus"].push_back(Num(static_cast<double>(v)));
+      for (float v : s.quantiles) step["quantiles"].push_back(Num(static_cast<double>(v)));
+    }
   }
   return {{"type", "trajectory"},
           {"agent", agent},
@@ -326,6 +342,7 @@ int RunEvalJob(const JobSpec& spec, EventWriter* out, const StopFlag& stop) {
   config.seed = static_cast<uint64_t>(e.seed);
   config.threads = static_cast<int>(e.threads);
   config.trace = e.trace;
+  config.trace_quantiles = e.trace_quantiles;
 
   engine::PilotConfig base = engine::DefaultPilotConfig(reference_model.info);
   base.v_max_mps = config.env.v_max_mps;
@@ -341,6 +358,8 @@ int RunEvalJob(const JobSpec& spec, EventWriter* out, const StopFlag& stop) {
         json event = EpisodeJson(episode, agents[episode.agent].name);
         event["type"] = "eval_episode";
         out->Write(event);
+        // Its trajectory follows at once, so a dashboard can show episodes as they finish.
+        if (config.trace) out->Write(TrajectoryJson(episode, agents[episode.agent].name));
         // No stop hook in RunEvaluation: end the process here (see the top of the file).
         if (stop.requested())
           out->WriteAndExit({{"type", "done"}, {"status", "cancelled"}}, kExitCancelled);
@@ -349,10 +368,6 @@ int RunEvalJob(const JobSpec& spec, EventWriter* out, const StopFlag& stop) {
     ReportError(out, result.status());
     return result.status().code() == engine::StatusCode::kInvalidArgument ? kExitBadInput
                                                                           : kExitFailure;
-  }
-  if (config.trace) {
-    for (const engine::EpisodeRecord& episode : result->episodes)
-      out->Write(TrajectoryJson(episode, agents[episode.agent].name));
   }
   for (const engine::EvalRow& row : result->rows) {
     json event = EvalRowJson(row);

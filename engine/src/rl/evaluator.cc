@@ -94,7 +94,8 @@ std::vector<AgentSpec> Table2Agents(const Model* iqn, const Model* dqn, const Pi
 }
 
 EpisodeRecord RunEpisode(const EnvConfig& env_config, const ScenarioSpec& scenario,
-                         uint64_t world_seed, uint64_t pilot_seed, Pilot* pilot, bool trace) {
+                         uint64_t world_seed, uint64_t pilot_seed, Pilot* pilot, bool trace,
+                         bool trace_quantiles) {
   EpisodeRecord rec;
   NavEnv env(env_config, world_seed);
   StatusOr<Observation> first = env.Reset(scenario);
@@ -115,7 +116,12 @@ EpisodeRecord RunEpisode(const EnvConfig& env_config, const ScenarioSpec& scenar
       ts.action = d.action;
       ts.alpha = d.alpha;
       ts.rtv = d.rtv;
-      rec.trace.push_back(ts);
+      if (trace_quantiles) {
+        ts.q.assign(d.q.begin(), d.q.end());
+        ts.taus = d.taus;
+        ts.quantiles = d.quantiles;
+      }
+      rec.trace.push_back(std::move(ts));
     }
     alpha_sum += static_cast<double>(d.alpha);
     rtv_sum += static_cast<double>(d.rtv);
@@ -182,8 +188,8 @@ StatusOr<EvalResult> RunEvaluation(const EvalConfig& config, const std::vector<A
       const uint64_t world_seed =
           DeriveSeed(config.seed, static_cast<uint64_t>(n_obs), static_cast<uint64_t>(episode));
       const uint64_t pilot_seed = DeriveSeed(world_seed, 0x9117);
-      EpisodeRecord rec =
-          RunEpisode(config.env, spec, world_seed, pilot_seed, &*pilots[agent], config.trace);
+      EpisodeRecord rec = RunEpisode(config.env, spec, world_seed, pilot_seed, &*pilots[agent],
+                                     config.trace, config.trace && config.trace_quantiles);
       rec.agent = agent;
       rec.n_obs = n_obs;
       rec.episode = episode;

@@ -90,6 +90,8 @@ TEST_F(ServerTest, BadInputGetsTheRightCodeAndChangesNothing) {
        R"({"kind": "eval", "config": {"iqn": 1, "thresholds": [{"agent": "ART-IQN"}]}})", 400,
        "config.thresholds[0].metric"},
       {"POST", "/api/v1/jobs", R"({"kind": "flight", "config": {}})", 400, "config.model"},
+      {"POST", "/api/v1/jobs", R"({"kind": "eval", "config": {"iqn": 1, "trace_quantiles": true}})",
+       400, "config.trace_quantiles"},
       {"POST", "/api/v1/jobs", R"({"kind": "flight", "config": {"model": 1, "drone": "tcp://x"}})",
        400, "config.drone"},
       {"POST", "/api/v1/jobs", R"({"kind": "flight", "config": {"model": 1, "scenario": "moon"}})",

@@ -184,12 +184,19 @@ TEST_F(RunJobTest, EvaluationOfTheTrainedModel) {
   EXPECT_EQ(Count(types, "eval_row"), 6);
   EXPECT_EQ(types.back(), "done");
   EXPECT_EQ(events.back()["status"], "succeeded");
-  // Episodes, then trajectories, then rows.
+  // Each episode is followed at once by its trajectory (same agent and episode); rows last.
+  for (size_t i = 0; i + 1 < events.size(); ++i) {
+    if (events[i]["type"] != "eval_episode") continue;
+    ASSERT_EQ(events[i + 1]["type"], "trajectory") << i;
+    EXPECT_EQ(events[i + 1]["agent"], events[i]["agent"]);
+    EXPECT_EQ(events[i + 1]["episode"], events[i]["episode"]);
+    EXPECT_TRUE(events[i + 1]["world"]["obstacles"].is_array());
+  }
   std::vector<std::string> phases;
   for (const std::string& t : types)
-    if (phases.empty() || phases.back() != t) phases.push_back(t);
-  EXPECT_EQ(phases, (std::vector<std::string>{"started", "eval_episode", "trajectory", "eval_row",
-                                              "done"}));
+    if (t != "heartbeat" && (phases.empty() || phases.back() != t)) phases.push_back(t);
+  EXPECT_EQ(phases.back(), "done");
+  EXPECT_EQ(phases[phases.size() - 2], "eval_row");
   for (const json& e : events) {
     if (e["type"] == "trajectory") {
       EXPECT_EQ(e["n_obs"], 2);
@@ -206,6 +213,31 @@ TEST_F(RunJobTest, EvaluationOfTheTrainedModel) {
       EXPECT_TRUE(e.contains("outcome"));
     }
   }
+}
+
+TEST_F(RunJobTest, EvaluationTracesCanCarryTheReturnDistribution) {
+  JobRunner runner(Options(), rec_.Callbacks());
+  const std::string model = TrainTinyModel(&runner, 1);
+  runner.Submit(Launch(2, {{"kind", "eval"},
+                           {"config",
+                            {{"iqn_model", model},
+                             {"n_obs", json::array({2})},
+                             {"episodes", 1},
+                             {"threads", 1},
+                             {"trace_quantiles", true}}}}));
+  ASSERT_TRUE(rec_.WaitFinished(2));
+  EXPECT_EQ(rec_.finished(2).status, "succeeded") << rec_.finished(2).error;
+  int trajectories = 0;
+  for (const json& e : Events(&rec_, 2)) {
+    if (e["type"] != "trajectory") continue;
+    ++trajectories;
+    const json& step = e["steps"][0];
+    ASSERT_TRUE(step.contains("quantiles")) << step.dump();
+    EXPECT_EQ(step["q"].size(), 12u);
+    EXPECT_EQ(step["quantiles"].size(), 12u * step["taus"].size());
+    EXPECT_FALSE(step["taus"].empty());
+  }
+  EXPECT_EQ(trajectories, 6);  // IQN at five alphas and ART-IQN
 }
 
 TEST_F(RunJobTest, CancelStopsATrainingWithAFinalCheckpoint) {

@@ -36,6 +36,9 @@ struct EvalConfig {
   uint64_t seed = 2022;
   int threads = 2;
   bool trace = false;  // keep per-step traces in the episode records
+  // With trace: also the return distribution of every step (12 x rtv_levels/2 floats each), for
+  // replays of a few episodes; far too large for a whole Table II.
+  bool trace_quantiles = false;
 };
 
 struct TraceStep {
@@ -44,6 +47,7 @@ struct TraceStep {
   std::array<float, 4> lasers{};
   int action = 0;
   float alpha = 1.0f, rtv = 0.0f;
+  std::vector<float> q, taus, quantiles;  // with trace_quantiles (Decision's layout)
 };
 
 struct EpisodeRecord {
@@ -89,6 +93,7 @@ StatusOr<EvalResult> RunEvaluation(
 
 // One episode of one agent (the evaluator's unit of work; also used by replays and tests).
 EpisodeRecord RunEpisode(const EnvConfig& env_config, const ScenarioSpec& scenario,
-                         uint64_t world_seed, uint64_t pilot_seed, Pilot* pilot, bool trace);
+                         uint64_t world_seed, uint64_t pilot_seed, Pilot* pilot, bool trace,
+                         bool trace_quantiles = false);
 
 }  // namespace engine
