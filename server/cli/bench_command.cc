@@ -36,7 +36,11 @@ void AddBenchCommand(CLI::App* app, int* exit_code) {
       const int events = options->quick ? 20000 : 100000;
       const double batched = server::BenchEventIngest(db, events, 500, "episode", "", &error);
       const double single = server::BenchEventIngest(db, events / 20, 1, "episode", "", &error);
+      // Plain events (flight frames, states, checkpoints) are one row each; training episodes
+      // fan out into an episode row and 11 metric rows, so both are reported.
+      const double plain = server::BenchEventIngest(db, events, 500, "frame", "", &error);
       result["store_ingest_events_per_s"] = batched;
+      result["store_ingest_plain_events_per_s"] = plain;
       result["store_ingest_unbatched_events_per_s"] = single;
       result["store_ingest_batching_speedup"] = single > 0 ? batched / single : 0.0;
       if (!error.empty()) result["store_error"] = error;
