@@ -235,6 +235,11 @@ async function launchEvalFromForm(seed, name) {
   await page.locator('[data-testid=run-status] [data-status=succeeded]').waitFor({ timeout: 90000 });
   // 6 agents (IQN at 5 alphas and ART-IQN) x 2 n_obs.
   await waitUntil('Table II on the eval page', async () => (await page.locator('[data-testid=table2] tbody tr').count()) === 6, 20000);
+  // The run was opened while queued: its episodes were drawn as they finished, the last one stays.
+  await waitUntil('the latest episode drawn', async () =>
+    /n_obs \d+ · episode \d+ · \d+ steps/.test(await page.locator('[data-testid=live-episode]').textContent()), 10000);
+  assert.ok(Number(await page.locator('[data-testid=live-episode-box] [data-testid=arena]').getAttribute('data-trail')) > 1,
+    'the live arena has a trail');
   return run;
 }
 

@@ -1,11 +1,13 @@
 // An evaluation run: the paper's Table II for its rows, success against n_obs per agent, and
 // the list of episodes with a replay link each. Live: `eval_episode` events fill the list and
-// the progress, `eval_row` events the table.
+// the progress, `eval_row` events the table, and each `trajectory` (sent as its episode ends)
+// is drawn in the arena with its RTV and alpha: the latest finished episode, at most once a frame.
 import { h, rafThrottle } from '../dom.js';
 import { api } from '../api.js';
 import { subscribe, openedOrTimeout } from '../ws.js';
 import { num, sig, TERMINAL } from '../format.js';
 import { renderTable2, table2Csv, downloadText, successCurves } from '../table2.js';
+import { createRiskPanel } from '../riskpanel.js';
 
 const PAGE = 100;
 
@@ -36,6 +38,32 @@ export async function mountEvalRun(container, run, header) {
       h('thead', {}, h('tr', {}, ['#', 'agent', 'n_obs', 'episode', 'return', 'outcome', 'steps', 'nav time (s)', 'mean alpha', 'mean RTV', ''].map((t) => h('th', {}, t)))),
       tbody)),
     more);
+
+  // The latest finished episode, live (only while the run is running: a finished run has the
+  // replay links instead).
+  let live = null;
+  let latest = null;
+  const liveInfo = h('p', { class: 'muted small', 'data-testid': 'live-episode' });
+  const liveBox = h('div', { class: 'hidden', 'data-testid': 'live-episode-box' },
+    h('h2', {}, 'Latest episode'), liveInfo);
+  container.insertBefore(liveBox, container.querySelector('h2'));
+  const drawLatest = rafThrottle(() => {
+    const traj = latest;
+    const steps = (traj.steps || []).filter((p) => Number.isFinite(p.x) && Number.isFinite(p.y));
+    if (!steps.length) return;
+    if (!live) {
+      liveBox.classList.remove('hidden');
+      live = createRiskPanel(liveBox, { syncKey: `eval-${id}`, timeLabel: 'step' });
+    }
+    live.setWorld(traj.world || null);
+    live.setSeries(steps.map((p) => p.t), steps.map((p) => (Number.isFinite(p.rtv) ? p.rtv : null)),
+      steps.map((p) => (Number.isFinite(p.alpha) ? p.alpha : null)),
+      steps.map((p) => ({ x: p.x, y: p.y, rtv: p.rtv, alpha: p.alpha })));
+    const last = steps[steps.length - 1];
+    live.setTrailEnd(steps.length - 1);
+    live.showFrame({ ...steps[Math.max(0, steps.length - 2)], t: last.t, x: last.x, y: last.y, lasers: last.lasers });
+    liveInfo.textContent = `${traj.agent} · n_obs ${traj.n_obs} · episode ${traj.episode} · ${steps.length - 1} steps`;
+  });
 
   let rows = [];
   const episodes = [];
@@ -85,7 +113,9 @@ export async function mountEvalRun(container, run, header) {
   let ready = false;
   let sub = null;
   if (!TERMINAL.has(run.status)) {
+    // From seq 0: a run opened while queued or running misses none of its episodes.
     sub = subscribe(`run:${id}`, {
+      since: 0,
       onMessage(m) {
         if (!ready) { buffer.push(m); return; }
         handle(m);
@@ -101,6 +131,9 @@ export async function mountEvalRun(container, run, header) {
       const i = rows.findIndex((r) => r.agent === m.data.agent && r.n_obs === m.data.n_obs);
       if (i >= 0) rows[i] = m.data; else rows.push(m.data);
       renderRows();
+    } else if (m.type === 'trajectory') {
+      latest = m.data;
+      drawLatest();
     } else if (m.type === 'done') {
       reload();
     }
@@ -129,6 +162,7 @@ export async function mountEvalRun(container, run, header) {
     destroy() {
       if (sub) sub.close();
       if (curves) curves.destroy();
+      if (live) live.destroy();
     },
   };
 }
