@@ -220,7 +220,7 @@ step('a training launched from the form shows its curves growing live', async ()
   assertNoConsoleErrors();
 });
 
-async function launchEvalFromForm(seed, name) {
+async function launchEvalFromForm(seed, name, { quantiles = false } = {}) {
   const page = state.page;
   await goto('#/launch?kind=eval');
   await page.waitForSelector(`select[name="config.iqn-run"] option[value="${state.trainRun}"]`, { state: 'attached' });
@@ -229,6 +229,7 @@ async function launchEvalFromForm(seed, name) {
   await page.fill('input[name=n_obs]', '2, 6');
   await page.fill('input[name=episodes]', '4');
   await page.fill('input[name=seed]', String(seed));
+  if (quantiles) await page.check('input[name=trace_quantiles]');
   await page.click('[data-testid=submit]');
   await page.waitForURL(/#\/runs\/\d+$/);
   const run = Number(page.url().match(/#\/runs\/(\d+)$/)[1]);
@@ -240,6 +241,9 @@ async function launchEvalFromForm(seed, name) {
     /n_obs \d+ · episode \d+ · \d+ steps/.test(await page.locator('[data-testid=live-episode]').textContent()), 10000);
   assert.ok(Number(await page.locator('[data-testid=live-episode-box] [data-testid=arena]').getAttribute('data-trail')) > 1,
     'the live arena has a trail');
+  // With the distributions traced, the live episode shows its return distribution too.
+  const dist = page.locator('[data-testid=live-episode-box] [data-plot=dist]');
+  assert.equal(await dist.evaluate((el) => el.classList.contains('hidden')), !quantiles, 'distribution shown iff traced');
   return run;
 }
 
@@ -249,7 +253,7 @@ step('two evaluations of the trained model compare in Table II, with a CSV', asy
   const a = await launchEvalFromForm(11, 'web-eval-a');
   await waitUntil('the episode list', async () => /^48 \/ 48 episodes/.test(await page.textContent('[data-testid=episode-count]')), 20000);
   await shot('eval-run');
-  const b = await launchEvalFromForm(12, 'web-eval-b');
+  const b = await launchEvalFromForm(12, 'web-eval-b', { quantiles: true });
   state.evalRuns = [a, b];
 
   await goto(`#/compare?runs=${a},${b}`);

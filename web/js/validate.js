@@ -131,6 +131,13 @@ export function validateEval(v) {
     else config.eta = eta;
   }
   config.trace = Boolean(v.trace);
+  if (v.trace_quantiles) {
+    // The API's limits: every step's distribution is ~10x the trace.
+    if (!config.trace) errors.push({ field: 'config.trace_quantiles', message: 'needs trajectories' });
+    else if (Array.isArray(config.n_obs) && Number.isInteger(config.episodes) && config.episodes * config.n_obs.length > 60)
+      errors.push({ field: 'config.trace_quantiles', message: 'is for small evaluations: at most 60 episodes per agent (episodes x n_obs)' });
+    config.trace_quantiles = true;
+  }
   if (v.thresholds.length > LIMITS.thresholds) errors.push({ field: 'config.thresholds', message: `at most ${LIMITS.thresholds} rules` });
   const rules = [];
   v.thresholds.forEach((r, i) => {

@@ -152,6 +152,7 @@ function evalForm(prefill, models) {
     h('option', { value: '' }, 'the model\'s own'), h('option', { value: 'paper' }, 'paper'), h('option', { value: 'reference' }, 'reference'));
   const eta = h('input', { type: 'text', name: 'eta', placeholder: 'the model\'s (0.5)', 'data-input-for': 'config.eta' });
   const trace = h('input', { type: 'checkbox', name: 'trace', checked: true });
+  const traceQuantiles = h('input', { type: 'checkbox', name: 'trace_quantiles' });
   const rules = h('div', { class: 'thresholds' });
   const renumber = () => {
     // Keep the rows' error keys in step with their position in the list sent.
@@ -178,13 +179,15 @@ function evalForm(prefill, models) {
     field('Environment', 'config.preset', preset),
     field('EWAF eta', 'config.eta', eta, 'Optional, in [0, 100].'),
     field('Trajectories', 'config.trace', h('label', { class: 'inline-check' }, trace, 'store every episode for replay')),
+    field('Distributions', 'config.trace_quantiles', h('label', { class: 'inline-check' }, traceQuantiles,
+      'with every step\'s return distribution (small evaluations: at most 60 episodes per agent)')),
     field('Pass rules', 'config.thresholds', h('div', {}, rules, addRule), 'Optional CI thresholds, judged on the 95% interval.'),
     actions('Start evaluation'));
   form.addEventListener('submit', (ev) => {
     ev.preventDefault();
     submit(form, validateEval({
       name: name.value, iqn: iqn.value(), dqn: dqn.value(), suite: suite.value, n_obs: nObs.value, episodes: episodes.value,
-      seed: seed.value, preset: preset.value, eta: eta.value, trace: trace.checked, thresholds: [...rules.children].map((r) => r.read()),
+      seed: seed.value, preset: preset.value, eta: eta.value, trace: trace.checked, trace_quantiles: traceQuantiles.checked, thresholds: [...rules.children].map((r) => r.read()),
     }), null);
   });
   return form;
