@@ -397,8 +397,8 @@ void Connection::SendUrgent(const CrtpPacket& packet) {
 void Connection::SetKeepAlive(std::optional<CrtpPacket> setpoint, int hold_ms,
                               std::optional<CrtpPacket> then) {
   std::lock_guard<std::mutex> lock(mutex_);
-  keep_alive_ = std::move(setpoint);
-  keep_alive_then_ = hold_ms > 0 ? std::move(then) : std::nullopt;
+  keep_alive_ = setpoint;
+  keep_alive_then_ = hold_ms > 0 ? then : std::nullopt;
   keep_alive_until_s_ =
       hold_ms > 0 ? NowS() + hold_ms / 1000.0 : std::numeric_limits<double>::infinity();
   keep_alive_due_now_ = keep_alive_.has_value();

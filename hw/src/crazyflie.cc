@@ -74,7 +74,7 @@ Crazyflie::Crazyflie(std::unique_ptr<Link> link, const CrazyflieConfig& config)
   range_m_.fill(std::numeric_limits<float>::quiet_NaN());
 }
 
-Crazyflie::~Crazyflie() { Disconnect(); }
+Crazyflie::~Crazyflie() { Crazyflie::Disconnect(); }  // this class's, not an override's
 
 std::string Crazyflie::Describe() const { return connection_.uri(); }
 

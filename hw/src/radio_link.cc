@@ -38,7 +38,7 @@ RadioLink::RadioLink(std::unique_ptr<UsbDevice> device, const RadioUri& uri,
                      const RadioLinkConfig& config)
     : device_(std::move(device)), uri_(uri), uri_text_(UriText(uri)), config_(config) {}
 
-RadioLink::~RadioLink() { Close(); }
+RadioLink::~RadioLink() { RadioLink::Close(); }
 
 StatusOr<std::unique_ptr<RadioLink>> RadioLink::Open(std::unique_ptr<UsbDevice> device,
                                                      const RadioUri& uri,

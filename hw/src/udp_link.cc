@@ -78,7 +78,7 @@ StatusOr<std::unique_ptr<UdpLink>> UdpLink::Open(const std::string& uri,
 UdpLink::UdpLink(std::string uri, int fd, UdpLinkConfig config)
     : uri_(std::move(uri)), fd_(fd), config_(config) {}
 
-UdpLink::~UdpLink() { Close(); }
+UdpLink::~UdpLink() { UdpLink::Close(); }
 
 Status UdpLink::Send(const CrtpPacket& packet) {
   const int fd = fd_.load();

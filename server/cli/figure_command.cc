@@ -75,7 +75,10 @@ engine::StatusOr<std::vector<engine::AgentSpec>> SelectAgents(
     }
     if (!found) {
       std::string names;
-      for (const engine::AgentSpec& a : all) names += (names.empty() ? "" : ", ") + a.name;
+      for (const engine::AgentSpec& a : all) {
+        if (!names.empty()) names += ", ";
+        names += a.name;
+      }
       return engine::Status::InvalidArgument(
           "--agents", "unknown agent \"" + name + "\" (available: " + names + ")");
     }

@@ -224,8 +224,8 @@ void DrawLegend(SvgDocument* doc, const std::vector<AgentTrace>& agents) {
   text.css_class = "legend";
   for (size_t k = 0; k < agents.size(); ++k) {
     const AgentLook& look = LookOf(k);
-    const double x0 =
-        kTrajectoryBox.left_px + static_cast<double>(k / kLegendRows) * kLegendColumnPx;
+    const size_t column = k / kLegendRows;  // legend entries fill columns of kLegendRows
+    const double x0 = kTrajectoryBox.left_px + static_cast<double>(column) * kLegendColumnPx;
     const double y0 = kLegendTopPx + static_cast<double>(k % kLegendRows) * kLegendRowPx;
     ShapeStyle sample = Stroked("#333333", kTrajectoryLinePx);
     sample.dash = look.dash;

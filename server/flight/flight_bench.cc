@@ -94,6 +94,7 @@ nlohmann::json BenchFlightLoop(int ticks, int load_threads) {
 
   std::atomic<bool> stop{false};
   std::vector<std::thread> load;
+  load.reserve(static_cast<size_t>(std::max(0, load_threads)));
   for (int t = 0; t < load_threads; ++t) {
     load.emplace_back([&stop] {
       Eigen::MatrixXf a = Eigen::MatrixXf::Random(256, 512), b = Eigen::MatrixXf::Random(512, 512);

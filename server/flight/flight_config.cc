@@ -48,7 +48,9 @@ Status ParseDrone(const std::string& uri, const std::string& field) {
 Status ParseSim(const json& sim, const std::string& p, hw::SimDroneConfig* out) {
   if (!sim.is_object()) return Bad(p, "must be an object");
   for (const auto& [key, v] : sim.items()) {
-    const std::string field = p + "." + key;
+    std::string field = p;
+    field += '.';
+    field += key;
     if (key == "latency_s") {
       ENGINE_RETURN_IF_ERROR(Number(v, field, 0, 1, &out->command_latency_s));
     } else if (key == "tau_s") {
