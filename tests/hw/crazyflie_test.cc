@@ -74,8 +74,15 @@ TEST_F(CrazyflieTest, FullSessionConnectTakeOffFlyLand) {
   EXPECT_EQ(cf_->protocol_version(), 10);
   EXPECT_TRUE(drone_->link().connected);
 
-  // Log blocks stream: the position is the start, the ranges are the world's.
-  ASSERT_GE(WaitUntil([&] { return Observe().range_age_s[0] < 0.2f; }, 1.0), 0.0);
+  // Log blocks stream (each block on its own period): the position is the start, the ranges
+  // are the world's.
+  ASSERT_GE(WaitUntil(
+                [&] {
+                  const DroneState o = Observe();
+                  return o.range_age_s[0] < 0.2f && o.position_age_s < 0.2f;
+                },
+                2.0),
+            0.0);
   DroneState s = Observe();
   EXPECT_NEAR(s.x_m, world_.start.x, 1e-3f);
   EXPECT_NEAR(s.y_m, world_.start.y, 1e-3f);
@@ -157,8 +164,13 @@ TEST_F(CrazyflieTest, LinkLossIsReportedWithinBoundedTimeAndRecovers) {
   SleepMs(700);
   fake_->set_drop_all(false);
   ASSERT_GE(WaitUntil([&] { return drone_->link().connected; }, 2.0), 0.0);
-  ASSERT_GE(WaitUntil([&] { return Observe().range_age_s[0] < 0.2f; }, 1.0), 0.0);
-  EXPECT_LT(Observe().position_age_s, 0.2f);
+  ASSERT_GE(WaitUntil(
+                [&] {
+                  const DroneState o = Observe();
+                  return o.range_age_s[0] < 0.2f && o.position_age_s < 0.2f;
+                },
+                2.0),
+            0.0);
   EXPECT_EQ(fake_->state().log_blocks, 3);
 }
 
