@@ -44,14 +44,25 @@ void Linear::ForwardRelu(const Matrix& x, Matrix* y) const {
   });
 }
 
+namespace {
+// `= product` makes Eigen zero the destination on one thread first; zeroing it here on the
+// learn threads and adding the product computes the same sums.
+void ZeroRows(Matrix* m) {
+  ParallelRows(m->rows(),
+               [m](Eigen::Index r0, Eigen::Index r1) { m->middleRows(r0, r1 - r0).setZero(); });
+}
+}  // namespace
+
 void Linear::Backward(const Matrix& x, const Matrix& dy, Matrix* dx) {
-  grad_weight.noalias() = x.transpose() * dy;
+  ZeroRows(&grad_weight);
+  grad_weight.noalias() += x.transpose() * dy;
   // Row by row keeps the reduction on contiguous, vectorised rows of the row-major dy.
   grad_bias.setZero();
   for (Eigen::Index r = 0; r < dy.rows(); ++r) grad_bias += dy.row(r);
   if (dx != nullptr) {
     EnsureShape(dx, dy.rows(), weight.rows());
-    dx->noalias() = dy * weight.transpose();
+    ZeroRows(dx);
+    dx->noalias() += dy * weight.transpose();
   }
 }
 

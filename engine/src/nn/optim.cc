@@ -84,15 +84,24 @@ void Adam::StepWithSoftUpdate(const ParamList& target, float tau, int threads) {
 float GlobalGradNorm(const ParamList& params) {
   // Vectorised float sums over short chunks, chunks added in double: accurate like a double sum
   // (each float partial adds only 1024 squares) at float speed (a double cast does not vectorise).
+  // The chunk sums run on the learn threads; they are added in chunk order, so the result does
+  // not depend on the thread count.
   constexpr int64_t kChunk = 1024;
   double sum = 0.0;
+  std::vector<float> partial;
   for (const ParamSpan& span : params) {
-    for (int64_t start = 0; start < span.size; start += kChunk) {
-      const int64_t len = std::min(kChunk, span.size - start);
-      sum += static_cast<double>(
-          Eigen::Map<const Eigen::VectorXf>(span.grad + start, static_cast<Eigen::Index>(len))
-              .squaredNorm());
-    }
+    const Eigen::Index n_chunks = static_cast<Eigen::Index>((span.size + kChunk - 1) / kChunk);
+    partial.assign(static_cast<size_t>(n_chunks), 0.0f);
+    ParallelRows(n_chunks, [&](Eigen::Index c0, Eigen::Index c1) {
+      for (Eigen::Index c = c0; c < c1; ++c) {
+        const int64_t start = c * kChunk;
+        const int64_t len = std::min(kChunk, span.size - start);
+        partial[static_cast<size_t>(c)] =
+            Eigen::Map<const Eigen::VectorXf>(span.grad + start, static_cast<Eigen::Index>(len))
+                .squaredNorm();
+      }
+    });
+    for (float p : partial) sum += static_cast<double>(p);
   }
   return static_cast<float>(std::sqrt(sum));
 }
@@ -104,7 +113,12 @@ float ClipGradNorm(const ParamList& params, float max_norm) {
   // differ for norms within 1e-6 of max_norm.
   if (scale < 1.0f) {
     for (const ParamSpan& span : params) {
-      Eigen::Map<Eigen::ArrayXf>(span.grad, static_cast<Eigen::Index>(span.size)) *= scale;
+      ParallelRows(
+          static_cast<Eigen::Index>(span.size),
+          [&](Eigen::Index i0, Eigen::Index i1) {
+            Eigen::Map<Eigen::ArrayXf>(span.grad + i0, i1 - i0) *= scale;
+          },
+          /*min_parallel=*/8192);
     }
   }
   return norm;
