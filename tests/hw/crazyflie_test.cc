@@ -51,6 +51,16 @@ class CrazyflieTest : public ::testing::Test {
     ASSERT_OK(drone_->Connect());
     ASSERT_OK(drone_->TakeOff(height_m, 0.5f));
   }
+  // Both log blocks (state estimate and ranges) have delivered recently; each streams on its own
+  // period, so one arriving says nothing of the other.
+  bool WaitForFreshState() {
+    return WaitUntil(
+               [&] {
+                 const DroneState o = Observe();
+                 return o.range_age_s[0] < 0.2f && o.position_age_s < 0.2f;
+               },
+               2.0) >= 0.0;
+  }
   DroneState Observe() {
     StatusOr<DroneState> s = drone_->Observe();
     EXPECT_TRUE(s.ok()) << s.status().ToString();
@@ -76,13 +86,7 @@ TEST_F(CrazyflieTest, FullSessionConnectTakeOffFlyLand) {
 
   // Log blocks stream (each block on its own period): the position is the start, the ranges
   // are the world's.
-  ASSERT_GE(WaitUntil(
-                [&] {
-                  const DroneState o = Observe();
-                  return o.range_age_s[0] < 0.2f && o.position_age_s < 0.2f;
-                },
-                2.0),
-            0.0);
+  ASSERT_TRUE(WaitForFreshState());
   DroneState s = Observe();
   EXPECT_NEAR(s.x_m, world_.start.x, 1e-3f);
   EXPECT_NEAR(s.y_m, world_.start.y, 1e-3f);
@@ -164,13 +168,7 @@ TEST_F(CrazyflieTest, LinkLossIsReportedWithinBoundedTimeAndRecovers) {
   SleepMs(700);
   fake_->set_drop_all(false);
   ASSERT_GE(WaitUntil([&] { return drone_->link().connected; }, 2.0), 0.0);
-  ASSERT_GE(WaitUntil(
-                [&] {
-                  const DroneState o = Observe();
-                  return o.range_age_s[0] < 0.2f && o.position_age_s < 0.2f;
-                },
-                2.0),
-            0.0);
+  ASSERT_TRUE(WaitForFreshState());
   EXPECT_EQ(fake_->state().log_blocks, 3);
 }
 

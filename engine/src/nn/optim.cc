@@ -17,45 +17,55 @@ Adam::Adam(const AdamConfig& config, const ParamList& params) : config_(config),
   }
 }
 
-void Adam::Step() {
-  ++step_count;
-  // Like torch.optim.Adam: the bias corrections are computed in double from the step count and
-  // enter the float update as scalars, so long runs do not lose them to float rounding of b^t.
+namespace {
+
+// The scalars of one Adam step. Like torch.optim.Adam, the bias corrections are computed in
+// double from the step count and enter the float update as scalars, so long runs do not lose
+// them to float rounding of b^t.
+struct AdamStep {
+  float step_size, bias_correction2_sqrt, beta1, beta2, one_minus_beta1, one_minus_beta2, eps;
+};
+
+AdamStep MakeAdamStep(const AdamConfig& c, int64_t step_count) {
   const double t = static_cast<double>(step_count);
-  const double bias_correction1 = 1.0 - std::pow(static_cast<double>(config_.beta1), t);
-  const double bias_correction2 = 1.0 - std::pow(static_cast<double>(config_.beta2), t);
-  const float step_size = static_cast<float>(static_cast<double>(config_.lr) / bias_correction1);
-  const float bias_correction2_sqrt = static_cast<float>(std::sqrt(bias_correction2));
-  const float beta1 = config_.beta1;
-  const float beta2 = config_.beta2;
-  const float one_minus_beta1 = 1.0f - beta1;
-  const float one_minus_beta2 = 1.0f - beta2;
-  const float eps = config_.eps;
+  const double bias_correction1 = 1.0 - std::pow(static_cast<double>(c.beta1), t);
+  const double bias_correction2 = 1.0 - std::pow(static_cast<double>(c.beta2), t);
+  return {static_cast<float>(static_cast<double>(c.lr) / bias_correction1),
+          static_cast<float>(std::sqrt(bias_correction2)),
+          c.beta1,
+          c.beta2,
+          1.0f - c.beta1,
+          1.0f - c.beta2,
+          c.eps};
+}
+
+// Eigen arrays so the sqrt and the division vectorise (a scalar loop keeps std::sqrt's errno
+// path and runs ~5x slower); the per-element operations and their order are the formula's.
+void ApplyAdam(const AdamStep& a, float* value, const float* grad, float* m, float* v,
+               Eigen::Index n) {
+  Eigen::Map<Eigen::ArrayXf> p(value, n);
+  const Eigen::Map<const Eigen::ArrayXf> g(grad, n);
+  Eigen::Map<Eigen::ArrayXf> ms(m, n);
+  Eigen::Map<Eigen::ArrayXf> vs(v, n);
+  ms = a.beta1 * ms + a.one_minus_beta1 * g;
+  vs = a.beta2 * vs + a.one_minus_beta2 * g * g;
+  p -= a.step_size * ms / (vs.sqrt() / a.bias_correction2_sqrt + a.eps);
+}
+
+}  // namespace
+
+void Adam::Step() {
+  const AdamStep a = MakeAdamStep(config_, ++step_count);
   for (size_t s = 0; s < params_.size(); ++s) {
-    // Eigen arrays so the sqrt and the division vectorise (a scalar loop keeps std::sqrt's errno
-    // path and runs ~5x slower); the per-element operations and their order are the formula's.
-    const Eigen::Index n = static_cast<Eigen::Index>(params_[s].size);
-    Eigen::Map<Eigen::ArrayXf> p(params_[s].value, n);
-    const Eigen::Map<const Eigen::ArrayXf> g(params_[s].grad, n);
-    Eigen::Map<Eigen::ArrayXf> ms(m[s].data(), n);
-    Eigen::Map<Eigen::ArrayXf> vs(v[s].data(), n);
-    ms = beta1 * ms + one_minus_beta1 * g;
-    vs = beta2 * vs + one_minus_beta2 * g * g;
-    p -= step_size * ms / (vs.sqrt() / bias_correction2_sqrt + eps);
+    ApplyAdam(a, params_[s].value, params_[s].grad, m[s].data(), v[s].data(),
+              static_cast<Eigen::Index>(params_[s].size));
   }
 }
 
 void Adam::StepWithSoftUpdate(const ParamList& target, float tau, int threads) {
   assert(target.size() == params_.size());
-  ++step_count;
-  const double t = static_cast<double>(step_count);
-  const double bias_correction1 = 1.0 - std::pow(static_cast<double>(config_.beta1), t);
-  const double bias_correction2 = 1.0 - std::pow(static_cast<double>(config_.beta2), t);
-  const float step_size = static_cast<float>(static_cast<double>(config_.lr) / bias_correction1);
-  const float bias_correction2_sqrt = static_cast<float>(std::sqrt(bias_correction2));
-  const float beta1 = config_.beta1, beta2 = config_.beta2;
-  const float one_minus_beta1 = 1.0f - beta1, one_minus_beta2 = 1.0f - beta2;
-  const float eps = config_.eps, keep = 1.0f - tau;
+  const AdamStep a = MakeAdamStep(config_, ++step_count);
+  const float keep = 1.0f - tau;
   // Fixed 16k-float chunks (a multiple of every SIMD width) so the work splits the same way for
   // any thread count.
   constexpr int64_t kChunk = 16384;
@@ -69,14 +79,10 @@ void Adam::StepWithSoftUpdate(const ParamList& target, float tau, int threads) {
   for (int64_t c = 0; c < n_chunks; ++c) {
     const Chunk& ch = chunks_[static_cast<size_t>(c)];
     const Eigen::Index n = static_cast<Eigen::Index>(ch.size);
-    Eigen::Map<Eigen::ArrayXf> p(params_[ch.span].value + ch.start, n);
-    const Eigen::Map<const Eigen::ArrayXf> g(params_[ch.span].grad + ch.start, n);
-    Eigen::Map<Eigen::ArrayXf> ms(m[ch.span].data() + ch.start, n);
-    Eigen::Map<Eigen::ArrayXf> vs(v[ch.span].data() + ch.start, n);
+    ApplyAdam(a, params_[ch.span].value + ch.start, params_[ch.span].grad + ch.start,
+              m[ch.span].data() + ch.start, v[ch.span].data() + ch.start, n);
+    const Eigen::Map<const Eigen::ArrayXf> p(params_[ch.span].value + ch.start, n);
     Eigen::Map<Eigen::ArrayXf> tgt(target[ch.span].value + ch.start, n);
-    ms = beta1 * ms + one_minus_beta1 * g;
-    vs = beta2 * vs + one_minus_beta2 * g * g;
-    p -= step_size * ms / (vs.sqrt() / bias_correction2_sqrt + eps);
     tgt = tau * p + keep * tgt;
   }
 }
