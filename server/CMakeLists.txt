@@ -18,6 +18,13 @@ add_library(artiqn_figures STATIC ${figures_srcs})
 target_include_directories(artiqn_figures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(artiqn_figures PUBLIC engine_env PRIVATE artiqn_flags)
 
+# The Table II reproduction report (markdown) from evaluation reports.
+file(GLOB report_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report/*.cc)
+add_library(artiqn_report STATIC ${report_srcs})
+target_include_directories(artiqn_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(artiqn_report PUBLIC engine nlohmann_json::nlohmann_json
+                                    PRIVATE artiqn_flags)
+
 # Server core. httplib is linked through pkg-config only: its .pc carries the OpenSSL/zlib/brotli
 # defines the compiled library was built with (build-notes).
 find_package(PkgConfig REQUIRED)
@@ -38,6 +45,7 @@ file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_library(artiqn_cli STATIC ${cli_srcs})
 target_include_directories(artiqn_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(artiqn_cli PUBLIC engine artiqn_bench artiqn_server artiqn_figures
+                                        artiqn_report
                                         CLI11::CLI11
                                  PRIVATE artiqn_flags)
 

@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   cli::AddFlyCommand(&app, &exit_code);
   cli::AddFakeCrazyflieCommand(&app, &exit_code);
   cli::AddFigureCommand(&app, &exit_code);
+  cli::AddTuneEwafCommand(&app, &exit_code);
+  cli::AddTable2ReportCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

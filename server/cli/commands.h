@@ -23,5 +23,9 @@ void AddFlyCommand(CLI::App* app, int* exit_code);
 void AddFakeCrazyflieCommand(CLI::App* app, int* exit_code);  // fake_crazyflie_command.cc
 // figure --iqn M --out-trajectories F: SVG figures of one evaluation episode (figure_command.cc).
 void AddFigureCommand(CLI::App* app, int* exit_code);
+// tune-ewaf --iqn M...: EWAF eta/b chosen on held-out environments (tune_command.cc).
+void AddTuneEwafCommand(CLI::App* app, int* exit_code);
+// table2-report --eval R...: reproduction tables from per-seed eval reports (report_command.cc).
+void AddTable2ReportCommand(CLI::App* app, int* exit_code);
 
 }  // namespace cli

@@ -26,7 +26,10 @@ struct EvalOptions {
   std::string trace;
   std::string preset;  // empty: the environment the IQN model was trained in
   int threads = 2;
-  double eta = -1.0;  // < 0: the model's default
+  double eta = -1.0;   // < 0: the model's default
+  double b = -1.0;     // < 0: the model's default
+  std::string agents;  // comma-separated agent names to keep; empty: all of Table II
+  bool with_episodes = false;
   bool json = false;
   bool quiet = false;
 };
@@ -47,6 +50,35 @@ engine::StatusOr<std::vector<int>> ParseIntList(const std::string& text, const s
   return out;
 }
 
+// The agents of `all` named in `names` (comma-separated), in Table II order.
+engine::StatusOr<std::vector<engine::AgentSpec>> KeepAgents(
+    const std::vector<engine::AgentSpec>& all, const std::string& names) {
+  std::vector<std::string> wanted;
+  std::stringstream ss(names);
+  std::string item;
+  while (std::getline(ss, item, ',')) wanted.push_back(item);
+  std::vector<engine::AgentSpec> kept;
+  for (const std::string& name : wanted) {
+    bool known = false;
+    for (const engine::AgentSpec& a : all) known = known || a.name == name;
+    if (!known) {
+      std::string choices;
+      for (const engine::AgentSpec& a : all) choices += (choices.empty() ? "" : ", ") + a.name;
+      return engine::Status::InvalidArgument(
+          "--agents", "unknown agent \"" + name + "\" (with these models: " + choices + ")");
+    }
+  }
+  for (const engine::AgentSpec& a : all) {
+    for (const std::string& name : wanted) {
+      if (a.name == name) {
+        kept.push_back(a);
+        break;
+      }
+    }
+  }
+  return kept;
+}
+
 void PrintTable(const std::vector<engine::EvalRow>& rows) {
   std::printf("%-10s %5s %16s %8s %8s %8s %8s\n", "agent", "n_obs", "return", "success", "collide",
               "timeout", "nav_s");
@@ -55,6 +87,29 @@ void PrintTable(const std::vector<engine::EvalRow>& rows) {
                 r.return_mean, r.return_sd, r.success_rate, r.collision_rate, r.timeout_rate,
                 r.nav_time_s);
   }
+}
+
+// Per-episode outcomes, for paired comparisons across agents on the same environments:
+// agent -> n_obs -> arrays indexed by episode.
+nlohmann::json EpisodesJson(const std::vector<engine::EpisodeRecord>& episodes,
+                            const std::vector<engine::AgentSpec>& agents) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const engine::EpisodeRecord& e : episodes) {
+    nlohmann::json& cell = out[agents[e.agent].name][std::to_string(e.n_obs)];
+    if (cell.is_null()) {
+      cell = {{"outcome", nlohmann::json::array()},
+              {"return", nlohmann::json::array()},
+              {"nav_time_s", nlohmann::json::array()}};
+    }
+    const auto at = static_cast<size_t>(e.episode);
+    for (const char* key : {"outcome", "return", "nav_time_s"}) {
+      while (cell[key].size() <= at) cell[key].push_back(nullptr);
+    }
+    cell["outcome"][at] = engine::OutcomeName(e.outcome);
+    cell["return"][at] = Num(static_cast<double>(e.episode_return));
+    cell["nav_time_s"][at] = Num(static_cast<double>(e.nav_time_s));
+  }
+  return out;
 }
 
 int RunEval(const EvalOptions& o) {
@@ -108,7 +163,16 @@ int RunEval(const EvalOptions& o) {
   engine::PilotConfig base = engine::DefaultPilotConfig(reference_model.info);
   base.v_max_mps = config.env.v_max_mps;
   if (o.eta >= 0) base.ewaf.eta = static_cast<float>(o.eta);
-  const std::vector<engine::AgentSpec> agents = engine::Table2Agents(iqn.get(), dqn.get(), base);
+  if (o.b >= 0) base.ewaf.b = static_cast<float>(o.b);
+  std::vector<engine::AgentSpec> agents = engine::Table2Agents(iqn.get(), dqn.get(), base);
+  if (!o.agents.empty()) {
+    engine::StatusOr<std::vector<engine::AgentSpec>> kept = KeepAgents(agents, o.agents);
+    if (!kept.ok()) {
+      std::cerr << "artiqn eval: " << kept.status().ToString() << "\n";
+      return kExitBadInput;
+    }
+    agents = std::move(kept.value());
+  }
 
   const int64_t total = static_cast<int64_t>(agents.size()) * config.n_obs.size() * config.episodes;
   int64_t done = 0;
@@ -162,6 +226,8 @@ int RunEval(const EvalOptions& o) {
                              {"iqn", o.iqn},
                              {"dqn", o.dqn},
                              {"rows", rows}};
+    report["ewaf"] = {{"eta", base.ewaf.eta}, {"b", base.ewaf.b}};
+    if (o.with_episodes) report["per_episode"] = EpisodesJson(result->episodes, agents);
     std::cout << report.dump(2) << "\n";
   } else {
     PrintTable(result->rows);
@@ -187,6 +253,11 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
       ->check(CLI::IsMember({"paper", "reference"}));
   cmd->add_option("--threads", o->threads, "worker threads")->check(CLI::Range(1, 64));
   cmd->add_option("--eta", o->eta, "EWAF step size for ART-IQN")->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--b", o->b, "EWAF b for ART-IQN (alpha in (1/(b+1), 1))")
+      ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--agents", o->agents, "keep only these agents, e.g. \"ART-IQN,IQN(1.0)\"");
+  cmd->add_flag("--with-episodes", o->with_episodes,
+                "put every episode's outcome, return and time in the JSON report");
   cmd->add_flag("--json", o->json, "print the JSON report");
   cmd->add_flag("--quiet", o->quiet, "no progress line");
   cmd->callback([o, exit_code] { *exit_code = RunEval(*o); });

@@ -11,6 +11,7 @@
 #include "cli/stop_signal.h"
 #include "engine/blob.h"
 #include "engine/rl/config_json.h"
+#include "engine/rl/model.h"
 #include "engine/rl/trainer.h"
 
 namespace cli {
@@ -27,6 +28,8 @@ struct TrainOptions {
   std::string resume;
   std::string events;
   std::string checkpoint;  // default: OUT.ckpt
+  std::string curve;       // CSV training curve, one row per episode
+  std::string info;        // the model's header (config, seed, frames, wall time) as JSON
   bool quiet = false;
 };
 
@@ -56,6 +59,21 @@ engine::StatusOr<engine::TrainConfig> BuildConfig(const TrainOptions& o) {
   if (o.threads > 0) config->threads = o.threads;
   ENGINE_RETURN_IF_ERROR(config->Validate());
   return config;
+}
+
+constexpr const char* kCurveHeader =
+    "episode,frames,return,outcome,steps,alpha,epsilon,loss,stage,success_rate,collision_rate,"
+    "timeout_rate,frames_per_s,elapsed_s";
+
+std::string CurveRow(const engine::TrainEvent& e) {
+  char row[320];
+  std::snprintf(row, sizeof(row), "%lld,%lld,%.4f,%s,%d,%.4f,%.4f,%.6g,%d,%.4f,%.4f,%.4f,%.1f,%.2f",
+                static_cast<long long>(e.episode), static_cast<long long>(e.frames),
+                static_cast<double>(e.episode_return), engine::OutcomeName(e.outcome), e.steps,
+                static_cast<double>(e.alpha), static_cast<double>(e.epsilon),
+                static_cast<double>(e.loss), e.stage, e.success_rate, e.collision_rate,
+                e.timeout_rate, e.frames_per_s, e.elapsed_s);
+  return row;
 }
 
 int RunTrain(const TrainOptions& o) {
@@ -95,12 +113,24 @@ int RunTrain(const TrainOptions& o) {
     events = &events_file;
   }
   const std::string checkpoint_path = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
+  std::ofstream curve_file;
+  if (!o.curve.empty()) {
+    // Appended like the events, so a resumed run continues the same curve.
+    const bool fresh = !std::ifstream(o.curve).good();
+    curve_file.open(o.curve, std::ios::app);
+    if (!curve_file) {
+      std::cerr << "artiqn train: --curve: cannot open " << o.curve << "\n";
+      return kExitBadInput;
+    }
+    if (fresh) curve_file << kCurveHeader << "\n";
+  }
 
   InstallStopSignals();
   ProgressLine progress(!o.quiet && StderrIsTerminal());
   engine::TrainCallbacks callbacks;
   callbacks.on_episode = [&](const engine::TrainEvent& e) {
     if (events) *events << TrainEventJson(e).dump() << "\n" << std::flush;
+    if (curve_file.is_open()) curve_file << CurveRow(e) << "\n" << std::flush;
     char line[256];
     std::snprintf(line, sizeof(line),
                   "episode %lld | %lld/%lld frames | %.0f frames/s | return %7.2f | success %.2f | "
@@ -137,6 +167,16 @@ int RunTrain(const TrainOptions& o) {
     std::cerr << "artiqn train: " << saved.ToString() << "\n";
     return kExitFailure;
   }
+  if (!o.info.empty()) {
+    const std::string header =
+        nlohmann::json::parse(engine::ModelHeaderJson(model.info)).dump(2) + "\n";
+    const engine::Status written =
+        engine::WriteFileAtomic(o.info, std::vector<uint8_t>(header.begin(), header.end()));
+    if (!written.ok()) {
+      std::cerr << "artiqn train: --info: " << written.ToString() << "\n";
+      return kExitFailure;
+    }
+  }
   const nlohmann::json summary = {{"type", "done"},
                                   {"status", status.ok() ? "succeeded" : "cancelled"},
                                   {"model", o.out},
@@ -168,6 +208,9 @@ void AddTrainCommand(CLI::App* app, int* exit_code) {
   cmd->add_option("--resume", o->resume, "checkpoint to continue from")->check(CLI::ExistingFile);
   cmd->add_option("--events", o->events, "JSON-lines events to FILE (or - for stdout)");
   cmd->add_option("--checkpoint", o->checkpoint, "checkpoint file (default OUT.ckpt)");
+  cmd->add_option("--curve", o->curve, "training curve as CSV (one row per episode) to FILE");
+  cmd->add_option("--info", o->info,
+                  "the model's header (config, seed, frames, wall time) as JSON");
   cmd->add_flag("--quiet", o->quiet, "no progress line");
   cmd->callback([o, exit_code] { *exit_code = RunTrain(*o); });
 }

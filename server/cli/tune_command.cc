@@ -1,0 +1,166 @@
+// artiqn tune-ewaf: choose the EWAF eta and b of ART-IQN from evaluation on held-out
+// environments (a suite seed other than Table II's), pooled over one or more IQN models.
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "cli/json_out.h"
+#include "cli/progress.h"
+#include "engine/rl/ewaf_tuning.h"
+#include "engine/rl/model.h"
+
+namespace cli {
+namespace {
+
+constexpr int64_t kTable2Seed = 2022;  // artiqn eval's default suite seed
+
+struct TuneOptions {
+  std::vector<std::string> iqn;
+  std::string n_obs = "2,6,12";
+  int episodes = 100;
+  int64_t seed = 7;
+  std::string etas = "0.1,0.25,0.5,1,2,4";
+  std::string bs = "4,9,19";
+  int threads = 2;
+  bool json = false;
+  bool quiet = false;
+};
+
+engine::StatusOr<std::vector<float>> ParseFloatList(const std::string& text,
+                                                    const std::string& field) {
+  std::vector<float> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0')
+      return engine::Status::InvalidArgument(field, "must be numbers separated by commas");
+    out.push_back(static_cast<float>(v));
+  }
+  if (out.empty()) return engine::Status::InvalidArgument(field, "needs at least one value");
+  return out;
+}
+
+engine::StatusOr<std::vector<int>> ParseCounts(const std::string& text) {
+  engine::StatusOr<std::vector<float>> values = ParseFloatList(text, "--n-obs");
+  if (!values.ok()) return values.status();
+  std::vector<int> out;
+  for (float v : *values) {
+    if (v < 0 || v > 64 || v != static_cast<float>(static_cast<int>(v)))
+      return engine::Status::InvalidArgument("--n-obs", "must be integers in [0, 64]");
+    out.push_back(static_cast<int>(v));
+  }
+  return out;
+}
+
+int Fail(const engine::Status& s) {
+  std::cerr << "artiqn tune-ewaf: " << s.ToString() << "\n";
+  return kExitBadInput;
+}
+
+int RunTune(const TuneOptions& o) {
+  if (o.seed == kTable2Seed)
+    return Fail(engine::Status::InvalidArgument(
+        "--seed", "2022 is the Table II suite; tune on held-out environments (another seed)"));
+  engine::StatusOr<std::vector<int>> n_obs = ParseCounts(o.n_obs);
+  if (!n_obs.ok()) return Fail(n_obs.status());
+  engine::EwafTuningConfig config;
+  engine::StatusOr<std::vector<float>> etas = ParseFloatList(o.etas, "--eta");
+  if (!etas.ok()) return Fail(etas.status());
+  engine::StatusOr<std::vector<float>> bs = ParseFloatList(o.bs, "--b");
+  if (!bs.ok()) return Fail(bs.status());
+  config.etas = *etas;
+  config.bs = *bs;
+
+  std::vector<engine::Model> models;
+  models.reserve(o.iqn.size());
+  for (const std::string& path : o.iqn) {
+    engine::StatusOr<engine::Model> m = engine::LoadModel(path);
+    if (!m.ok()) return Fail(engine::Status::InvalidArgument("--iqn", m.status().message()));
+    if (m->info.algo != engine::Algo::kIqn)
+      return Fail(engine::Status::InvalidArgument("--iqn", path + " is not an IQN model"));
+    models.push_back(std::move(m.value()));
+  }
+  std::vector<const engine::Model*> model_ptrs;
+  for (const engine::Model& m : models) model_ptrs.push_back(&m);
+
+  config.eval.env = engine::TrainingEnvConfig(models.front().info);
+  config.eval.n_obs = *n_obs;
+  config.eval.episodes = o.episodes;
+  config.eval.seed = static_cast<uint64_t>(o.seed);
+  config.eval.threads = o.threads;
+  engine::PilotConfig base = engine::DefaultPilotConfig(models.front().info);
+  base.v_max_mps = config.eval.env.v_max_mps;
+
+  const int64_t total = static_cast<int64_t>(models.size()) * config.etas.size() *
+                        config.bs.size() * n_obs->size() * o.episodes;
+  int64_t done = 0;
+  ProgressLine progress(!o.quiet && StderrIsTerminal());
+  engine::StatusOr<std::vector<engine::EwafScore>> scores =
+      engine::ScoreEwafGrid(config, model_ptrs, base, [&](const engine::EpisodeRecord&) {
+        ++done;
+        progress.Show("tune-ewaf " + std::to_string(done) + "/" + std::to_string(total) +
+                      " episodes");
+      });
+  progress.Finish();
+  if (!scores.ok()) return Fail(scores.status());
+  const size_t best = engine::PickBestEwaf(*scores);
+
+  if (o.json) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (const engine::EwafScore& s : *scores) {
+      rows.push_back({{"eta", Num(static_cast<double>(s.eta))},
+                      {"b", Num(static_cast<double>(s.b))},
+                      {"episodes", s.episodes},
+                      {"success_rate", Num(s.success_rate)},
+                      {"collision_rate", Num(s.collision_rate)},
+                      {"timeout_rate", Num(s.timeout_rate)},
+                      {"success_by_model", s.success_by_model}});
+    }
+    const nlohmann::json report = {{"seed", o.seed},
+                                   {"episodes", o.episodes},
+                                   {"n_obs", *n_obs},
+                                   {"models", o.iqn},
+                                   {"scores", rows},
+                                   {"best",
+                                    {{"eta", Num(static_cast<double>((*scores)[best].eta))},
+                                     {"b", Num(static_cast<double>((*scores)[best].b))}}}};
+    std::cout << report.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::printf("%6s %6s %8s %8s %8s\n", "eta", "b", "success", "collide", "timeout");
+  for (size_t i = 0; i < scores->size(); ++i) {
+    const engine::EwafScore& s = (*scores)[i];
+    std::printf("%6g %6g %8.3f %8.3f %8.3f%s\n", static_cast<double>(s.eta),
+                static_cast<double>(s.b), s.success_rate, s.collision_rate, s.timeout_rate,
+                i == best ? "  <- best" : "");
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddTuneEwafCommand(CLI::App* app, int* exit_code) {
+  auto o = std::make_shared<TuneOptions>();
+  CLI::App* cmd = app->add_subcommand(
+      "tune-ewaf", "Choose ART-IQN's EWAF eta and b on held-out evaluation environments");
+  cmd->add_option("--iqn", o->iqn, "IQN model(s); scores are pooled over them")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--n-obs", o->n_obs, "obstacle counts, e.g. 2,6,12");
+  cmd->add_option("--episodes", o->episodes, "environments per n_obs")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--seed", o->seed, "held-out suite seed (not Table II's 2022)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--eta", o->etas, "candidate step sizes, e.g. 0.25,0.5,1");
+  cmd->add_option("--b", o->bs, "candidate bounds b, e.g. 4,9,19");
+  cmd->add_option("--threads", o->threads, "worker threads")->check(CLI::Range(1, 64));
+  cmd->add_flag("--json", o->json, "print the JSON report");
+  cmd->add_flag("--quiet", o->quiet, "no progress line");
+  cmd->callback([o, exit_code] { *exit_code = RunTune(*o); });
+}
+
+}  // namespace cli
