@@ -26,9 +26,10 @@ struct EvalOptions {
   std::string trace;
   std::string preset;  // empty: the environment the IQN model was trained in
   int threads = 2;
-  double eta = -1.0;   // < 0: the model's default
-  double b = -1.0;     // < 0: the model's default
-  std::string agents;  // comma-separated agent names to keep; empty: all of Table II
+  double eta = -1.0;         // < 0: the model's default
+  double b = -1.0;           // < 0: the model's default
+  std::string ewaf_variant;  // empty: the model's default
+  std::string agents;        // comma-separated agent names to keep; empty: all of Table II
   bool with_episodes = false;
   bool json = false;
   bool quiet = false;
@@ -162,6 +163,11 @@ int RunEval(const EvalOptions& o) {
 
   engine::PilotConfig base = engine::DefaultPilotConfig(reference_model.info);
   base.v_max_mps = config.env.v_max_mps;
+  if (!o.ewaf_variant.empty()) {
+    engine::SelectEwafVariant(&base.ewaf, o.ewaf_variant == "paper"
+                                              ? engine::EwafVariant::kPaper
+                                              : engine::EwafVariant::kReference);
+  }
   if (o.eta >= 0) base.ewaf.eta = static_cast<float>(o.eta);
   if (o.b >= 0) base.ewaf.b = static_cast<float>(o.b);
   std::vector<engine::AgentSpec> agents = engine::Table2Agents(iqn.get(), dqn.get(), base);
@@ -226,7 +232,9 @@ int RunEval(const EvalOptions& o) {
                              {"iqn", o.iqn},
                              {"dqn", o.dqn},
                              {"rows", rows}};
-    report["ewaf"] = {{"eta", base.ewaf.eta}, {"b", base.ewaf.b}};
+    report["ewaf"] = {{"eta", base.ewaf.eta},
+                      {"b", base.ewaf.b},
+                      {"variant", engine::EwafVariantName(base.ewaf.variant)}};
     if (o.with_episodes) report["per_episode"] = EpisodesJson(result->episodes, agents);
     std::cout << report.dump(2) << "\n";
   } else {
@@ -255,6 +263,9 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   cmd->add_option("--eta", o->eta, "EWAF step size for ART-IQN")->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--b", o->b, "EWAF b for ART-IQN (alpha in (1/(b+1), 1))")
       ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--ewaf-variant", o->ewaf_variant,
+                  "EWAF for ART-IQN: paper (Algorithm 1) or reference (windowed)")
+      ->check(CLI::IsMember({"paper", "reference"}));
   cmd->add_option("--agents", o->agents, "keep only these agents, e.g. \"ART-IQN,IQN(1.0)\"");
   cmd->add_flag("--with-episodes", o->with_episodes,
                 "put every episode's outcome, return and time in the JSON report");

@@ -23,6 +23,7 @@ struct TuneOptions {
   int64_t seed = 7;
   std::string etas = "0.1,0.25,0.5,1,2,4";
   std::string bs = "4,9,19";
+  std::string ewaf_variant;  // empty: the model's default
   int threads = 2;
   bool json = false;
   bool quiet = false;
@@ -94,6 +95,11 @@ int RunTune(const TuneOptions& o) {
   config.eval.threads = o.threads;
   engine::PilotConfig base = engine::DefaultPilotConfig(models.front().info);
   base.v_max_mps = config.eval.env.v_max_mps;
+  if (!o.ewaf_variant.empty()) {
+    engine::SelectEwafVariant(&base.ewaf, o.ewaf_variant == "paper"
+                                              ? engine::EwafVariant::kPaper
+                                              : engine::EwafVariant::kReference);
+  }
 
   const int64_t total = static_cast<int64_t>(models.size()) * config.etas.size() *
                         config.bs.size() * n_obs->size() * o.episodes;
@@ -107,7 +113,7 @@ int RunTune(const TuneOptions& o) {
       });
   progress.Finish();
   if (!scores.ok()) return Fail(scores.status());
-  const size_t best = engine::PickBestEwaf(*scores);
+  const size_t best = engine::PickBestEwaf(*scores, base.ewaf.eta, base.ewaf.b);
 
   if (o.json) {
     nlohmann::json rows = nlohmann::json::array();
@@ -120,14 +126,17 @@ int RunTune(const TuneOptions& o) {
                       {"timeout_rate", Num(s.timeout_rate)},
                       {"success_by_model", s.success_by_model}});
     }
-    const nlohmann::json report = {{"seed", o.seed},
-                                   {"episodes", o.episodes},
-                                   {"n_obs", *n_obs},
-                                   {"models", o.iqn},
-                                   {"scores", rows},
-                                   {"best",
-                                    {{"eta", Num(static_cast<double>((*scores)[best].eta))},
-                                     {"b", Num(static_cast<double>((*scores)[best].b))}}}};
+    nlohmann::json report = {{"seed", o.seed},
+                             {"episodes", o.episodes},
+                             {"n_obs", *n_obs},
+                             {"models", o.iqn},
+                             {"scores", rows},
+                             {"best",
+                              {{"eta", Num(static_cast<double>((*scores)[best].eta))},
+                               {"b", Num(static_cast<double>((*scores)[best].b))}}}};
+    report["default"] = {{"eta", Num(static_cast<double>(base.ewaf.eta))},
+                         {"b", Num(static_cast<double>(base.ewaf.b))},
+                         {"variant", engine::EwafVariantName(base.ewaf.variant)}};
     std::cout << report.dump(2) << "\n";
     return kExitOk;
   }
@@ -157,6 +166,9 @@ void AddTuneEwafCommand(CLI::App* app, int* exit_code) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--eta", o->etas, "candidate step sizes, e.g. 0.25,0.5,1");
   cmd->add_option("--b", o->bs, "candidate bounds b, e.g. 4,9,19");
+  cmd->add_option("--ewaf-variant", o->ewaf_variant,
+                  "EWAF to tune: paper (Algorithm 1) or reference (windowed); default: the model's")
+      ->check(CLI::IsMember({"paper", "reference"}));
   cmd->add_option("--threads", o->threads, "worker threads")->check(CLI::Range(1, 64));
   cmd->add_flag("--json", o->json, "print the JSON report");
   cmd->add_flag("--quiet", o->quiet, "no progress line");

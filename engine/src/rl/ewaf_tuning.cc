@@ -71,11 +71,13 @@ StatusOr<std::vector<EwafScore>> ScoreEwafGrid(
   return scores;
 }
 
-size_t PickBestEwaf(const std::vector<EwafScore>& scores) {
-  // Distance from the paper's setting in log space, so eta 0.25 and 1.0 are equally far from 0.5.
-  const auto distance = [](const EwafScore& s) {
-    return std::fabs(std::log((static_cast<double>(s.eta) + 1e-6) / 0.5)) +
-           std::fabs(std::log(static_cast<double>(s.b) / 9.0));
+size_t PickBestEwaf(const std::vector<EwafScore>& scores, float default_eta, float default_b) {
+  // Distance from the default in log space, so eta 0.25 and 1.0 are equally far from 0.5.
+  const double eta0 = static_cast<double>(default_eta) + 1e-6;
+  const double b0 = static_cast<double>(default_b);
+  const auto distance = [eta0, b0](const EwafScore& s) {
+    return std::fabs(std::log((static_cast<double>(s.eta) + 1e-6) / eta0)) +
+           std::fabs(std::log(static_cast<double>(s.b) / b0));
   };
   size_t best = 0;
   for (size_t i = 1; i < scores.size(); ++i) {

@@ -46,6 +46,15 @@ float EwafAdapter::AlphaFromLogits(float w1, float w2, float b) {
   return ((b + 1.0f) * e1 + e2) / ((b + 1.0f) * (e1 + e2));
 }
 
+void SelectEwafVariant(EwafConfig* config, EwafVariant variant) {
+  if (config->variant != variant) config->eta = variant == EwafVariant::kPaper ? 0.5f : 2.0f;
+  config->variant = variant;
+}
+
+const char* EwafVariantName(EwafVariant variant) {
+  return variant == EwafVariant::kPaper ? "paper" : "reference";
+}
+
 float EwafAdapter::alpha() const { return AlphaFromLogits(w1_, w2_, config_.b); }
 
 float EwafAdapter::Update(float rtv) {

@@ -29,6 +29,8 @@ TEST(PickBestEwaf, TiesGoToFewerCollisionsThenToThePapersSetting) {
   // Same success and collisions: eta 0.5 / b 9 is the paper's; 1.0 / 9 is nearer it than 4 / 19.
   EXPECT_EQ(PickBestEwaf({Score(4.0f, 19, 0.7, 0.1), Score(0.5f, 9, 0.7, 0.1)}), 1u);
   EXPECT_EQ(PickBestEwaf({Score(4.0f, 19, 0.7, 0.1), Score(1.0f, 9, 0.7, 0.1)}), 1u);
+  // With the reference's default eta = 2, eta 4 / b 9 is the nearer one.
+  EXPECT_EQ(PickBestEwaf({Score(0.5f, 9, 0.7, 0.1), Score(4.0f, 9, 0.7, 0.1)}, 2.0f, 9.0f), 1u);
 }
 
 Model TinyIqn(uint64_t seed) {

@@ -121,5 +121,19 @@ TEST(Ewaf, ReferenceVariantUsesWindowedSums) {
   EXPECT_FLOAT_EQ(ewaf.alpha(), settled);
 }
 
+TEST(SelectEwafVariant, ASwitchTakesTheVariantsOwnStepSize) {
+  EwafConfig c;  // paper, eta 0.5
+  c.eta = 0.8f;
+  SelectEwafVariant(&c, EwafVariant::kPaper);  // no switch: a chosen eta stays
+  EXPECT_FLOAT_EQ(c.eta, 0.8f);
+  SelectEwafVariant(&c, EwafVariant::kReference);
+  EXPECT_EQ(c.variant, EwafVariant::kReference);
+  EXPECT_FLOAT_EQ(c.eta, 2.0f);
+  SelectEwafVariant(&c, EwafVariant::kPaper);
+  EXPECT_FLOAT_EQ(c.eta, 0.5f);
+  EXPECT_FLOAT_EQ(c.b, 9.0f);  // b is shared by both
+  EXPECT_STREQ(EwafVariantName(EwafVariant::kReference), "reference");
+}
+
 }  // namespace
 }  // namespace engine

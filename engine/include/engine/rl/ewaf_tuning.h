@@ -1,8 +1,8 @@
 // Choosing the EWAF step size eta and bound b from evaluation: every (eta, b) of a grid runs as
 // an ART-IQN agent on the same seeded environments, for each model, and the grid is ranked by
 // success rate pooled over models and n_obs (then lower collision rate, then nearness to the
-// paper's eta = 0.5, b = 9). Use a suite seed other than the Table II one: tuning on the
-// evaluation environments would flatter the result.
+// default setting: the paper's eta = 0.5, b = 9, or the reference's eta = 2). Use a suite seed
+// other than the Table II one: tuning on the evaluation environments would flatter the result.
 #pragma once
 
 #include <functional>
@@ -32,7 +32,9 @@ StatusOr<std::vector<EwafScore>> ScoreEwafGrid(
     const EwafTuningConfig& config, const std::vector<const Model*>& models,
     const PilotConfig& base, const std::function<void(const EpisodeRecord&)>& on_episode = {});
 
-// Index of the best score by the rule above; scores must not be empty.
-size_t PickBestEwaf(const std::vector<EwafScore>& scores);
+// Index of the best score by the rule above; scores must not be empty. Ties on success and
+// collisions go to the candidate nearest (in log eta and log b) to the default.
+size_t PickBestEwaf(const std::vector<EwafScore>& scores, float default_eta = 0.5f,
+                    float default_b = 9.0f);
 
 }  // namespace engine

@@ -38,6 +38,11 @@ struct EwafConfig {
   float w2_init = -3.0f;
 };
 
+// Switches `config` to `variant`; a switch also takes that variant's own step size (the paper's
+// eta = 0.5, the reference's 2), since the two step sizes act on different feedback scales.
+void SelectEwafVariant(EwafConfig* config, EwafVariant variant);
+const char* EwafVariantName(EwafVariant variant);  // "paper" | "reference"
+
 // Exponentially weighted average forecasting of the CVaR alpha from RTV feedback.
 // alpha = ((b+1) e^{w1} + e^{w2}) / ((b+1)(e^{w1} + e^{w2})).
 class EwafAdapter {
