@@ -65,8 +65,11 @@ engine::StatusOr<std::vector<engine::AgentSpec>> KeepAgents(
     if (!known) {
       std::string choices;
       for (const engine::AgentSpec& a : all) choices += (choices.empty() ? "" : ", ") + a.name;
-      return engine::Status::InvalidArgument(
-          "--agents", "unknown agent \"" + name + "\" (with these models: " + choices + ")");
+      return engine::Status::InvalidArgument("--agents", std::string("unknown agent \"")
+                                                             .append(name)
+                                                             .append("\" (with these models: ")
+                                                             .append(choices)
+                                                             .append(")"));
     }
   }
   for (const engine::AgentSpec& a : all) {
@@ -180,7 +183,8 @@ int RunEval(const EvalOptions& o) {
     agents = std::move(kept.value());
   }
 
-  const int64_t total = static_cast<int64_t>(agents.size()) * config.n_obs.size() * config.episodes;
+  const int64_t total = static_cast<int64_t>(agents.size()) *
+                        static_cast<int64_t>(config.n_obs.size()) * config.episodes;
   int64_t done = 0;
   ProgressLine progress(!o.quiet && StderrIsTerminal());
   std::ofstream trace_file;

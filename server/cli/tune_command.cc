@@ -4,6 +4,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <string>
 
 #include "cli/commands.h"
 #include "cli/json_out.h"
@@ -57,6 +58,9 @@ engine::StatusOr<std::vector<int>> ParseCounts(const std::string& text) {
   return out;
 }
 
+// A float parameter as the decimal it was given as (0.1, not 0.10000000149011612).
+double Param(float v) { return std::stod(std::to_string(v)); }
+
 int Fail(const engine::Status& s) {
   std::cerr << "artiqn tune-ewaf: " << s.ToString() << "\n";
   return kExitBadInput;
@@ -86,6 +90,7 @@ int RunTune(const TuneOptions& o) {
     models.push_back(std::move(m.value()));
   }
   std::vector<const engine::Model*> model_ptrs;
+  model_ptrs.reserve(models.size());
   for (const engine::Model& m : models) model_ptrs.push_back(&m);
 
   config.eval.env = engine::TrainingEnvConfig(models.front().info);
@@ -101,8 +106,8 @@ int RunTune(const TuneOptions& o) {
                                               : engine::EwafVariant::kReference);
   }
 
-  const int64_t total = static_cast<int64_t>(models.size()) * config.etas.size() *
-                        config.bs.size() * n_obs->size() * o.episodes;
+  const auto total = static_cast<int64_t>(models.size() * config.etas.size() * config.bs.size() *
+                                          n_obs->size() * static_cast<size_t>(o.episodes));
   int64_t done = 0;
   ProgressLine progress(!o.quiet && StderrIsTerminal());
   engine::StatusOr<std::vector<engine::EwafScore>> scores =
@@ -118,24 +123,23 @@ int RunTune(const TuneOptions& o) {
   if (o.json) {
     nlohmann::json rows = nlohmann::json::array();
     for (const engine::EwafScore& s : *scores) {
-      rows.push_back({{"eta", Num(static_cast<double>(s.eta))},
-                      {"b", Num(static_cast<double>(s.b))},
+      rows.push_back({{"eta", Param(s.eta)},
+                      {"b", Param(s.b)},
                       {"episodes", s.episodes},
                       {"success_rate", Num(s.success_rate)},
                       {"collision_rate", Num(s.collision_rate)},
                       {"timeout_rate", Num(s.timeout_rate)},
                       {"success_by_model", s.success_by_model}});
     }
-    nlohmann::json report = {{"seed", o.seed},
-                             {"episodes", o.episodes},
-                             {"n_obs", *n_obs},
-                             {"models", o.iqn},
-                             {"scores", rows},
-                             {"best",
-                              {{"eta", Num(static_cast<double>((*scores)[best].eta))},
-                               {"b", Num(static_cast<double>((*scores)[best].b))}}}};
-    report["default"] = {{"eta", Num(static_cast<double>(base.ewaf.eta))},
-                         {"b", Num(static_cast<double>(base.ewaf.b))},
+    nlohmann::json report = {
+        {"seed", o.seed},
+        {"episodes", o.episodes},
+        {"n_obs", *n_obs},
+        {"models", o.iqn},
+        {"scores", rows},
+        {"best", {{"eta", Param((*scores)[best].eta)}, {"b", Param((*scores)[best].b)}}}};
+    report["default"] = {{"eta", Param(base.ewaf.eta)},
+                         {"b", Param(base.ewaf.b)},
                          {"variant", engine::EwafVariantName(base.ewaf.variant)}};
     std::cout << report.dump(2) << "\n";
     return kExitOk;

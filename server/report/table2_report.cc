@@ -150,7 +150,11 @@ engine::StatusOr<Suite> CheckSuite(const Table2Input& in) {
         if (!per.contains(agent) || !per.at(agent).contains(std::to_string(n)) ||
             per.at(agent).at(std::to_string(n)).at("outcome").size() !=
                 static_cast<size_t>(suite.episodes))
-          return bad(which + " lacks the episodes of " + agent + " at n_obs " + std::to_string(n));
+          return bad(std::string(which)
+                         .append(" lacks the episodes of ")
+                         .append(agent)
+                         .append(" at n_obs ")
+                         .append(std::to_string(n)));
       }
     }
   }

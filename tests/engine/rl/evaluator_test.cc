@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/rl/tiny_config.h"
+
 namespace engine {
 namespace {
 
@@ -20,24 +22,6 @@ TEST(WilsonInterval, MatchesHandComputedValues) {
   EXPECT_NEAR(all.lo, 0.9630, 1e-3);
 }
 
-Model TinyModel(Algo algo, uint64_t seed) {
-  NetSpec spec;
-  spec.hidden = 16;
-  spec.n_cos = 8;
-  Model m;
-  m.info.algo = algo;
-  m.info.net = spec;
-  Rng rng(seed);
-  if (algo == Algo::kIqn) {
-    m.iqn = IqnNet(spec);
-    m.iqn.Init(&rng);
-  } else {
-    m.dqn = DqnNet(spec);
-    m.dqn.Init(&rng);
-  }
-  return m;
-}
-
 EvalConfig SmallSuite() {
   EvalConfig c;
   c.n_obs = {2, 6};
@@ -45,12 +29,6 @@ EvalConfig SmallSuite() {
   c.seed = 99;
   c.trace = true;
   return c;
-}
-
-PilotConfig SmallPilot() {
-  PilotConfig pc;
-  pc.k_policy = 8;
-  return pc;
 }
 
 TEST(Evaluator, Table2AgentsAreThePapersRows) {

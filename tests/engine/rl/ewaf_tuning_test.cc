@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/rng.h"
+#include "engine/rl/tiny_config.h"
 
 namespace engine {
 namespace {
@@ -33,19 +33,6 @@ TEST(PickBestEwaf, TiesGoToFewerCollisionsThenToThePapersSetting) {
   EXPECT_EQ(PickBestEwaf({Score(0.5f, 9, 0.7, 0.1), Score(4.0f, 9, 0.7, 0.1)}, 2.0f, 9.0f), 1u);
 }
 
-Model TinyIqn(uint64_t seed) {
-  NetSpec spec;
-  spec.hidden = 16;
-  spec.n_cos = 8;
-  Model m;
-  m.info.algo = Algo::kIqn;
-  m.info.net = spec;
-  Rng rng(seed);
-  m.iqn = IqnNet(spec);
-  m.iqn.Init(&rng);
-  return m;
-}
-
 EwafTuningConfig SmallGrid() {
   EwafTuningConfig c;
   c.eval.n_obs = {2, 6};
@@ -57,14 +44,8 @@ EwafTuningConfig SmallGrid() {
   return c;
 }
 
-PilotConfig SmallPilot() {
-  PilotConfig pc;
-  pc.k_policy = 8;
-  return pc;
-}
-
 TEST(ScoreEwafGrid, OneScorePerCandidatePooledOverModelsAndSets) {
-  const Model a = TinyIqn(1), b = TinyIqn(2);
+  const Model a = TinyModel(Algo::kIqn, 1), b = TinyModel(Algo::kIqn, 2);
   StatusOr<std::vector<EwafScore>> scores = ScoreEwafGrid(SmallGrid(), {&a, &b}, SmallPilot());
   ASSERT_TRUE(scores.ok()) << scores.status().ToString();
   ASSERT_EQ(scores->size(), 6u);
@@ -81,7 +62,7 @@ TEST(ScoreEwafGrid, OneScorePerCandidatePooledOverModelsAndSets) {
 }
 
 TEST(ScoreEwafGrid, SameSeedSameScoresOnAnyThreadCount) {
-  const Model a = TinyIqn(3);
+  const Model a = TinyModel(Algo::kIqn, 3);
   EwafTuningConfig one = SmallGrid();
   one.eval.threads = 1;
   StatusOr<std::vector<EwafScore>> x = ScoreEwafGrid(SmallGrid(), {&a}, SmallPilot());
@@ -94,7 +75,7 @@ TEST(ScoreEwafGrid, SameSeedSameScoresOnAnyThreadCount) {
 }
 
 TEST(ScoreEwafGrid, BadInputNamesTheField) {
-  const Model a = TinyIqn(1);
+  const Model a = TinyModel(Algo::kIqn, 1);
   Model dqn;
   dqn.info.algo = Algo::kDqn;
   EwafTuningConfig c = SmallGrid();

@@ -2,6 +2,7 @@
 // what it is, and on 20 evaluation environments at n_obs 6 it reaches the goal far more often
 // than a uniformly random policy does on the same environments.
 #include <fstream>
+#include <ostream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -28,6 +29,8 @@ constexpr Shipped kShipped[] = {
     {"iqn-s3.model", Algo::kIqn, 3}, {"dqn-s1.model", Algo::kDqn, 1},
     {"dqn-s2.model", Algo::kDqn, 2}, {"dqn-s3.model", Algo::kDqn, 3},
 };
+
+void PrintTo(const Shipped& s, std::ostream* os) { *os << s.file; }
 
 // Success rate of uniformly random actions on the evaluator's environments of the suite.
 double RandomPolicySuccess(const EnvConfig& env_config) {

@@ -1,7 +1,11 @@
-// Small configurations so rl tests run in seconds: a narrow net, few taus, short runs.
+// Small configurations so rl tests run in seconds: a narrow net, few taus, short runs; an
+// untrained narrow model and a pilot with few CVaR samples for evaluator-level tests.
 #pragma once
 
+#include "engine/rl/model.h"
+#include "engine/rl/pilot.h"
 #include "engine/rl/train_config.h"
+#include "engine/rng.h"
 
 namespace engine {
 
@@ -19,6 +23,31 @@ inline TrainConfig TinyTrainConfig(uint64_t seed = 1) {
   c.checkpoint_every_frames = 300;
   c.threads = 1;
   return c;
+}
+
+// An untrained IQN or DQN of width 16 (8 cosines), initialised from `seed`.
+inline Model TinyModel(Algo algo, uint64_t seed) {
+  NetSpec spec;
+  spec.hidden = 16;
+  spec.n_cos = 8;
+  Model m;
+  m.info.algo = algo;
+  m.info.net = spec;
+  Rng rng(seed);
+  if (algo == Algo::kIqn) {
+    m.iqn = IqnNet(spec);
+    m.iqn.Init(&rng);
+  } else {
+    m.dqn = DqnNet(spec);
+    m.dqn.Init(&rng);
+  }
+  return m;
+}
+
+inline PilotConfig SmallPilot() {
+  PilotConfig pc;
+  pc.k_policy = 8;
+  return pc;
 }
 
 }  // namespace engine
