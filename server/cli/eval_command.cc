@@ -9,6 +9,7 @@
 
 #include "cli/commands.h"
 #include "cli/json_out.h"
+#include "cli/list_args.h"
 #include "cli/progress.h"
 #include "engine/env/env_config.h"
 #include "engine/rl/evaluator.h"
@@ -34,22 +35,6 @@ struct EvalOptions {
   bool json = false;
   bool quiet = false;
 };
-
-engine::StatusOr<std::vector<int>> ParseIntList(const std::string& text, const std::string& field) {
-  std::vector<int> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const long v = std::strtol(item.c_str(), &end, 10);
-    if (item.empty() || *end != '\0' || v < 0 || v > 64)
-      return engine::Status::InvalidArgument(field,
-                                             "must be integers in [0, 64] separated by commas");
-    out.push_back(static_cast<int>(v));
-  }
-  if (out.empty()) return engine::Status::InvalidArgument(field, "needs at least one value");
-  return out;
-}
 
 // The agents of `all` named in `names` (comma-separated), in Table II order.
 engine::StatusOr<std::vector<engine::AgentSpec>> KeepAgents(

@@ -8,14 +8,13 @@
 
 #include "cli/commands.h"
 #include "cli/json_out.h"
+#include "cli/list_args.h"
 #include "cli/progress.h"
 #include "engine/rl/ewaf_tuning.h"
 #include "engine/rl/model.h"
 
 namespace cli {
 namespace {
-
-constexpr int64_t kTable2Seed = 2022;  // artiqn eval's default suite seed
 
 struct TuneOptions {
   std::vector<std::string> iqn;
@@ -30,34 +29,6 @@ struct TuneOptions {
   bool quiet = false;
 };
 
-engine::StatusOr<std::vector<float>> ParseFloatList(const std::string& text,
-                                                    const std::string& field) {
-  std::vector<float> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0')
-      return engine::Status::InvalidArgument(field, "must be numbers separated by commas");
-    out.push_back(static_cast<float>(v));
-  }
-  if (out.empty()) return engine::Status::InvalidArgument(field, "needs at least one value");
-  return out;
-}
-
-engine::StatusOr<std::vector<int>> ParseCounts(const std::string& text) {
-  engine::StatusOr<std::vector<float>> values = ParseFloatList(text, "--n-obs");
-  if (!values.ok()) return values.status();
-  std::vector<int> out;
-  for (float v : *values) {
-    if (v < 0 || v > 64 || v != static_cast<float>(static_cast<int>(v)))
-      return engine::Status::InvalidArgument("--n-obs", "must be integers in [0, 64]");
-    out.push_back(static_cast<int>(v));
-  }
-  return out;
-}
-
 // A float parameter as the decimal it was given as (0.1, not 0.10000000149011612).
 double Param(float v) { return std::stod(std::to_string(v)); }
 
@@ -67,10 +38,10 @@ int Fail(const engine::Status& s) {
 }
 
 int RunTune(const TuneOptions& o) {
-  if (o.seed == kTable2Seed)
+  if (static_cast<uint64_t>(o.seed) == engine::EvalConfig{}.seed)  // Table II's suite
     return Fail(engine::Status::InvalidArgument(
         "--seed", "2022 is the Table II suite; tune on held-out environments (another seed)"));
-  engine::StatusOr<std::vector<int>> n_obs = ParseCounts(o.n_obs);
+  engine::StatusOr<std::vector<int>> n_obs = ParseIntList(o.n_obs, "--n-obs");
   if (!n_obs.ok()) return Fail(n_obs.status());
   engine::EwafTuningConfig config;
   engine::StatusOr<std::vector<float>> etas = ParseFloatList(o.etas, "--eta");
