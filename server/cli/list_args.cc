@@ -1,5 +1,7 @@
 #include "cli/list_args.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 
@@ -31,7 +33,10 @@ engine::StatusOr<std::vector<float>> ParseFloatList(const std::string& text,
     const double v = std::strtod(item.c_str(), &end);
     if (item.empty() || *end != '\0')
       return engine::Status::InvalidArgument(field, "must be numbers separated by commas");
-    out.push_back(static_cast<float>(v));
+    if (!std::isfinite(v)) return engine::Status::InvalidArgument(field, "must be finite");
+    // A repeated value would only run the same candidate twice.
+    if (std::find(out.begin(), out.end(), static_cast<float>(v)) == out.end())
+      out.push_back(static_cast<float>(v));
   }
   if (out.empty()) return engine::Status::InvalidArgument(field, "needs at least one value");
   return out;

@@ -10,7 +10,7 @@ namespace cli {
 
 // Integers in [0, 64] (obstacle counts).
 engine::StatusOr<std::vector<int>> ParseIntList(const std::string& text, const std::string& field);
-// Any finite decimal numbers.
+// Finite decimal numbers, each kept once (in the order first given).
 engine::StatusOr<std::vector<float>> ParseFloatList(const std::string& text,
                                                     const std::string& field);
 

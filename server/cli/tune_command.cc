@@ -1,8 +1,11 @@
 // artiqn tune-ewaf: choose the EWAF eta and b of ART-IQN from evaluation on held-out
-// environments (a suite seed other than Table II's), pooled over one or more IQN models.
+// environments (a suite seed other than Table II's), pooled over one or more IQN models; with
+// --check-seed, the choice is checked against the published default on a second held-out suite,
+// and --apply makes the rule's outcome each model's default (written into its header).
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -21,6 +24,8 @@ struct TuneOptions {
   std::string n_obs = "2,6,12";
   int episodes = 100;
   int64_t seed = 7;
+  int64_t check_seed = -1;  // < 0: no check
+  bool apply = false;
   std::string etas = "0.1,0.25,0.5,1,2,4";
   std::string bs = "4,9,19";
   std::string ewaf_variant;  // empty: the model's default
@@ -37,10 +42,54 @@ int Fail(const engine::Status& s) {
   return kExitBadInput;
 }
 
+nlohmann::json ScoreJson(const engine::EwafScore& s) {
+  return {{"eta", Param(s.eta)},
+          {"b", Param(s.b)},
+          {"episodes", s.episodes},
+          {"success_rate", Num(s.success_rate)},
+          {"collision_rate", Num(s.collision_rate)},
+          {"timeout_rate", Num(s.timeout_rate)},
+          {"success_by_model", s.success_by_model}};
+}
+
+// One (eta, b) on one suite, pooled over the models.
+engine::StatusOr<engine::EwafScore> ScoreOne(engine::EwafTuningConfig config, uint64_t seed,
+                                             float eta, float b,
+                                             const std::vector<const engine::Model*>& models,
+                                             const engine::PilotConfig& base) {
+  config.eval.seed = seed;
+  config.etas = {eta};
+  config.bs = {b};
+  engine::StatusOr<std::vector<engine::EwafScore>> s = engine::ScoreEwafGrid(config, models, base);
+  if (!s.ok()) return s.status();
+  return s->front();
+}
+
+// Writes the rule's outcome into every model file: the chosen setting, or (when it does not help)
+// no tuned setting, so the published default applies again.
+engine::Status ApplyToModels(const std::vector<std::string>& paths,
+                             std::vector<engine::Model>* models,
+                             const std::optional<engine::TunedEwaf>& tuned) {
+  for (size_t i = 0; i < paths.size(); ++i) {
+    (*models)[i].info.tuned_ewaf = tuned;
+    engine::Status s = engine::SaveModel(&(*models)[i], paths[i]);
+    if (!s.ok()) return engine::Status::InvalidArgument("--apply", paths[i] + ": " + s.message());
+  }
+  return engine::Status::Ok();
+}
+
 int RunTune(const TuneOptions& o) {
-  if (static_cast<uint64_t>(o.seed) == engine::EvalConfig{}.seed)  // Table II's suite
+  const uint64_t table2_seed = engine::EvalConfig{}.seed;
+  if (static_cast<uint64_t>(o.seed) == table2_seed)
     return Fail(engine::Status::InvalidArgument(
         "--seed", "2022 is the Table II suite; tune on held-out environments (another seed)"));
+  if (o.check_seed >= 0 &&
+      (static_cast<uint64_t>(o.check_seed) == table2_seed || o.check_seed == o.seed))
+    return Fail(engine::Status::InvalidArgument(
+        "--check-seed", "must differ from --seed and from Table II's 2022"));
+  if (o.apply && o.check_seed < 0)
+    return Fail(engine::Status::InvalidArgument(
+        "--apply", "needs --check-seed: a choice becomes the default only if it helps there"));
   engine::StatusOr<std::vector<int>> n_obs = ParseIntList(o.n_obs, "--n-obs");
   if (!n_obs.ok()) return Fail(n_obs.status());
   engine::EwafTuningConfig config;
@@ -69,7 +118,11 @@ int RunTune(const TuneOptions& o) {
   config.eval.episodes = o.episodes;
   config.eval.seed = static_cast<uint64_t>(o.seed);
   config.eval.threads = o.threads;
-  engine::PilotConfig base = engine::DefaultPilotConfig(models.front().info);
+  // Tuning starts from the variant's published setting, not from an earlier tuned one, so a rerun
+  // reaches the same decision.
+  engine::ModelInfo published = models.front().info;
+  published.tuned_ewaf.reset();
+  engine::PilotConfig base = engine::DefaultPilotConfig(published);
   base.v_max_mps = config.eval.env.v_max_mps;
   if (!o.ewaf_variant.empty()) {
     engine::SelectEwafVariant(&base.ewaf, o.ewaf_variant == "paper"
@@ -90,18 +143,42 @@ int RunTune(const TuneOptions& o) {
   progress.Finish();
   if (!scores.ok()) return Fail(scores.status());
   const size_t best = engine::PickBestEwaf(*scores, base.ewaf.eta, base.ewaf.b);
+  const engine::EwafScore& chosen = (*scores)[best];
+
+  nlohmann::json check;
+  if (o.check_seed >= 0) {
+    const auto check_seed = static_cast<uint64_t>(o.check_seed);
+    engine::StatusOr<engine::EwafScore> at_default =
+        ScoreOne(config, check_seed, base.ewaf.eta, base.ewaf.b, model_ptrs, base);
+    if (!at_default.ok()) return Fail(at_default.status());
+    engine::StatusOr<engine::EwafScore> at_chosen =
+        ScoreOne(config, check_seed, chosen.eta, chosen.b, model_ptrs, base);
+    if (!at_chosen.ok()) return Fail(at_chosen.status());
+    const bool helps = engine::EwafChoiceHelps(*at_chosen, *at_default);
+    check = {{"seed", o.check_seed},
+             {"default", ScoreJson(*at_default)},
+             {"chosen", ScoreJson(*at_chosen)},
+             {"helps", helps},
+             {"applied", o.apply}};
+    if (o.apply) {
+      std::optional<engine::TunedEwaf> tuned;
+      if (helps) {
+        std::ostringstream why;
+        why << "artiqn tune-ewaf: best of " << scores->size() << " on suite seed " << o.seed
+            << " (success " << chosen.success_rate << "), checked on suite seed " << o.check_seed
+            << ": success " << at_chosen->success_rate << " vs " << at_default->success_rate
+            << " at the published eta " << base.ewaf.eta << ", b " << base.ewaf.b << "; "
+            << o.episodes << " environments per n_obs, " << models.size() << " model(s)";
+        tuned = engine::TunedEwaf{chosen.eta, chosen.b, why.str()};
+      }
+      engine::Status s = ApplyToModels(o.iqn, &models, tuned);
+      if (!s.ok()) return Fail(s);
+    }
+  }
 
   if (o.json) {
     nlohmann::json rows = nlohmann::json::array();
-    for (const engine::EwafScore& s : *scores) {
-      rows.push_back({{"eta", Param(s.eta)},
-                      {"b", Param(s.b)},
-                      {"episodes", s.episodes},
-                      {"success_rate", Num(s.success_rate)},
-                      {"collision_rate", Num(s.collision_rate)},
-                      {"timeout_rate", Num(s.timeout_rate)},
-                      {"success_by_model", s.success_by_model}});
-    }
+    for (const engine::EwafScore& s : *scores) rows.push_back(ScoreJson(s));
     nlohmann::json report = {
         {"seed", o.seed},
         {"episodes", o.episodes},
@@ -112,6 +189,7 @@ int RunTune(const TuneOptions& o) {
     report["default"] = {{"eta", Param(base.ewaf.eta)},
                          {"b", Param(base.ewaf.b)},
                          {"variant", engine::EwafVariantName(base.ewaf.variant)}};
+    if (!check.is_null()) report["check"] = check;
     std::cout << report.dump(2) << "\n";
     return kExitOk;
   }
@@ -121,6 +199,15 @@ int RunTune(const TuneOptions& o) {
     std::printf("%6g %6g %8.3f %8.3f %8.3f%s\n", static_cast<double>(s.eta),
                 static_cast<double>(s.b), s.success_rate, s.collision_rate, s.timeout_rate,
                 i == best ? "  <- best" : "");
+  }
+  if (!check.is_null()) {
+    std::printf("check on suite seed %lld: chosen %.3f vs default %.3f success: %s%s\n",
+                static_cast<long long>(o.check_seed), check["chosen"]["success_rate"].get<double>(),
+                check["default"]["success_rate"].get<double>(),
+                check["helps"].get<bool>() ? "helps" : "does not help",
+                o.apply ? (check["helps"].get<bool>() ? ", written into the models"
+                                                      : ", models keep the published default")
+                        : "");
   }
   return kExitOk;
 }
@@ -139,6 +226,12 @@ void AddTuneEwafCommand(CLI::App* app, int* exit_code) {
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--seed", o->seed, "held-out suite seed (not Table II's 2022)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--check-seed", o->check_seed,
+                  "second held-out suite on which the choice must beat the default")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--apply", o->apply,
+                "write the outcome into the models: the choice if it helps on --check-seed, "
+                "else the published default");
   cmd->add_option("--eta", o->etas, "candidate step sizes, e.g. 0.25,0.5,1");
   cmd->add_option("--b", o->bs, "candidate bounds b, e.g. 4,9,19");
   cmd->add_option("--ewaf-variant", o->ewaf_variant,

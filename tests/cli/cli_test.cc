@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/blob.h"
+#include "engine/rl/model.h"
 #include "engine/rl/trainer.h"
 
 namespace {
@@ -192,6 +193,67 @@ TEST(Cli, BadInputIsRefusedWithTheFieldNamed) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("checksum"), std::string::npos) << r.err;
   EXPECT_EQ(std::ifstream(Dir() + "/x.model").good(), false);  // nothing half-written
+}
+
+TEST(Cli, TuneEwafApplyWritesTheRulesOutcomeIntoTheModels) {
+  const std::string model = Dir() + "/tuned.model";
+  std::ofstream(model, std::ios::binary) << ReadAll(TrainedModel());
+  const std::string common = "tune-ewaf --iqn " + model + " --n-obs 2 --episodes 4 --seed 7 ";
+
+  Result r = RunArtiqn(common + "--eta 0.5,4 --b 9 --check-seed 11 --apply --json --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  json report = json::parse(r.out);
+  ASSERT_TRUE(report.contains("check"));
+  EXPECT_EQ(report["check"]["seed"], 11);
+  EXPECT_EQ(report["check"]["default"]["eta"], 0.5);  // the paper preset's published eta
+  const bool helps = report["check"]["helps"].get<bool>();
+  EXPECT_EQ(helps, report["check"]["chosen"]["success_rate"].get<double>() >
+                           report["check"]["default"]["success_rate"].get<double>() &&
+                       report["best"]["eta"] != 0.5);
+  engine::StatusOr<engine::Model> m = engine::LoadModel(model);
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  ASSERT_EQ(m->info.tuned_ewaf.has_value(), helps);
+  if (helps) {
+    EXPECT_FLOAT_EQ(m->info.tuned_ewaf->eta, report["best"]["eta"].get<float>());
+    EXPECT_NE(m->info.tuned_ewaf->chosen_on.find("suite seed 11"), std::string::npos);
+  }
+
+  // A grid of only the default cannot help: the model goes back to the published setting.
+  r = RunArtiqn(common + "--eta 0.5,0.5 --b 9 --check-seed 11 --apply --json --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  report = json::parse(r.out);
+  EXPECT_EQ(report["scores"].size(), 1u);  // the repeated 0.5 is one candidate
+  EXPECT_FALSE(report["check"]["helps"].get<bool>());
+  m = engine::LoadModel(model);
+  ASSERT_TRUE(m.ok());
+  EXPECT_FALSE(m->info.tuned_ewaf.has_value());
+
+  // A trained model, on which (today) eta 0.1 wins suite 7 and also solves more of suite 11:
+  // the chosen setting is written, the published one stays the baseline of the next run.
+  const std::string shipped = std::string(ARTIQN_SOURCE_DIR) + "/models/iqn-s1.model";
+  if (std::ifstream(shipped).good()) {
+    const std::string copy = Dir() + "/shipped-tuned.model";
+    std::ofstream(copy, std::ios::binary) << ReadAll(shipped);
+    r = RunArtiqn("tune-ewaf --iqn " + copy + " --n-obs 6 --episodes 30 --seed 7 --eta 0.1,2 " +
+                  "--b 9 --check-seed 11 --apply --json --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    report = json::parse(r.out);
+    EXPECT_EQ(report["default"]["eta"], 2.0);  // the reference's published step, not a tuned one
+    m = engine::LoadModel(copy);
+    ASSERT_TRUE(m.ok());
+    ASSERT_EQ(m->info.tuned_ewaf.has_value(), report["check"]["helps"].get<bool>());
+    if (m->info.tuned_ewaf) {
+      EXPECT_FLOAT_EQ(m->info.tuned_ewaf->eta, report["best"]["eta"].get<float>());
+      EXPECT_NE(m->info.tuned_ewaf->chosen_on.find("suite seed 11"), std::string::npos);
+    }
+  }
+
+  r = RunArtiqn(common + "--apply --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--apply"), std::string::npos) << r.err;
+  r = RunArtiqn(common + "--check-seed 7 --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--check-seed"), std::string::npos) << r.err;
 }
 
 TEST(Cli, SigtermStopsTrainingWithACheckpointThatResumes) {

@@ -94,4 +94,10 @@ size_t PickBestEwaf(const std::vector<EwafScore>& scores, float default_eta, flo
   return best;
 }
 
+bool EwafChoiceHelps(const EwafScore& chosen_on_check, const EwafScore& default_on_check) {
+  const bool same =
+      chosen_on_check.eta == default_on_check.eta && chosen_on_check.b == default_on_check.b;
+  return !same && chosen_on_check.success_rate > default_on_check.success_rate;
+}
+
 }  // namespace engine

@@ -2,6 +2,7 @@
 
 #include <cstring>
 #include <ctime>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -43,6 +44,13 @@ json InfoToJson(const ModelInfo& info) {
   j["created_utc"] = info.created_utc;
   j["k_policy"] = info.k_policy;
   j["rtv_levels"] = info.rtv_levels;
+  if (info.tuned_ewaf) {
+    // As the decimals they were chosen as (0.1, not 0.10000000149011612).
+    const auto decimal = [](float v) { return std::stod(std::to_string(v)); };
+    j["tuned_ewaf"] = {{"eta", decimal(info.tuned_ewaf->eta)},
+                       {"b", decimal(info.tuned_ewaf->b)},
+                       {"chosen_on", info.tuned_ewaf->chosen_on}};
+  }
   json config =
       json::parse(info.train_config_json.empty() ? "{}" : info.train_config_json, nullptr, false);
   j["train_config"] = config.is_discarded() ? json::object() : config;
@@ -80,6 +88,13 @@ StatusOr<ModelInfo> InfoFromJson(const std::string& text) {
     info.k_policy = j.value("k_policy", 64);
     info.rtv_levels = j.value("rtv_levels", 16);
     if (j.contains("train_config")) info.train_config_json = j["train_config"].dump();
+    if (j.contains("tuned_ewaf")) {
+      const json& t = j["tuned_ewaf"];
+      TunedEwaf tuned{t.at("eta").get<float>(), t.at("b").get<float>(), t.value("chosen_on", "")};
+      if (Status s = ValidateTunedEwaf(tuned.eta, tuned.b); !s.ok())
+        return Status::Corrupt("model header: tuned_ewaf." + s.field() + " " + s.message());
+      info.tuned_ewaf = tuned;
+    }
     return info;
   } catch (const json::exception& e) {
     return Status::Corrupt(std::string("model header: ") + e.what());
@@ -199,6 +214,10 @@ PilotConfig DefaultPilotConfig(const ModelInfo& info) {
     pc.ewaf.variant = EwafVariant::kReference;
     pc.ewaf.eta = 2.0f;
   }
+  if (info.tuned_ewaf) {
+    pc.ewaf.eta = info.tuned_ewaf->eta;
+    pc.ewaf.b = info.tuned_ewaf->b;
+  }
   pc.v_max_mps = TrainingEnvConfig(info).v_max_mps;
   return pc;
 }
@@ -210,6 +229,14 @@ EnvConfig TrainingEnvConfig(const ModelInfo& info) {
   }
   StatusOr<EnvConfig> preset = EnvPreset(info.preset);
   return preset.ok() ? *preset : PresetPaper();
+}
+
+Status ValidateTunedEwaf(float eta, float b) {
+  // The same bounds the CLI's --eta and --b accept: eta = 0 would freeze alpha, b <= 0 leaves
+  // alpha's range (1/(b+1), 1) empty of risk aversion.
+  if (!(eta > 0.0f && eta <= 100.0f)) return Status::InvalidArgument("eta", "must be in (0, 100]");
+  if (!(b > 0.0f && b <= 1000.0f)) return Status::InvalidArgument("b", "must be in (0, 1000]");
+  return Status::Ok();
 }
 
 std::string ModelHeaderJson(const ModelInfo& info) { return InfoToJson(info).dump(); }

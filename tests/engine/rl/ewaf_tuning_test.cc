@@ -44,6 +44,14 @@ EwafTuningConfig SmallGrid() {
   return c;
 }
 
+TEST(EwafChoiceHelps, OnlyMoreSuccessOnTheCheckSuiteAdoptsTheChoice) {
+  EXPECT_TRUE(EwafChoiceHelps(Score(0.1f, 9, 0.60, 0.3), Score(2.0f, 9, 0.53, 0.2)));
+  EXPECT_FALSE(EwafChoiceHelps(Score(0.1f, 9, 0.53, 0.1), Score(2.0f, 9, 0.53, 0.2)));  // a tie
+  EXPECT_FALSE(EwafChoiceHelps(Score(0.1f, 9, 0.50, 0.1), Score(2.0f, 9, 0.53, 0.2)));
+  // The default winning its own grid is no change, whatever the numbers say.
+  EXPECT_FALSE(EwafChoiceHelps(Score(2.0f, 9, 0.60, 0.2), Score(2.0f, 9, 0.50, 0.2)));
+}
+
 TEST(ScoreEwafGrid, OneScorePerCandidatePooledOverModelsAndSets) {
   const Model a = TinyModel(Algo::kIqn, 1), b = TinyModel(Algo::kIqn, 2);
   StatusOr<std::vector<EwafScore>> scores = ScoreEwafGrid(SmallGrid(), {&a, &b}, SmallPilot());

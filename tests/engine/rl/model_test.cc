@@ -109,5 +109,36 @@ TEST(ModelFile, DefaultPilotConfigFollowsThePreset) {
   EXPECT_FLOAT_EQ(DefaultPilotConfig(info).ewaf.eta, 0.5f);
 }
 
+TEST(ModelFile, ATunedEwafTravelsInTheHeaderAndBecomesTheDefault) {
+  Model m = TinyIqnModel(7);
+  m.info.preset = "reference";
+  EXPECT_FLOAT_EQ(DefaultPilotConfig(m.info).ewaf.eta, 2.0f);  // published: the reference's 2
+  m.info.tuned_ewaf = TunedEwaf{0.25f, 4.0f, "suite 7, checked on 11"};
+  StatusOr<Model> back = ParseModel(SerializeModel(&m));
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_TRUE(back->info.tuned_ewaf.has_value());
+  EXPECT_EQ(back->info.tuned_ewaf->chosen_on, "suite 7, checked on 11");
+  const PilotConfig pc = DefaultPilotConfig(back->info);
+  EXPECT_EQ(pc.ewaf.variant, EwafVariant::kReference);  // the variant stays the preset's
+  EXPECT_FLOAT_EQ(pc.ewaf.eta, 0.25f);
+  EXPECT_FLOAT_EQ(pc.ewaf.b, 4.0f);
+
+  m.info.tuned_ewaf.reset();  // untuned models carry no such key
+  StatusOr<Model> plain = ParseModel(SerializeModel(&m));
+  ASSERT_TRUE(plain.ok());
+  EXPECT_FALSE(plain->info.tuned_ewaf.has_value());
+}
+
+TEST(ModelFile, RefusesATunedEwafOutOfRange) {
+  Model m = TinyIqnModel(8);
+  m.info.tuned_ewaf = TunedEwaf{0.0f, 9.0f, ""};  // eta 0 would freeze alpha
+  StatusOr<Model> r = ParseModel(SerializeModel(&m));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kCorrupt);
+  EXPECT_NE(r.status().message().find("tuned_ewaf.eta"), std::string::npos) << r.status().message();
+  EXPECT_EQ(ValidateTunedEwaf(0.5f, -1.0f).field(), "b");
+  EXPECT_TRUE(ValidateTunedEwaf(0.5f, 9.0f).ok());
+}
+
 }  // namespace
 }  // namespace engine

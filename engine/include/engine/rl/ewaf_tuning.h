@@ -37,4 +37,9 @@ StatusOr<std::vector<EwafScore>> ScoreEwafGrid(
 size_t PickBestEwaf(const std::vector<EwafScore>& scores, float default_eta = 0.5f,
                     float default_b = 9.0f);
 
+// The adoption rule: a chosen setting replaces the default only if it solves more of a second
+// held-out suite (the check) than the default does there. Choosing and checking on different
+// environments keeps a lucky grid winner from becoming the default.
+bool EwafChoiceHelps(const EwafScore& chosen_on_check, const EwafScore& default_on_check);
+
 }  // namespace engine

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,15 @@
 namespace engine {
 
 inline constexpr uint32_t kModelFormatVersion = 1;
+
+// EWAF settings chosen for one model on held-out environments (`artiqn tune-ewaf --apply`). They
+// replace the variant's published eta and b as that model's ART-IQN default: eta acts on the
+// model's own RTV scale, so a good value belongs to the model, not to the code.
+struct TunedEwaf {
+  float eta = 0.0f;
+  float b = 0.0f;
+  std::string chosen_on;  // the suites, episodes and scores it was chosen and checked on
+};
 
 struct ModelInfo {
   Algo algo = Algo::kIqn;
@@ -34,6 +44,7 @@ struct ModelInfo {
   // Decision defaults the model was trained with (the pilot may override them).
   int k_policy = 64;
   int rtv_levels = 16;
+  std::optional<TunedEwaf> tuned_ewaf;  // absent: the EWAF variant's published eta and b
 };
 
 struct Model {
@@ -49,8 +60,11 @@ Status SaveModel(Model* model, const std::string& path);
 StatusOr<Model> LoadModel(const std::string& path);
 // The decision settings a model was trained for: K and RTV levels from its header; RTV
 // formula and EWAF variant by preset (the reference preset uses the reference's tcv and its
-// windowed forecaster with step size 2, the paper preset Algorithm 1 with eta = 0.5).
+// windowed forecaster with step size 2, the paper preset Algorithm 1 with eta = 0.5), and the
+// model's tuned eta and b when it has them.
 PilotConfig DefaultPilotConfig(const ModelInfo& info);
+// InvalidArgument naming "eta" or "b" when a tuned EWAF setting is out of range.
+Status ValidateTunedEwaf(float eta, float b);
 // The environment a model was trained in (from its training config), or the paper preset.
 EnvConfig TrainingEnvConfig(const ModelInfo& info);
 
