@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   cli::AddFigureCommand(&app, &exit_code);
   cli::AddTuneEwafCommand(&app, &exit_code);
   cli::AddTable2ReportCommand(&app, &exit_code);
+  cli::AddModelInfoCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -27,5 +27,7 @@ void AddFigureCommand(CLI::App* app, int* exit_code);
 void AddTuneEwafCommand(CLI::App* app, int* exit_code);
 // table2-report --eval R...: reproduction tables from per-seed eval reports (report_command.cc).
 void AddTable2ReportCommand(CLI::App* app, int* exit_code);
+// model-info MODEL: the header of a model file as JSON (model_info_command.cc).
+void AddModelInfoCommand(CLI::App* app, int* exit_code);
 
 }  // namespace cli

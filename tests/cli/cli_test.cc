@@ -248,6 +248,16 @@ TEST(Cli, TuneEwafApplyWritesTheRulesOutcomeIntoTheModels) {
     }
   }
 
+  // model-info shows the header, tuned setting included once there is one.
+  r = RunArtiqn("model-info " + model);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json header = json::parse(r.out);
+  EXPECT_EQ(header["algo"], "iqn");
+  EXPECT_FALSE(header.contains("tuned_ewaf"));
+  r = RunArtiqn("model-info " + Dir() + "/no-such.model");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no-such.model"), std::string::npos) << r.err;
+
   r = RunArtiqn(common + "--apply --quiet");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--apply"), std::string::npos) << r.err;
