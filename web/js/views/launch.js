@@ -150,7 +150,7 @@ function evalForm(prefill, models) {
   const seed = h('input', { type: 'text', inputmode: 'numeric', name: 'seed', value: '2022', 'data-input-for': 'config.seed' });
   const preset = h('select', { name: 'preset', 'data-input-for': 'config.preset' },
     h('option', { value: '' }, 'the model\'s own'), h('option', { value: 'paper' }, 'paper'), h('option', { value: 'reference' }, 'reference'));
-  const eta = h('input', { type: 'text', name: 'eta', placeholder: 'the model\'s (0.5)', 'data-input-for': 'config.eta' });
+  const eta = h('input', { type: 'text', name: 'eta', placeholder: 'the model\'s default', 'data-input-for': 'config.eta' });
   const trace = h('input', { type: 'checkbox', name: 'trace', checked: true });
   const traceQuantiles = h('input', { type: 'checkbox', name: 'trace_quantiles' });
   const rules = h('div', { class: 'thresholds' });
@@ -206,7 +206,7 @@ function flightForm(prefill, models) {
   const scenario = h('select', { name: 'scenario', 'data-input-for': 'config.scenario' }, SCENARIOS.map((s) => h('option', { value: s }, s)));
   const art = h('input', { type: 'checkbox', name: 'art', checked: true });
   const alpha = h('input', { type: 'text', name: 'alpha', value: '1.0', 'data-input-for': 'config.alpha' });
-  const eta = h('input', { type: 'text', name: 'eta', placeholder: 'the model\'s (0.5)', 'data-input-for': 'config.eta' });
+  const eta = h('input', { type: 'text', name: 'eta', placeholder: 'the model\'s default', 'data-input-for': 'config.eta' });
   const advanced = h('textarea', { name: 'advanced', rows: 2, placeholder: '{"time_scale": 2, "max_steps": 600, "lease_s": 5}', 'data-input-for': 'config' });
   const form = h('form', { class: 'job panel', novalidate: true, 'data-testid': 'flight-form' },
     field('Name', 'name', name),
