@@ -4,8 +4,6 @@
 #include <memory>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "cli/commands.h"
 #include "engine/rl/model.h"
 
@@ -22,7 +20,7 @@ void AddModelInfoCommand(CLI::App* app, int* exit_code) {
       *exit_code = kExitBadInput;
       return;
     }
-    std::cout << nlohmann::json::parse(engine::ModelHeaderJson(m->info)).dump(2) << "\n";
+    std::cout << engine::ModelHeaderJson(m->info, 2) << "\n";
     *exit_code = kExitOk;
   });
 }

@@ -168,8 +168,7 @@ int RunTrain(const TrainOptions& o) {
     return kExitFailure;
   }
   if (!o.info.empty()) {
-    const std::string header =
-        nlohmann::json::parse(engine::ModelHeaderJson(model.info)).dump(2) + "\n";
+    const std::string header = engine::ModelHeaderJson(model.info, 2) + "\n";
     const engine::Status written =
         engine::WriteFileAtomic(o.info, std::vector<uint8_t>(header.begin(), header.end()));
     if (!written.ok()) {

@@ -13,6 +13,7 @@
 #include "cli/json_out.h"
 #include "cli/list_args.h"
 #include "cli/progress.h"
+#include "engine/rl/config_json.h"
 #include "engine/rl/ewaf_tuning.h"
 #include "engine/rl/model.h"
 
@@ -34,17 +35,14 @@ struct TuneOptions {
   bool quiet = false;
 };
 
-// A float parameter as the decimal it was given as (0.1, not 0.10000000149011612).
-double Param(float v) { return std::stod(std::to_string(v)); }
-
 int Fail(const engine::Status& s) {
   std::cerr << "artiqn tune-ewaf: " << s.ToString() << "\n";
   return kExitBadInput;
 }
 
 nlohmann::json ScoreJson(const engine::EwafScore& s) {
-  return {{"eta", Param(s.eta)},
-          {"b", Param(s.b)},
+  return {{"eta", engine::ShortestDecimal(s.eta)},
+          {"b", engine::ShortestDecimal(s.b)},
           {"episodes", s.episodes},
           {"success_rate", Num(s.success_rate)},
           {"collision_rate", Num(s.collision_rate)},
@@ -64,6 +62,12 @@ engine::StatusOr<engine::EwafScore> ScoreOne(engine::EwafTuningConfig config, ui
   if (!s.ok()) return s.status();
   return s->front();
 }
+
+// The chosen and the published setting on the check suite, and the rule's verdict.
+struct Check {
+  engine::EwafScore at_default, at_chosen;
+  bool helps = false;
+};
 
 // Writes the rule's outcome into every model file: the chosen setting, or (when it does not help)
 // no tuned setting, so the published default applies again.
@@ -145,7 +149,7 @@ int RunTune(const TuneOptions& o) {
   const size_t best = engine::PickBestEwaf(*scores, base.ewaf.eta, base.ewaf.b);
   const engine::EwafScore& chosen = (*scores)[best];
 
-  nlohmann::json check;
+  std::optional<Check> check;
   if (o.check_seed >= 0) {
     const auto check_seed = static_cast<uint64_t>(o.check_seed);
     engine::StatusOr<engine::EwafScore> at_default =
@@ -154,21 +158,17 @@ int RunTune(const TuneOptions& o) {
     engine::StatusOr<engine::EwafScore> at_chosen =
         ScoreOne(config, check_seed, chosen.eta, chosen.b, model_ptrs, base);
     if (!at_chosen.ok()) return Fail(at_chosen.status());
-    const bool helps = engine::EwafChoiceHelps(*at_chosen, *at_default);
-    check = {{"seed", o.check_seed},
-             {"default", ScoreJson(*at_default)},
-             {"chosen", ScoreJson(*at_chosen)},
-             {"helps", helps},
-             {"applied", o.apply}};
+    check = Check{*at_default, *at_chosen, engine::EwafChoiceHelps(*at_chosen, *at_default)};
     if (o.apply) {
       std::optional<engine::TunedEwaf> tuned;
-      if (helps) {
+      if (check->helps) {
         std::ostringstream why;
         why << "artiqn tune-ewaf: best of " << scores->size() << " on suite seed " << o.seed
             << " (success " << chosen.success_rate << "), checked on suite seed " << o.check_seed
-            << ": success " << at_chosen->success_rate << " vs " << at_default->success_rate
-            << " at the published eta " << base.ewaf.eta << ", b " << base.ewaf.b << "; "
-            << o.episodes << " environments per n_obs, " << models.size() << " model(s)";
+            << ": success " << check->at_chosen.success_rate << " vs "
+            << check->at_default.success_rate << " at the published eta " << base.ewaf.eta << ", b "
+            << base.ewaf.b << "; " << o.episodes << " environments per n_obs, " << models.size()
+            << " model(s)";
         tuned = engine::TunedEwaf{chosen.eta, chosen.b, why.str()};
       }
       engine::Status s = ApplyToModels(o.iqn, &models, tuned);
@@ -179,17 +179,24 @@ int RunTune(const TuneOptions& o) {
   if (o.json) {
     nlohmann::json rows = nlohmann::json::array();
     for (const engine::EwafScore& s : *scores) rows.push_back(ScoreJson(s));
-    nlohmann::json report = {
-        {"seed", o.seed},
-        {"episodes", o.episodes},
-        {"n_obs", *n_obs},
-        {"models", o.iqn},
-        {"scores", rows},
-        {"best", {{"eta", Param((*scores)[best].eta)}, {"b", Param((*scores)[best].b)}}}};
-    report["default"] = {{"eta", Param(base.ewaf.eta)},
-                         {"b", Param(base.ewaf.b)},
+    nlohmann::json report = {{"seed", o.seed},
+                             {"episodes", o.episodes},
+                             {"n_obs", *n_obs},
+                             {"models", o.iqn},
+                             {"scores", rows},
+                             {"best",
+                              {{"eta", engine::ShortestDecimal((*scores)[best].eta)},
+                               {"b", engine::ShortestDecimal((*scores)[best].b)}}}};
+    report["default"] = {{"eta", engine::ShortestDecimal(base.ewaf.eta)},
+                         {"b", engine::ShortestDecimal(base.ewaf.b)},
                          {"variant", engine::EwafVariantName(base.ewaf.variant)}};
-    if (!check.is_null()) report["check"] = check;
+    if (check) {
+      report["check"] = {{"seed", o.check_seed},
+                         {"default", ScoreJson(check->at_default)},
+                         {"chosen", ScoreJson(check->at_chosen)},
+                         {"helps", check->helps},
+                         {"applied", o.apply}};
+    }
     std::cout << report.dump(2) << "\n";
     return kExitOk;
   }
@@ -200,14 +207,13 @@ int RunTune(const TuneOptions& o) {
                 static_cast<double>(s.b), s.success_rate, s.collision_rate, s.timeout_rate,
                 i == best ? "  <- best" : "");
   }
-  if (!check.is_null()) {
+  if (check) {
+    const char* applied = !o.apply       ? ""
+                          : check->helps ? ", written into the models"
+                                         : ", models keep the published default";
     std::printf("check on suite seed %lld: chosen %.3f vs default %.3f success: %s%s\n",
-                static_cast<long long>(o.check_seed), check["chosen"]["success_rate"].get<double>(),
-                check["default"]["success_rate"].get<double>(),
-                check["helps"].get<bool>() ? "helps" : "does not help",
-                o.apply ? (check["helps"].get<bool>() ? ", written into the models"
-                                                      : ", models keep the published default")
-                        : "");
+                static_cast<long long>(o.check_seed), check->at_chosen.success_rate,
+                check->at_default.success_rate, check->helps ? "helps" : "does not help", applied);
   }
   return kExitOk;
 }

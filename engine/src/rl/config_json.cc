@@ -14,16 +14,6 @@ namespace {
 
 using nlohmann::json;
 
-// The shortest decimal that reads back as the same float, so 0.1f is written as 0.1.
-double ShortestDecimal(float value) {
-  char buf[32];
-  for (int precision = 6; precision <= 9; ++precision) {
-    std::snprintf(buf, sizeof(buf), "%.*g", precision, static_cast<double>(value));
-    if (std::strtof(buf, nullptr) == value) break;
-  }
-  return std::strtod(buf, nullptr);
-}
-
 // One JSON key bound to one struct member, with its own type and range check.
 template <class S>
 struct Field {
@@ -236,6 +226,15 @@ Status ApplyTrainObject(const json& doc, TrainConfig* config) {
 }
 
 }  // namespace
+
+double ShortestDecimal(float value) {
+  char buf[32];
+  for (int precision = 6; precision <= 9; ++precision) {
+    std::snprintf(buf, sizeof(buf), "%.*g", precision, static_cast<double>(value));
+    if (std::strtof(buf, nullptr) == value) break;
+  }
+  return std::strtod(buf, nullptr);
+}
 
 StatusOr<TrainConfig> TrainConfigFromJson(const std::string& json_text) {
   StatusOr<json> doc = ParseObject(json_text);

@@ -2,7 +2,6 @@
 
 #include <cstring>
 #include <ctime>
-#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -45,10 +44,8 @@ json InfoToJson(const ModelInfo& info) {
   j["k_policy"] = info.k_policy;
   j["rtv_levels"] = info.rtv_levels;
   if (info.tuned_ewaf) {
-    // As the decimals they were chosen as (0.1, not 0.10000000149011612).
-    const auto decimal = [](float v) { return std::stod(std::to_string(v)); };
-    j["tuned_ewaf"] = {{"eta", decimal(info.tuned_ewaf->eta)},
-                       {"b", decimal(info.tuned_ewaf->b)},
+    j["tuned_ewaf"] = {{"eta", ShortestDecimal(info.tuned_ewaf->eta)},
+                       {"b", ShortestDecimal(info.tuned_ewaf->b)},
                        {"chosen_on", info.tuned_ewaf->chosen_on}};
   }
   json config =
@@ -239,6 +236,8 @@ Status ValidateTunedEwaf(float eta, float b) {
   return Status::Ok();
 }
 
-std::string ModelHeaderJson(const ModelInfo& info) { return InfoToJson(info).dump(); }
+std::string ModelHeaderJson(const ModelInfo& info, int indent) {
+  return InfoToJson(info).dump(indent);
+}
 
 }  // namespace engine

@@ -16,6 +16,10 @@ StatusOr<TrainConfig> TrainConfigFromJson(const std::string& json_text);
 Status ApplyTrainConfigJson(const std::string& json_text, TrainConfig* base);
 std::string TrainConfigToJson(const TrainConfig& config);
 
+// The shortest decimal that reads back as the same float, so 0.1f is written as 0.1 rather than
+// 0.10000000149011612: how every float parameter appears in the project's JSON.
+double ShortestDecimal(float value);
+
 StatusOr<EnvConfig> EnvConfigFromJson(const std::string& json_text);
 std::string EnvConfigToJson(const EnvConfig& config);
 

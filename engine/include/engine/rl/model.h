@@ -69,7 +69,7 @@ Status ValidateTunedEwaf(float eta, float b);
 EnvConfig TrainingEnvConfig(const ModelInfo& info);
 
 // The header as JSON text (for `artiqn` listings, the server and the dashboard).
-std::string ModelHeaderJson(const ModelInfo& info);
+std::string ModelHeaderJson(const ModelInfo& info, int indent = -1);  // -1: one line
 
 // Reads the container's header without checking weights (fast listing). Still verifies magic,
 // version and CRC.
