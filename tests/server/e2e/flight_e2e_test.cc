@@ -9,6 +9,7 @@
 #include "e2e_util.h"
 #include "engine/env/scenario.h"
 #include "hw/fake_crazyflie.h"
+#include "hw/hw_test_util.h"
 #include "server/ws/ws_test_client.h"
 #include "server_process.h"
 
@@ -204,6 +205,9 @@ TEST_F(CrazyflieFlightTest, AFlightOverCrtpTakesOffFliesAndLands) {
   ASSERT_EQ(created.status, 201) << created.text;
   const json done = WaitJob(*client_, created.body["id"], 60);
   ASSERT_EQ(done["status"], "succeeded") << done.dump();
+  // The job's last packets may still be in the emulator's socket when the job is reported done.
+  EXPECT_GE(hw::testing_util::WaitUntil([&] { return !emulator_->state().motors_on; }, 1.0), 0.0)
+      << "motors still on 1 s after the job ended";
   const hw::FakeCrazyflieState s = emulator_->state();
   EXPECT_GE(s.estimator_resets, 1);
   EXPECT_GE(s.setpoints, 20);  // the policy's commands arrived as setpoints

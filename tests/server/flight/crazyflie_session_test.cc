@@ -10,6 +10,7 @@
 #include "flight/flight_session.h"
 #include "hw/crazyflie.h"
 #include "hw/fake_crazyflie.h"
+#include "hw/hw_test_util.h"
 
 namespace flight {
 namespace {
@@ -65,8 +66,11 @@ TEST(CrazyflieSessionTest, FliesAScenarioToTheGoalOverCrtpAndLands) {
   EXPECT_EQ(r.outcome, FlightOutcome::kReached) << r.reason;
   EXPECT_EQ(r.final_state, FlightState::kLanded);
   EXPECT_EQ(min_range_steps, 0);  // never closer than 0.2 m to anything
+  // The last packets (high-level stop, then the disconnect's stop) are on their way over UDP
+  // when Run() returns; on a loaded machine the emulator's thread may not have read them yet.
+  EXPECT_GE(hw::testing_util::WaitUntil([&] { return !emulator.state().motors_on; }, 1.0), 0.0)
+      << "motors still on 1 s after the session ended";
   const hw::FakeCrazyflieState s = emulator.state();
-  EXPECT_FALSE(s.motors_on);
   EXPECT_LT(std::hypot(s.x_m - world.goal.x, s.y_m - world.goal.y), 0.4f)
       << "landed at " << s.x_m << ", " << s.y_m;
   ASSERT_GT(states.frames.size(), 40u);
