@@ -1,5 +1,6 @@
-// Whole loops: training frames per second (paper preset, after the replay holds a batch) and
-// evaluation episodes per second on two workers against one worker in the same run.
+// Whole loops: training frames per second (paper and reference presets, after the replay holds a
+// batch) and evaluation
+// episodes per second on two workers against one worker in the same run.
 #include <sys/resource.h>
 
 #include <Eigen/Core>
@@ -11,9 +12,12 @@
 
 namespace bench {
 
-nlohmann::json BenchTrain(const BenchOptions& options) {
-  engine::TrainConfig config = engine::TrainPresetPaper();
-  const int64_t measured = options.quick ? 500 : options.train_frames;
+namespace {
+
+// Frames per second of `config` on two threads over `measured` frames after a 200-frame warm-up
+// (the replay then holds many batches). The epsilon schedule spans the short run, so most of the
+// measured frames act greedily, as in the long tail of a real training.
+double TrainFramesPerS(engine::TrainConfig config, int64_t measured, int64_t* frames_timed) {
   const int64_t warmup = 200;
   config.frames = warmup + measured;
   config.seed = 17;
@@ -31,14 +35,25 @@ nlohmann::json BenchTrain(const BenchOptions& options) {
   const double t0 = NowS();
   (void)trainer->Run(cb);
   const double t1 = NowS();
-  if (f_warm == 0) {  // no episode ended inside the warm-up: time the whole run
-    f_warm = 0;
-    t_warm = t0;
-  }
-  const double fps = static_cast<double>(trainer->frames() - f_warm) / (t1 - t_warm);
-  return {{"train_frames_per_s", fps},
-          {"train_frames_measured", trainer->frames() - f_warm},
-          {"train_100k_minutes_projected", 100000.0 / fps / 60.0}};
+  if (f_warm == 0) t_warm = t0;  // no episode ended inside the warm-up: time the whole run
+  *frames_timed = trainer->frames() - f_warm;
+  return static_cast<double>(*frames_timed) / (t1 - t_warm);
+}
+
+}  // namespace
+
+nlohmann::json BenchTrain(const BenchOptions& options) {
+  const int64_t measured = options.quick ? 500 : options.train_frames;
+  int64_t paper_frames = 0, reference_frames = 0;
+  const double paper = TrainFramesPerS(engine::TrainPresetPaper(), measured, &paper_frames);
+  const double reference =
+      TrainFramesPerS(engine::TrainPresetReference(), measured, &reference_frames);
+  return {{"train_frames_per_s", paper},
+          {"train_frames_measured", paper_frames},
+          {"train_100k_minutes_projected", 100000.0 / paper / 60.0},
+          {"train_frames_per_s_reference", reference},
+          {"train_frames_measured_reference", reference_frames},
+          {"train_100k_minutes_projected_reference", 100000.0 / reference / 60.0}};
 }
 
 nlohmann::json BenchEval(const BenchOptions& options) {

@@ -12,29 +12,66 @@
 namespace bench {
 namespace {
 
-double SgemmGflops(int threads, int reps) {
-  Eigen::setNbThreads(threads);
-  const int n = 512;
-  engine::Matrix a = engine::Matrix::Random(n, n), b = engine::Matrix::Random(n, n), c(n, n);
-  for (int i = 0; i < 3; ++i) c.noalias() = a * b;
+// The learn step's product shape: rows x 512 times 512 x 512 (512 rows at the paper's
+// B = 32, N = 16; 256 at the reference preset's N = 8).
+struct Gemm {
+  explicit Gemm(int rows)
+      : a(engine::Matrix::Random(rows, 512)),
+        b(engine::Matrix::Random(512, 512)),
+        c(engine::Matrix::Zero(rows, 512)) {}
+  double flops() const { return 2.0 * static_cast<double>(a.rows()) * 512 * 512; }
+  engine::Matrix a, b, c;
+};
+
+template <class Product>
+double Gflops(Gemm* g, int reps, const Product& product) {
+  for (int i = 0; i < 3; ++i) product(g);
   std::vector<double> times;
   for (int i = 0; i < reps; ++i) {
     const double t0 = NowS();
-    c.noalias() = a * b;
+    product(g);
     times.push_back(NowS() - t0);
   }
-  const double flops = 2.0 * n * n * n;
-  return flops / Quantile(&times, 0.5) / 1e9;
+  return g->flops() / Quantile(&times, 0.5) / 1e9;
+}
+
+// Eigen's own parallel GEMM on `threads` threads: the baseline the learn step is held to.
+double EigenGflops(int rows, int threads, int reps) {
+  Eigen::setNbThreads(threads);
+  Gemm g(rows);
+  return Gflops(&g, reps, [](Gemm* m) { m->c.noalias() = m->a * m->b; });
+}
+
+// The product as Linear runs it while learning: rows split evenly over two threads, each block
+// a one-thread Eigen product.
+double RowSplitGflops(int rows, int reps) {
+  Eigen::setNbThreads(2);
+  Gemm g(rows);
+  return Gflops(&g, reps, [](Gemm* m) {
+    engine::ParallelRows(m->c.rows(), [m](Eigen::Index r0, Eigen::Index r1) {
+      m->c.middleRows(r0, r1 - r0).noalias() = m->a.middleRows(r0, r1 - r0) * m->b;
+    });
+  });
 }
 
 }  // namespace
 
 nlohmann::json BenchSgemm(const BenchOptions& options) {
   const int reps = options.quick ? 50 : 300;
-  const double one = SgemmGflops(1, reps);
-  const double two = SgemmGflops(2, reps);
+  const double one = EigenGflops(512, 1, reps);
+  const double two = EigenGflops(512, 2, reps);
+  const double split = RowSplitGflops(512, reps);
+  const double two_256 = EigenGflops(256, 2, reps);
+  const double split_256 = RowSplitGflops(256, reps);
   Eigen::setNbThreads(1);
-  return {{"sgemm_gflops_1t", one}, {"sgemm_gflops_2t", two}, {"sgemm_shape", "512x512x512"}};
+  return {{"sgemm_gflops_1t", one},
+          {"sgemm_gflops_2t", two},
+          {"sgemm_shape", "512x512x512"},
+          {"sgemm_gflops_2t_row_split", split},
+          {"sgemm_row_split_vs_eigen_2t", split / two},
+          {"sgemm_gflops_2t_256_rows", two_256},
+          {"sgemm_gflops_2t_row_split_256_rows", split_256},
+          {"sgemm_row_split_vs_eigen_2t_256_rows", split_256 / two_256}};
 }
 
 nlohmann::json BenchDecide(const BenchOptions& options, double sgemm_gflops_1t) {
@@ -68,9 +105,12 @@ nlohmann::json BenchDecide(const BenchOptions& options, double sgemm_gflops_1t) 
           {"decide_fraction_of_sgemm_1t", gflops / sgemm_gflops_1t}};
 }
 
-nlohmann::json BenchLearn(const BenchOptions& options, double sgemm_gflops_2t) {
+namespace {
+
+// Median milliseconds of one learning step of `config` on two threads, on a replay of random
+// transitions (the step's cost does not depend on the values).
+double LearnStepMs(const engine::TrainConfig& config, int reps) {
   Eigen::setNbThreads(2);
-  engine::TrainConfig config = engine::TrainPresetPaper();
   engine::Rng rng(9);
   std::unique_ptr<engine::Learner> learner = engine::MakeLearner(config, &rng);
   engine::ReplayBuffer replay(1024);
@@ -87,7 +127,6 @@ nlohmann::json BenchLearn(const BenchOptions& options, double sgemm_gflops_2t) {
     replay.Sample(config.batch_size, &rng, &batch);
     learner->Learn(batch, &rng);
   }
-  const int reps = options.quick ? 30 : 200;
   std::vector<double> ms;
   for (int i = 0; i < reps; ++i) {
     replay.Sample(config.batch_size, &rng, &batch);
@@ -96,13 +135,28 @@ nlohmann::json BenchLearn(const BenchOptions& options, double sgemm_gflops_2t) {
     ms.push_back((NowS() - t0) * 1e3);
   }
   Eigen::setNbThreads(1);
-  const double median_ms = Quantile(&ms, 0.5);
-  const double gflops = engine::IqnLearnStepFlops(config) / (median_ms * 1e-3) / 1e9;
-  return {{"learn_step_ms", median_ms},
-          {"learn_step_p90_ms", Quantile(&ms, 0.9)},
-          {"learn_step_gflop", engine::IqnLearnStepFlops(config) / 1e9},
+  return Quantile(&ms, 0.5);
+}
+
+}  // namespace
+
+nlohmann::json BenchLearn(const BenchOptions& options, double sgemm_gflops_2t) {
+  const int reps = options.quick ? 30 : 200;
+  const engine::TrainConfig paper = engine::TrainPresetPaper();
+  const engine::TrainConfig reference = engine::TrainPresetReference();
+  const double paper_ms = LearnStepMs(paper, reps);
+  const double reference_ms = LearnStepMs(reference, reps);
+  const double gflops = engine::IqnLearnStepFlops(paper) / (paper_ms * 1e-3) / 1e9;
+  const double reference_gflops =
+      engine::IqnLearnStepFlops(reference) / (reference_ms * 1e-3) / 1e9;
+  return {{"learn_step_ms", paper_ms},
+          {"learn_step_gflop", engine::IqnLearnStepFlops(paper) / 1e9},
           {"learn_step_gflops", gflops},
           {"learn_step_fraction_of_sgemm_2t", gflops / sgemm_gflops_2t},
+          {"learn_step_ms_reference", reference_ms},
+          {"learn_step_gflop_reference", engine::IqnLearnStepFlops(reference) / 1e9},
+          {"learn_step_gflops_reference", reference_gflops},
+          {"learn_step_reference_fraction_of_sgemm_2t", reference_gflops / sgemm_gflops_2t},
           {"learn_threads", 2}};
 }
 

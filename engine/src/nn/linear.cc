@@ -26,43 +26,64 @@ void Linear::InitPytorchDefault(Rng* rng) {
   grad_bias.setZero();
 }
 
+// The products are split over the learn threads here, each block a one-thread Eigen product,
+// rather than left to Eigen's own parallel GEMM: at the learning step's shapes (256 or 512 rows,
+// width 512) an even split by rows ran 18-24% faster than Eigen's two threads in the same run
+// (`artiqn bench --only sgemm`: sgemm_row_split_vs_eigen_2t). Each output row is computed by one
+// thread, in the same order for a given thread count.
+constexpr Eigen::Index kMinRowsToSplit = 64;
+
 void Linear::Forward(const Matrix& x, Matrix* y) const {
   EnsureShape(y, x.rows(), weight.cols());
-  // The bias is written first and the product added to it: Eigen would otherwise zero y on one
-  // thread before the product, and a bias pass would follow.
-  ParallelRows(y->rows(), [&](Eigen::Index r0, Eigen::Index r1) {
-    y->middleRows(r0, r1 - r0).rowwise() = bias;
-  });
-  y->noalias() += x * weight;
+  // The bias is written first and the product added to it, block by block on the thread that
+  // owns the rows (Eigen would otherwise zero y before the product, and a bias pass follow).
+  ParallelRows(
+      y->rows(),
+      [&](Eigen::Index r0, Eigen::Index r1) {
+        auto block = y->middleRows(r0, r1 - r0);
+        block.rowwise() = bias;
+        block.noalias() += x.middleRows(r0, r1 - r0) * weight;
+      },
+      kMinRowsToSplit);
 }
 
 void Linear::ForwardRelu(const Matrix& x, Matrix* y) const {
-  Forward(x, y);
-  ParallelRows(y->rows(), [&](Eigen::Index r0, Eigen::Index r1) {
-    auto block = y->middleRows(r0, r1 - r0);
-    block = block.cwiseMax(0.0f);
-  });
+  EnsureShape(y, x.rows(), weight.cols());
+  ParallelRows(
+      y->rows(),
+      [&](Eigen::Index r0, Eigen::Index r1) {
+        auto block = y->middleRows(r0, r1 - r0);
+        block.rowwise() = bias;
+        block.noalias() += x.middleRows(r0, r1 - r0) * weight;
+        block = block.cwiseMax(0.0f);
+      },
+      kMinRowsToSplit);
 }
-
-namespace {
-// `= product` makes Eigen zero the destination on one thread first; zeroing it here on the
-// learn threads and adding the product computes the same sums.
-void ZeroRows(Matrix* m) {
-  ParallelRows(m->rows(),
-               [m](Eigen::Index r0, Eigen::Index r1) { m->middleRows(r0, r1 - r0).setZero(); });
-}
-}  // namespace
 
 void Linear::Backward(const Matrix& x, const Matrix& dy, Matrix* dx) {
-  ZeroRows(&grad_weight);
-  grad_weight.noalias() += x.transpose() * dy;
+  // grad_weight's rows are the input features: thread t owns a block of them, i.e. the product of
+  // a block of x's columns with all of dy.
+  ParallelRows(
+      grad_weight.rows(),
+      [&](Eigen::Index r0, Eigen::Index r1) {
+        auto block = grad_weight.middleRows(r0, r1 - r0);
+        block.setZero();
+        block.noalias() += x.middleCols(r0, r1 - r0).transpose() * dy;
+      },
+      kMinRowsToSplit);
   // Row by row keeps the reduction on contiguous, vectorised rows of the row-major dy.
   grad_bias.setZero();
   for (Eigen::Index r = 0; r < dy.rows(); ++r) grad_bias += dy.row(r);
   if (dx != nullptr) {
     EnsureShape(dx, dy.rows(), weight.rows());
-    ZeroRows(dx);
-    dx->noalias() += dy * weight.transpose();
+    ParallelRows(
+        dx->rows(),
+        [&](Eigen::Index r0, Eigen::Index r1) {
+          auto block = dx->middleRows(r0, r1 - r0);
+          block.setZero();
+          block.noalias() += dy.middleRows(r0, r1 - r0) * weight.transpose();
+        },
+        kMinRowsToSplit);
   }
 }
 

@@ -1,5 +1,6 @@
 #include "engine/nn/linear.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -113,6 +114,46 @@ TEST(Linear, BackwardWithoutDxStillFillsParameterGradients) {
   const RowVector expected_b = dy.colwise().sum();
   EXPECT_TRUE(layer.grad_weight.isApprox(expected_w, 1e-6f));
   EXPECT_TRUE(layer.grad_bias.isApprox(expected_b, 1e-6f));
+}
+
+// The learning step splits every product over its threads by rows (of y and dx, and of
+// grad_weight, i.e. x's columns). Shapes with row counts that do not divide evenly check that
+// the blocks cover every row exactly once; the reference is a double-precision loop.
+TEST(Linear, SplitOverTwoThreadsEveryRowIsComputedOnce) {
+  Eigen::setNbThreads(2);
+  Rng rng(8);
+  Linear layer(131, 67);  // 131 input features: grad_weight's rows split unevenly too
+  layer.InitPytorchDefault(&rng);
+  const Matrix x = RandomMatrix(203, 131, 1.0f, &rng);
+  const Matrix dy = RandomMatrix(203, 67, 1.0f, &rng);
+  Matrix y, y_relu, dx;
+  layer.grad_weight.setConstant(99.0f);
+  layer.Forward(x, &y);
+  layer.ForwardRelu(x, &y_relu);
+  layer.Backward(x, dy, &dx);
+  Eigen::setNbThreads(1);
+  for (Eigen::Index r = 0; r < x.rows(); ++r) {
+    for (Eigen::Index o = 0; o < layer.out_features(); ++o) {
+      double expected = layer.bias[o];
+      for (Eigen::Index i = 0; i < x.cols(); ++i)
+        expected += double{x(r, i)} * double{layer.weight(i, o)};
+      ASSERT_NEAR(y(r, o), expected, 1e-4) << "y row " << r;
+      ASSERT_NEAR(y_relu(r, o), std::max(expected, 0.0), 1e-4) << "relu row " << r;
+    }
+    for (Eigen::Index i = 0; i < x.cols(); ++i) {
+      double expected = 0.0;
+      for (Eigen::Index o = 0; o < dy.cols(); ++o)
+        expected += double{dy(r, o)} * double{layer.weight(i, o)};
+      ASSERT_NEAR(dx(r, i), expected, 1e-4) << "dx row " << r;
+    }
+  }
+  for (Eigen::Index i = 0; i < x.cols(); ++i) {
+    for (Eigen::Index o = 0; o < dy.cols(); ++o) {
+      double expected = 0.0;
+      for (Eigen::Index r = 0; r < x.rows(); ++r) expected += double{x(r, i)} * double{dy(r, o)};
+      ASSERT_NEAR(layer.grad_weight(i, o), expected, 1e-3) << "grad_weight row " << i;
+    }
+  }
 }
 
 TEST(Linear, BuffersAreReusedWhenShapesRepeat) {
