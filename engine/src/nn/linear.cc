@@ -28,9 +28,11 @@ void Linear::InitPytorchDefault(Rng* rng) {
 
 // The products are split over the learn threads here, each block a one-thread Eigen product,
 // rather than left to Eigen's own parallel GEMM: at the learning step's shapes (256 or 512 rows,
-// width 512) an even split by rows ran 18-24% faster than Eigen's two threads in the same run
-// (`artiqn bench --only sgemm`: sgemm_row_split_vs_eigen_2t). Each output row is computed by one
-// thread, in the same order for a given thread count.
+// width 512) an even split by rows ran 0.97-1.24x the speed of Eigen's two threads on one
+// product repeated (`artiqn bench --only sgemm`: sgemm_row_split_vs_eigen_2t, five runs), and the
+// whole reference learning step 4-6% faster (A/B in the same minutes; there the weights come
+// from L3 and each thread packs all of W). Each output row is computed by one thread, in the
+// same order for a given thread count.
 constexpr Eigen::Index kMinRowsToSplit = 64;
 
 void Linear::Forward(const Matrix& x, Matrix* y) const {
