@@ -35,31 +35,33 @@ void Linear::InitPytorchDefault(Rng* rng) {
 // same order for a given thread count.
 constexpr Eigen::Index kMinRowsToSplit = 64;
 
-void Linear::Forward(const Matrix& x, Matrix* y) const {
+namespace {
+
+// y = x W + b, then max(y, 0) when `relu`. The bias is written first and the product added to
+// it, block by block on the thread that owns the rows (Eigen would otherwise zero y before the
+// product, and a bias pass follow).
+void AffineRows(const Matrix& x, const Matrix& weight, const RowVector& bias, bool relu,
+                Matrix* y) {
   EnsureShape(y, x.rows(), weight.cols());
-  // The bias is written first and the product added to it, block by block on the thread that
-  // owns the rows (Eigen would otherwise zero y before the product, and a bias pass follow).
   ParallelRows(
       y->rows(),
       [&](Eigen::Index r0, Eigen::Index r1) {
         auto block = y->middleRows(r0, r1 - r0);
         block.rowwise() = bias;
         block.noalias() += x.middleRows(r0, r1 - r0) * weight;
+        if (relu) block = block.cwiseMax(0.0f);
       },
       kMinRowsToSplit);
 }
 
+}  // namespace
+
+void Linear::Forward(const Matrix& x, Matrix* y) const {
+  AffineRows(x, weight, bias, /*relu=*/false, y);
+}
+
 void Linear::ForwardRelu(const Matrix& x, Matrix* y) const {
-  EnsureShape(y, x.rows(), weight.cols());
-  ParallelRows(
-      y->rows(),
-      [&](Eigen::Index r0, Eigen::Index r1) {
-        auto block = y->middleRows(r0, r1 - r0);
-        block.rowwise() = bias;
-        block.noalias() += x.middleRows(r0, r1 - r0) * weight;
-        block = block.cwiseMax(0.0f);
-      },
-      kMinRowsToSplit);
+  AffineRows(x, weight, bias, /*relu=*/true, y);
 }
 
 void Linear::Backward(const Matrix& x, const Matrix& dy, Matrix* dx) {
