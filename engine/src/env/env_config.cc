@@ -37,6 +37,8 @@ Status EnvConfig::Validate() const {
                                    "obstacle counts must satisfy 0 <= min <= max <= 64");
   if (obs_width_min_m > obs_width_max_m || obs_height_min_m > obs_height_max_m)
     return Status::InvalidArgument("obs_width_min_m", "obstacle size ranges must be ordered");
+  if (!(train_fixed_start_share >= 0.0f && train_fixed_start_share <= 1.0f))
+    return Status::InvalidArgument("train_fixed_start_share", "must be in [0, 1]");
   return Status::Ok();
 }
 

@@ -99,6 +99,7 @@ const std::vector<Field<EnvConfig>>& EnvFields() {
       Bool("swept_collision", &EnvConfig::swept_collision),
       Enum("train_start", &EnvConfig::train_start,
            {{"fixed", StartRule::kFixed}, {"random_clear", StartRule::kRandomClear}}),
+      Number("train_fixed_start_share", &EnvConfig::train_fixed_start_share, 0, 1),
       Enum("goal_rule", &EnvConfig::goal_rule,
            {{"distance", GoalRule::kDistance}, {"box", GoalRule::kBox}}),
       Number("start_x_m", &EnvConfig::start_x_m, -100, 100),

@@ -151,6 +151,39 @@ TEST(Scenario, RandomClearStartIsFarFromEverySegment) {
   EXPECT_GT(random_starts, 250);
 }
 
+// The start curriculum's share: that fraction of random-start training episodes starts at the
+// fixed evaluation start instead, with the start kept clear as for any fixed start.
+TEST(Scenario, FixedStartShareMixesTheEvaluationStartIntoRandomStarts) {
+  EnvConfig c = PresetReference();
+  auto fixed_starts = [&c](float share) {
+    c.train_fixed_start_share = share;
+    int fixed = 0;
+    for (uint64_t seed = 0; seed < 1000; ++seed) {
+      const World w = Make(c, Training(2), seed);
+      if (w.start.x != c.start_x_m || w.start.y != c.start_y_m) continue;
+      ++fixed;
+      EXPECT_GE(ClearanceAt(w, w.start), c.start_clearance_m) << "seed " << seed;
+      EXPECT_FALSE(CoversPoint(w, w.start)) << "seed " << seed;
+    }
+    return fixed;
+  };
+  EXPECT_LT(fixed_starts(0.0f), 60);  // only random-start fallbacks
+  EXPECT_EQ(fixed_starts(1.0f), 1000);
+  const int half = fixed_starts(0.5f);  // binomial(1000, ~0.5): sd 16
+  EXPECT_GT(half, 440);
+  EXPECT_LT(half, 580);
+}
+
+TEST(Scenario, FixedStartShareOutsideZeroToOneIsRefused) {
+  EnvConfig c = PresetReference();
+  for (float bad : {-0.1f, 1.5f, std::nanf("")}) {
+    c.train_fixed_start_share = bad;
+    const Status s = c.Validate();
+    EXPECT_FALSE(s.ok());
+    EXPECT_NE(s.ToString().find("train_fixed_start_share"), std::string::npos) << s.ToString();
+  }
+}
+
 TEST(Scenario, DistanceGoalRuleKeepsTheGoalFiveToSevenMetresAway) {
   EnvConfig c = PresetPaper();
   c.goal_rule = GoalRule::kDistance;  // the paper's d_g ~ U[5, 7] (not a preset default)

@@ -45,6 +45,7 @@ TEST(TrainConfigJson, BadInputNamesTheField) {
       {R"({"gamma": 2})", "gamma"},
       {R"({"env": {"dt_s": 0}})", "env.dt_s"},
       {R"({"env": {"colour": 1}})", "env.colour"},
+      {R"({"env": {"train_fixed_start_share": 1.5}})", "env.train_fixed_start_share"},
       {R"({"env": 3})", "env"},
       {R"({"loss_norm": "l2"})", "loss_norm"},
       {R"({"cvar_training": 1})", "cvar_training"},

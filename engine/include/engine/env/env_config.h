@@ -44,6 +44,9 @@ struct EnvConfig {
   RewardStyle reward_style = RewardStyle::kPaper;
   bool swept_collision = true;  // false = the reference's check at the next position only
   StartRule train_start = StartRule::kFixed;
+  // With kRandomClear: the share of training episodes that start at the fixed (evaluation) start
+  // instead, drawn per episode. 0 (the presets) draws nothing, so seeds keep their worlds.
+  float train_fixed_start_share = 0.0f;
   GoalRule goal_rule = GoalRule::kBox;
   float start_x_m = 0.0f;
   float start_y_m = -3.0f;
