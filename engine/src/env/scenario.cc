@@ -87,17 +87,17 @@ Obstacle DrawRandomRect(const EnvConfig& c, Rng* rng) {
 }  // namespace
 
 // Draw order: the fixed-start coin (only with train_fixed_start_share > 0), goal, then the
-// obstacles (each redrawn while it crowds a fixed start that must be
-// kept clear), then the start (kRandomClear only). An obstacle that still crowds the start after
-// kObstacleAttempts draws is dropped, so such a world has fewer obstacles than asked (never seen
-// with the presets: a rectangle is rejected with probability well below 1/2). A random start that
-// finds no clear spot in kStartAttempts draws falls back to the fixed start.
+// obstacles (each redrawn while it crowds a fixed start that must be kept clear), then the start
+// (kRandomClear only). An obstacle that still crowds the start after kObstacleAttempts draws is
+// dropped, so such a world has fewer obstacles than asked (never seen with the presets: a rectangle
+// is rejected with probability well below 1/2). A random start that finds no clear spot in
+// kStartAttempts draws falls back to the fixed start.
 World MakeRandomWorld(const EnvConfig& config, int n_obs, bool training_start, Rng* rng) {
   World world;
   world.arena_half_width_m = config.arena_half_width_m;
   const Vec2 fixed_start{config.start_x_m, config.start_y_m};
   bool random_start = training_start && config.train_start == StartRule::kRandomClear;
-  // Drawn before anything else so the rest of the world does not depend on the share's value.
+  // Drawn first: whether the obstacles must keep the fixed start clear depends on it.
   if (random_start && config.train_fixed_start_share > 0.0f)
     random_start = rng->Uniform01f() >= config.train_fixed_start_share;
   // The reference never trains from a fixed start, so eval_start_clear (its evaluation quirk)
