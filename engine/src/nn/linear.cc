@@ -31,8 +31,9 @@ void Linear::InitPytorchDefault(Rng* rng) {
 // width 512) an even split by rows ran 0.97-1.24x the speed of Eigen's two threads on one
 // product repeated (`artiqn bench --only sgemm`: sgemm_row_split_vs_eigen_2t, five runs), and the
 // whole reference learning step 4-6% faster (A/B in the same minutes; there the weights come
-// from L3 and each thread packs all of W). Each output row is computed by one thread, in the
-// same order for a given thread count.
+// from L3 and each thread packs all of W). Each output row is computed by one thread, and a
+// one-thread product's depth blocking depends only on the depth, so the sums run in the same
+// order whatever the thread count: an IQN trains to the same weights on one and two threads.
 constexpr Eigen::Index kMinRowsToSplit = 64;
 
 namespace {

@@ -106,5 +106,45 @@ TEST(Learner, BootstrapsThroughNonTerminalTransitions) {
   }
 }
 
+// Linear splits every product by output rows, each block a one-thread Eigen product whose depth
+// blocking depends only on the depth, so a learning step on two threads sums in the same order as
+// on one: the same seed trains the same IQN whatever the thread count.
+TEST(Learner, IqnStepIsIdenticalOnOneAndTwoThreads) {
+  auto train = [](int threads) {
+    TrainConfig c = TrainPresetReference();  // 256-row products of width 512: split on 2 threads
+    c.threads = threads;
+    Eigen::setNbThreads(threads);
+    Rng rng(4);
+    std::unique_ptr<Learner> learner = MakeLearner(c, &rng);
+    ReplayBuffer replay(256);
+    for (int i = 0; i < replay.capacity(); ++i) {
+      float obs[7], next[7];
+      for (int d = 0; d < 7; ++d) {
+        obs[d] = static_cast<float>(rng.Uniform(-3, 3));
+        next[d] = obs[d] + 0.1f;
+      }
+      replay.Add(obs, static_cast<int>(rng.UniformInt(0, 11)), rng.Uniform01f() - 0.5f, next,
+                 i % 20 == 0);
+    }
+    ReplayBatch batch;
+    for (int step = 0; step < 3; ++step) {
+      replay.Sample(c.batch_size, &rng, &batch);
+      learner->Learn(batch, &rng);
+    }
+    Eigen::setNbThreads(1);
+    std::vector<float> values;
+    for (const ParamSpan& span : learner->OnlineParams())
+      values.insert(values.end(), span.value, span.value + span.size);
+    for (const ParamSpan& span : learner->TargetParams())
+      values.insert(values.end(), span.value, span.value + span.size);
+    return values;
+  };
+  const std::vector<float> one = train(1), two = train(2);
+  ASSERT_EQ(one.size(), two.size());
+  size_t differing = 0;
+  for (size_t i = 0; i < one.size(); ++i) differing += one[i] != two[i] ? 1 : 0;
+  EXPECT_EQ(differing, 0u) << "of " << one.size() << " parameters";
+}
+
 }  // namespace
 }  // namespace engine
