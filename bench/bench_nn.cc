@@ -107,12 +107,22 @@ nlohmann::json BenchDecide(const BenchOptions& options, double sgemm_gflops_1t) 
 
 namespace {
 
+struct LearnStepTiming {
+  double balanced_ms = 0.0;         // the learner as training runs it: rows split by core speed
+  double even_ms = 0.0;             // the same step with an even split, timed in alternate blocks
+  double first_thread_share = 0.0;  // where the balance settled
+};
+
 // Median milliseconds of one learning step of `config` on two threads, on a replay of random
-// transitions (the step's cost does not depend on the values).
-double LearnStepMs(const engine::TrainConfig& config, int reps) {
+// transitions (the step's cost does not depend on the values). The balanced and the evenly split
+// learner take turns in blocks of 10 steps, so a machine that drifts moves both alike.
+LearnStepTiming TimeLearnStep(const engine::TrainConfig& config, int reps) {
   Eigen::setNbThreads(2);
   engine::Rng rng(9);
-  std::unique_ptr<engine::Learner> learner = engine::MakeLearner(config, &rng);
+  engine::TrainConfig even_config = config;
+  even_config.balance_threads = false;
+  std::unique_ptr<engine::Learner> balanced = engine::MakeLearner(config, &rng);
+  std::unique_ptr<engine::Learner> even = engine::MakeLearner(even_config, &rng);
   engine::ReplayBuffer replay(1024);
   for (int i = 0; i < 1024; ++i) {
     float obs[7], next[7];
@@ -125,17 +135,24 @@ double LearnStepMs(const engine::TrainConfig& config, int reps) {
   engine::ReplayBatch batch;
   for (int i = 0; i < 10; ++i) {
     replay.Sample(config.batch_size, &rng, &batch);
-    learner->Learn(batch, &rng);
+    balanced->Learn(batch, &rng);
+    even->Learn(batch, &rng);
   }
-  std::vector<double> ms;
-  for (int i = 0; i < reps; ++i) {
-    replay.Sample(config.batch_size, &rng, &batch);
-    const double t0 = NowS();
-    learner->Learn(batch, &rng);
-    ms.push_back((NowS() - t0) * 1e3);
+  constexpr int kBlock = 10;
+  std::vector<double> balanced_ms, even_ms;
+  for (int done = 0; done < reps; done += kBlock) {
+    for (engine::Learner* learner : {balanced.get(), even.get()}) {
+      std::vector<double>& out = learner == balanced.get() ? balanced_ms : even_ms;
+      for (int i = 0; i < kBlock; ++i) {
+        replay.Sample(config.batch_size, &rng, &batch);
+        const double t0 = NowS();
+        learner->Learn(batch, &rng);
+        out.push_back((NowS() - t0) * 1e3);
+      }
+    }
   }
   Eigen::setNbThreads(1);
-  return Quantile(&ms, 0.5);
+  return {Quantile(&balanced_ms, 0.5), Quantile(&even_ms, 0.5), balanced->balance().share(0)};
 }
 
 }  // namespace
@@ -144,8 +161,10 @@ nlohmann::json BenchLearn(const BenchOptions& options, double sgemm_gflops_2t) {
   const int reps = options.quick ? 30 : 200;
   const engine::TrainConfig paper = engine::TrainPresetPaper();
   const engine::TrainConfig reference = engine::TrainPresetReference();
-  const double paper_ms = LearnStepMs(paper, reps);
-  const double reference_ms = LearnStepMs(reference, reps);
+  const LearnStepTiming paper_timing = TimeLearnStep(paper, reps);
+  const LearnStepTiming reference_timing = TimeLearnStep(reference, reps);
+  const double paper_ms = paper_timing.balanced_ms;
+  const double reference_ms = reference_timing.balanced_ms;
   const double gflops = engine::IqnLearnStepFlops(paper) / (paper_ms * 1e-3) / 1e9;
   const double reference_gflops =
       engine::IqnLearnStepFlops(reference) / (reference_ms * 1e-3) / 1e9;
@@ -153,10 +172,15 @@ nlohmann::json BenchLearn(const BenchOptions& options, double sgemm_gflops_2t) {
           {"learn_step_gflop", engine::IqnLearnStepFlops(paper) / 1e9},
           {"learn_step_gflops", gflops},
           {"learn_step_fraction_of_sgemm_2t", gflops / sgemm_gflops_2t},
+          {"learn_step_ms_even_split", paper_timing.even_ms},
+          {"learn_step_balance_speedup", paper_timing.even_ms / paper_ms},
           {"learn_step_ms_reference", reference_ms},
           {"learn_step_gflop_reference", engine::IqnLearnStepFlops(reference) / 1e9},
           {"learn_step_gflops_reference", reference_gflops},
           {"learn_step_reference_fraction_of_sgemm_2t", reference_gflops / sgemm_gflops_2t},
+          {"learn_step_ms_reference_even_split", reference_timing.even_ms},
+          {"learn_step_balance_speedup_reference", reference_timing.even_ms / reference_ms},
+          {"learn_balance_first_thread_share", reference_timing.first_thread_share},
           {"learn_threads", 2}};
 }
 

@@ -20,21 +20,23 @@ void DqnNet::Init(Rng* rng) {
 
 void DqnNet::Forward(const Matrix& states, DqnWorkspace* ws) const {
   assert(states.cols() == spec_.obs_dim);
-  state_head.ForwardRelu(states, &ws->head);
-  fc1.ForwardRelu(ws->head, &ws->hidden1);
-  fc2.ForwardRelu(ws->hidden1, &ws->hidden2);
-  out.Forward(ws->hidden2, &ws->q);
+  CoreBalance* balance = ws->balance;
+  state_head.ForwardRelu(states, &ws->head, balance);
+  fc1.ForwardRelu(ws->head, &ws->hidden1, balance);
+  fc2.ForwardRelu(ws->hidden1, &ws->hidden2, balance);
+  out.Forward(ws->hidden2, &ws->q, balance);
 }
 
 void DqnNet::Backward(const Matrix& states, const Matrix& d_q, DqnWorkspace* ws) {
   assert(d_q.rows() == states.rows() && d_q.cols() == spec_.n_actions);
-  out.Backward(ws->hidden2, d_q, &ws->d_hidden2);
-  ReluBackwardInPlace(ws->hidden2, &ws->d_hidden2);
-  fc2.Backward(ws->hidden1, ws->d_hidden2, &ws->d_hidden1);
-  ReluBackwardInPlace(ws->hidden1, &ws->d_hidden1);
-  fc1.Backward(ws->head, ws->d_hidden1, &ws->d_head);
-  ReluBackwardInPlace(ws->head, &ws->d_head);
-  state_head.Backward(states, ws->d_head, nullptr);  // the states need no gradient
+  CoreBalance* balance = ws->balance;
+  out.Backward(ws->hidden2, d_q, &ws->d_hidden2, balance);
+  ReluBackwardInPlace(ws->hidden2, &ws->d_hidden2, balance);
+  fc2.Backward(ws->hidden1, ws->d_hidden2, &ws->d_hidden1, balance);
+  ReluBackwardInPlace(ws->hidden1, &ws->d_hidden1, balance);
+  fc1.Backward(ws->head, ws->d_hidden1, &ws->d_head, balance);
+  ReluBackwardInPlace(ws->head, &ws->d_head, balance);
+  state_head.Backward(states, ws->d_head, nullptr, balance);  // the states need no gradient
 }
 
 ParamList DqnNet::Params() {

@@ -41,8 +41,9 @@ void IqnNet::Forward(const Matrix& states, const Matrix& taus, IqnWorkspace* ws)
 
   // The state head runs once per state, not once per (state, tau) row: the broadcast happens in
   // the product below.
-  state_head.ForwardRelu(states, &ws->head);
-  tau_head.ForwardRelu(ws->cos_features, &ws->tau_embed);
+  CoreBalance* balance = ws->balance;
+  state_head.ForwardRelu(states, &ws->head, balance);
+  tau_head.ForwardRelu(ws->cos_features, &ws->tau_embed, balance);
 
   EnsureShape(&ws->product, rows, spec_.hidden);
   ParallelRows(
@@ -54,11 +55,11 @@ void IqnNet::Forward(const Matrix& states, const Matrix& taus, IqnWorkspace* ws)
               ws->head.row(b).array();
         }
       },
-      /*min_parallel=*/8);
+      /*min_parallel=*/8, balance);
 
-  fc1.ForwardRelu(ws->product, &ws->hidden1);
-  fc2.ForwardRelu(ws->hidden1, &ws->hidden2);
-  out.Forward(ws->hidden2, &ws->quantiles);
+  fc1.ForwardRelu(ws->product, &ws->hidden1, balance);
+  fc2.ForwardRelu(ws->hidden1, &ws->hidden2, balance);
+  out.Forward(ws->hidden2, &ws->quantiles, balance);
 }
 
 void IqnNet::Backward(const Matrix& states, const Matrix& d_quantiles, IqnWorkspace* ws) {
@@ -67,11 +68,12 @@ void IqnNet::Backward(const Matrix& states, const Matrix& d_quantiles, IqnWorksp
   assert(d_quantiles.rows() == batch * n_taus && d_quantiles.cols() == spec_.n_actions);
   assert(states.rows() == batch);
 
-  out.Backward(ws->hidden2, d_quantiles, &ws->d_hidden2);
-  ReluBackwardInPlace(ws->hidden2, &ws->d_hidden2);
-  fc2.Backward(ws->hidden1, ws->d_hidden2, &ws->d_hidden1);
-  ReluBackwardInPlace(ws->hidden1, &ws->d_hidden1);
-  fc1.Backward(ws->product, ws->d_hidden1, &ws->d_product);
+  CoreBalance* balance = ws->balance;
+  out.Backward(ws->hidden2, d_quantiles, &ws->d_hidden2, balance);
+  ReluBackwardInPlace(ws->hidden2, &ws->d_hidden2, balance);
+  fc2.Backward(ws->hidden1, ws->d_hidden2, &ws->d_hidden1, balance);
+  ReluBackwardInPlace(ws->hidden1, &ws->d_hidden1, balance);
+  fc1.Backward(ws->product, ws->d_hidden1, &ws->d_product, balance);
 
   // z = h (.) phi with h shared by a state's n_taus rows: dphi = dz (.) h, and dh sums dz (.) phi
   // over those rows. Both ReLU masks are applied in the same pass.
@@ -94,11 +96,11 @@ void IqnNet::Backward(const Matrix& states, const Matrix& d_quantiles, IqnWorksp
           d_head_row.array() = (head_row.array() > 0.0f).select(d_head_row.array(), 0.0f);
         }
       },
-      /*min_parallel=*/8);
+      /*min_parallel=*/8, balance);
 
   // Neither the taus nor the states need a gradient: skip both input products.
-  tau_head.Backward(ws->cos_features, ws->d_tau_embed, nullptr);
-  state_head.Backward(states, ws->d_head, nullptr);
+  tau_head.Backward(ws->cos_features, ws->d_tau_embed, nullptr, balance);
+  state_head.Backward(states, ws->d_head, nullptr, balance);
 }
 
 ParamList IqnNet::Params() {

@@ -32,8 +32,9 @@ void Linear::InitPytorchDefault(Rng* rng) {
 // product repeated (`artiqn bench --only sgemm`: sgemm_row_split_vs_eigen_2t, five runs), and the
 // whole reference learning step 4-6% faster (A/B in the same minutes; there the weights come
 // from L3 and each thread packs all of W). Each output row is computed by one thread, and a
-// one-thread product's depth blocking depends only on the depth, so the sums run in the same
-// order whatever the thread count: an IQN trains to the same weights on one and two threads.
+// one-thread product's depth blocking depends only on the depth, so on cuts that are multiples of
+// CoreBalance::kRowGranule the sums run in the same order whatever the thread count or the
+// balance's shares: an IQN trains to the same weights on one and two threads.
 constexpr Eigen::Index kMinRowsToSplit = 64;
 
 namespace {
@@ -41,8 +42,8 @@ namespace {
 // y = x W + b, then max(y, 0) when `relu`. The bias is written first and the product added to
 // it, block by block on the thread that owns the rows (Eigen would otherwise zero y before the
 // product, and a bias pass follow).
-void AffineRows(const Matrix& x, const Matrix& weight, const RowVector& bias, bool relu,
-                Matrix* y) {
+void AffineRows(const Matrix& x, const Matrix& weight, const RowVector& bias, bool relu, Matrix* y,
+                CoreBalance* balance) {
   EnsureShape(y, x.rows(), weight.cols());
   ParallelRows(
       y->rows(),
@@ -52,20 +53,20 @@ void AffineRows(const Matrix& x, const Matrix& weight, const RowVector& bias, bo
         block.noalias() += x.middleRows(r0, r1 - r0) * weight;
         if (relu) block = block.cwiseMax(0.0f);
       },
-      kMinRowsToSplit);
+      kMinRowsToSplit, balance);
 }
 
 }  // namespace
 
-void Linear::Forward(const Matrix& x, Matrix* y) const {
-  AffineRows(x, weight, bias, /*relu=*/false, y);
+void Linear::Forward(const Matrix& x, Matrix* y, CoreBalance* balance) const {
+  AffineRows(x, weight, bias, /*relu=*/false, y, balance);
 }
 
-void Linear::ForwardRelu(const Matrix& x, Matrix* y) const {
-  AffineRows(x, weight, bias, /*relu=*/true, y);
+void Linear::ForwardRelu(const Matrix& x, Matrix* y, CoreBalance* balance) const {
+  AffineRows(x, weight, bias, /*relu=*/true, y, balance);
 }
 
-void Linear::Backward(const Matrix& x, const Matrix& dy, Matrix* dx) {
+void Linear::Backward(const Matrix& x, const Matrix& dy, Matrix* dx, CoreBalance* balance) {
   // grad_weight's rows are the input features: thread t owns a block of them, i.e. the product of
   // a block of x's columns with all of dy.
   ParallelRows(
@@ -75,7 +76,7 @@ void Linear::Backward(const Matrix& x, const Matrix& dy, Matrix* dx) {
         block.setZero();
         block.noalias() += x.middleCols(r0, r1 - r0).transpose() * dy;
       },
-      kMinRowsToSplit);
+      kMinRowsToSplit, balance);
   // Row by row keeps the reduction on contiguous, vectorised rows of the row-major dy.
   grad_bias.setZero();
   for (Eigen::Index r = 0; r < dy.rows(); ++r) grad_bias += dy.row(r);
@@ -88,7 +89,7 @@ void Linear::Backward(const Matrix& x, const Matrix& dy, Matrix* dx) {
           block.setZero();
           block.noalias() += dy.middleRows(r0, r1 - r0) * weight.transpose();
         },
-        kMinRowsToSplit);
+        kMinRowsToSplit, balance);
   }
 }
 
@@ -99,11 +100,14 @@ void Linear::AppendParams(ParamList* out) {
 
 void ReluInPlace(Matrix* x) { *x = x->cwiseMax(0.0f); }
 
-void ReluBackwardInPlace(const Matrix& y, Matrix* dy) {
-  ParallelRows(dy->rows(), [&](Eigen::Index r0, Eigen::Index r1) {
-    auto d = dy->middleRows(r0, r1 - r0).array();
-    d = (y.middleRows(r0, r1 - r0).array() > 0.0f).select(d, 0.0f);
-  });
+void ReluBackwardInPlace(const Matrix& y, Matrix* dy, CoreBalance* balance) {
+  ParallelRows(
+      dy->rows(),
+      [&](Eigen::Index r0, Eigen::Index r1) {
+        auto d = dy->middleRows(r0, r1 - r0).array();
+        d = (y.middleRows(r0, r1 - r0).array() > 0.0f).select(d, 0.0f);
+      },
+      /*min_parallel=*/64, balance);
 }
 
 }  // namespace engine

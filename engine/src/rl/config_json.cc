@@ -177,6 +177,7 @@ const std::vector<Field<TrainConfig>>& TrainFields() {
       Number("max_episodes", &TrainConfig::max_episodes, 0, 1e9),
       Number("checkpoint_every_frames", &TrainConfig::checkpoint_every_frames, 1, 1e9),
       Number("threads", &TrainConfig::threads, 1, 64),
+      Bool("balance_threads", &TrainConfig::balance_threads),
   };
   return kFields;
 }

@@ -18,7 +18,12 @@ void FillUniformTaus(Rng* rng, Matrix* taus) {
 class IqnLearner final : public Learner {
  public:
   IqnLearner(const TrainConfig& config, Rng* init_rng)
-      : config_(config), online_(config.net), target_(config.net) {
+      : config_(config),
+        online_(config.net),
+        target_(config.net),
+        balance_(config.threads, config.balance_threads) {
+    online_ws_.balance = &balance_;
+    target_ws_.balance = &balance_;
     online_.Init(init_rng);
     CopyParams(online_.Params(), target_.Params());
     adam_ = Adam(config.adam, online_.Params());
@@ -82,6 +87,7 @@ class IqnLearner final : public Learner {
   ParamList OnlineParams() override { return online_.Params(); }
   ParamList TargetParams() override { return target_.Params(); }
   Adam& optimizer() override { return adam_; }
+  CoreBalance& balance() override { return balance_; }
   Pilot MakePilot(const PilotConfig& config) const override { return Pilot(&online_, config); }
   void ExportWeights(Model* model) const override {
     model->info.algo = Algo::kIqn;
@@ -92,6 +98,7 @@ class IqnLearner final : public Learner {
  private:
   TrainConfig config_;
   IqnNet online_, target_;
+  CoreBalance balance_;  // shared by both networks' passes: it measures the cores, not a layer
   Adam adam_;
   IqnWorkspace online_ws_, target_ws_;
   Matrix taus_, target_taus_, pred_, target_values_, d_pred_, d_quantiles_;
@@ -100,7 +107,12 @@ class IqnLearner final : public Learner {
 class DqnLearner final : public Learner {
  public:
   DqnLearner(const TrainConfig& config, Rng* init_rng)
-      : config_(config), online_(config.net), target_(config.net) {
+      : config_(config),
+        online_(config.net),
+        target_(config.net),
+        balance_(config.threads, config.balance_threads) {
+    online_ws_.balance = &balance_;
+    target_ws_.balance = &balance_;
     online_.Init(init_rng);
     CopyParams(online_.Params(), target_.Params());
     adam_ = Adam(config.adam, online_.Params());
@@ -132,6 +144,7 @@ class DqnLearner final : public Learner {
   ParamList OnlineParams() override { return online_.Params(); }
   ParamList TargetParams() override { return target_.Params(); }
   Adam& optimizer() override { return adam_; }
+  CoreBalance& balance() override { return balance_; }
   Pilot MakePilot(const PilotConfig& config) const override { return Pilot(&online_, config); }
   void ExportWeights(Model* model) const override {
     model->info.algo = Algo::kDqn;
@@ -142,6 +155,7 @@ class DqnLearner final : public Learner {
  private:
   TrainConfig config_;
   DqnNet online_, target_;
+  CoreBalance balance_;  // shared by both networks' passes: it measures the cores, not a layer
   Adam adam_;
   DqnWorkspace online_ws_, target_ws_;
   Matrix d_q_;

@@ -22,12 +22,14 @@ TEST(TrainConfigJson, RoundTripIsExact) {
   a.adam.lr = 3.3e-4f;
   a.env.laser_noise_sd_m = 0.0137f;
   a.target_rule = TargetRule::kArgmaxMean;
+  a.balance_threads = false;
   StatusOr<TrainConfig> b = TrainConfigFromJson(TrainConfigToJson(a));
   ASSERT_TRUE(b.ok()) << b.status().ToString();
   EXPECT_EQ(TrainConfigToJson(*b), TrainConfigToJson(a));
   EXPECT_EQ(b->adam.lr, a.adam.lr);
   EXPECT_EQ(b->env.laser_noise_sd_m, a.env.laser_noise_sd_m);
   EXPECT_EQ(b->target_rule, TargetRule::kArgmaxMean);
+  EXPECT_FALSE(b->balance_threads);
 }
 
 struct BadCase {
@@ -49,6 +51,7 @@ TEST(TrainConfigJson, BadInputNamesTheField) {
       {R"({"env": 3})", "env"},
       {R"({"loss_norm": "l2"})", "loss_norm"},
       {R"({"cvar_training": 1})", "cvar_training"},
+      {R"({"balance_threads": "yes"})", "balance_threads"},
       {R"({"epsilon_start": 0.1, "epsilon_end": 0.5})", "epsilon_end"},
       {R"([1, 2])", "config"},
       {R"({"frames": )", "config"},

@@ -109,41 +109,68 @@ TEST(Learner, BootstrapsThroughNonTerminalTransitions) {
 // Linear splits every product by output rows, each block a one-thread Eigen product whose depth
 // blocking depends only on the depth, so a learning step on two threads sums in the same order as
 // on one: the same seed trains the same IQN whatever the thread count.
-TEST(Learner, IqnStepIsIdenticalOnOneAndTwoThreads) {
-  auto train = [](int threads) {
-    TrainConfig c = TrainPresetReference();  // 256-row products of width 512: split on 2 threads
-    c.threads = threads;
-    Eigen::setNbThreads(threads);
-    Rng rng(4);
-    std::unique_ptr<Learner> learner = MakeLearner(c, &rng);
-    ReplayBuffer replay(256);
-    for (int i = 0; i < replay.capacity(); ++i) {
-      float obs[7], next[7];
-      for (int d = 0; d < 7; ++d) {
-        obs[d] = static_cast<float>(rng.Uniform(-3, 3));
-        next[d] = obs[d] + 0.1f;
-      }
-      replay.Add(obs, static_cast<int>(rng.UniformInt(0, 11)), rng.Uniform01f() - 0.5f, next,
-                 i % 20 == 0);
+// Weights after three learning steps of `algo` on `threads`. A non-zero `first_share` fixes the
+// first thread's share of every split (otherwise the balance adapts to the measured cores).
+std::vector<float> TrainThreeSteps(Algo algo, int threads, double first_share) {
+  TrainConfig c = TrainPresetReference();  // 256-row products of width 512: split on 2 threads
+  c.algo = algo;
+  c.threads = threads;
+  Eigen::setNbThreads(threads);
+  Rng rng(4);
+  std::unique_ptr<Learner> learner = MakeLearner(c, &rng);
+  if (first_share > 0.0) {
+    learner->balance() = CoreBalance(threads, /*adaptive=*/false);
+    const double shares[2] = {first_share, 1.0 - first_share};
+    EXPECT_TRUE(learner->balance().SetShares(shares));
+  }
+  ReplayBuffer replay(256);
+  for (int i = 0; i < replay.capacity(); ++i) {
+    float obs[7], next[7];
+    for (int d = 0; d < 7; ++d) {
+      obs[d] = static_cast<float>(rng.Uniform(-3, 3));
+      next[d] = obs[d] + 0.1f;
     }
-    ReplayBatch batch;
-    for (int step = 0; step < 3; ++step) {
-      replay.Sample(c.batch_size, &rng, &batch);
-      learner->Learn(batch, &rng);
-    }
-    Eigen::setNbThreads(1);
-    std::vector<float> values;
-    for (const ParamSpan& span : learner->OnlineParams())
-      values.insert(values.end(), span.value, span.value + span.size);
-    for (const ParamSpan& span : learner->TargetParams())
-      values.insert(values.end(), span.value, span.value + span.size);
-    return values;
-  };
-  const std::vector<float> one = train(1), two = train(2);
-  ASSERT_EQ(one.size(), two.size());
+    replay.Add(obs, static_cast<int>(rng.UniformInt(0, 11)), rng.Uniform01f() - 0.5f, next,
+               i % 20 == 0);
+  }
+  ReplayBatch batch;
+  for (int step = 0; step < 3; ++step) {
+    replay.Sample(c.batch_size, &rng, &batch);
+    learner->Learn(batch, &rng);
+  }
+  Eigen::setNbThreads(1);
+  std::vector<float> values;
+  for (const ParamSpan& span : learner->OnlineParams())
+    values.insert(values.end(), span.value, span.value + span.size);
+  for (const ParamSpan& span : learner->TargetParams())
+    values.insert(values.end(), span.value, span.value + span.size);
+  return values;
+}
+
+size_t CountDiffering(const std::vector<float>& a, const std::vector<float>& b) {
+  EXPECT_EQ(a.size(), b.size());
   size_t differing = 0;
-  for (size_t i = 0; i < one.size(); ++i) differing += one[i] != two[i] ? 1 : 0;
-  EXPECT_EQ(differing, 0u) << "of " << one.size() << " parameters";
+  for (size_t i = 0; i < a.size() && i < b.size(); ++i) differing += a[i] != b[i] ? 1 : 0;
+  return differing;
+}
+
+TEST(Learner, IqnStepIsIdenticalOnOneAndTwoThreads) {
+  const std::vector<float> one = TrainThreeSteps(Algo::kIqn, 1, 0.0);
+  EXPECT_EQ(CountDiffering(one, TrainThreeSteps(Algo::kIqn, 2, 0.0)), 0u)
+      << "adaptive split, of " << one.size() << " parameters";
+  // Splits as uneven as a slow core makes them, either way round.
+  for (double first_share : {0.2, 0.7})
+    EXPECT_EQ(CountDiffering(one, TrainThreeSteps(Algo::kIqn, 2, first_share)), 0u)
+        << "first thread's share " << first_share;
+}
+
+// The DQN's 32-row forward products are too short to split and go to Eigen's own two-thread
+// GEMM, whose sums do depend on the thread count; what holds is that the balance's split of
+// the backward products changes nothing.
+TEST(Learner, DqnStepDoesNotDependOnHowTheThreadsSplitIt) {
+  const std::vector<float> even = TrainThreeSteps(Algo::kDqn, 2, 0.5);
+  EXPECT_EQ(CountDiffering(even, TrainThreeSteps(Algo::kDqn, 2, 0.0)), 0u) << "adaptive";
+  EXPECT_EQ(CountDiffering(even, TrainThreeSteps(Algo::kDqn, 2, 0.3)), 0u) << "0.3";
 }
 
 }  // namespace

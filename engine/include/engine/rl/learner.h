@@ -30,6 +30,8 @@ class Learner {
   virtual ParamList OnlineParams() = 0;
   virtual ParamList TargetParams() = 0;
   virtual Adam& optimizer() = 0;
+  // How the learn threads split the passes (benchmarks read it, tests force uneven splits).
+  virtual CoreBalance& balance() = 0;
   // A pilot acting with the online network (valid while the learner lives).
   virtual Pilot MakePilot(const PilotConfig& config) const = 0;
   // Copies the online network into `model` (algo, spec and weights).
