@@ -36,6 +36,10 @@ void Linear::InitPytorchDefault(Rng* rng) {
 // CoreBalance::kRowGranule the sums run in the same order whatever the thread count or the
 // balance's shares: an IQN trains to the same weights on one and two threads.
 constexpr Eigen::Index kMinRowsToSplit = 64;
+// A decision's K = 32 rows (K = 64 in the paper preset) while training: split 16 and 16 they ran
+// 1.4x faster than on one thread (270 against 385 us per reference-preset decision), and faster
+// than split by output features instead (300 us), where each thread packs only half of W.
+constexpr Eigen::Index kMinRowsToSplitForward = 32;
 
 namespace {
 
@@ -53,7 +57,7 @@ void AffineRows(const Matrix& x, const Matrix& weight, const RowVector& bias, bo
         block.noalias() += x.middleRows(r0, r1 - r0) * weight;
         if (relu) block = block.cwiseMax(0.0f);
       },
-      kMinRowsToSplit, balance);
+      kMinRowsToSplitForward, balance);
 }
 
 }  // namespace

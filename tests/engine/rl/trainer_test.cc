@@ -50,6 +50,27 @@ TEST(Trainer, SameSeedGivesIdenticalWeightsAndEvents) {
   }
 }
 
+// The reference preset's own shapes, so acting (32 rows) and learning (256 rows) both split over
+// the two threads; epsilon starts low so most steps act through the network.
+TEST(Trainer, IqnTrainingIsIdenticalOnOneAndTwoThreads) {
+  auto train = [](int threads) {
+    TrainConfig c = TrainPresetReference();
+    c.seed = 5;
+    c.frames = 120;
+    c.epsilon_start = 0.2f;
+    c.threads = threads;
+    auto t = std::move(Trainer::Create(c).value());
+    RunToEnd(t.get());
+    Eigen::setNbThreads(1);
+    return Weights(*t);
+  };
+  const std::vector<float> one = train(1), two = train(2);
+  ASSERT_EQ(one.size(), two.size());
+  size_t differing = 0;
+  for (size_t i = 0; i < one.size(); ++i) differing += one[i] != two[i] ? 1 : 0;
+  EXPECT_EQ(differing, 0u) << "of " << one.size() << " parameters";
+}
+
 TEST(Trainer, ResumeContinuesBitForBit) {
   TrainConfig c = TinyTrainConfig(11);
   auto straight = std::move(Trainer::Create(c).value());

@@ -36,28 +36,25 @@ int64_t ParamCount(const ParamList& params);
 // Runs body(begin, end) over [0, n) in contiguous blocks on Eigen's thread count (the learning
 // step's threads; 1 while acting). The elementwise passes between the GEMMs would otherwise run
 // on one core while the other waits. Each element is computed the same way whatever the split.
-// Below `min_parallel` items a second thread costs more than it saves. With a `balance` for the
-// same thread count, the blocks follow its shares and each block is timed for it; without one
-// they are even.
+// Below `min_parallel` items a second thread costs more than it saves. The cuts fall on
+// multiples of `granule` (CoreBalance::Split); with a `balance` for the same thread count they
+// follow its shares and each block is timed for it, without one they are even.
 template <class Body>
 void ParallelRows(Eigen::Index n, const Body& body, Eigen::Index min_parallel = 64,
-                  CoreBalance* balance = nullptr) {
+                  CoreBalance* balance = nullptr, Eigen::Index granule = CoreBalance::kRowGranule) {
   const int threads = n >= min_parallel ? Eigen::nbThreads() : 1;
   if (threads <= 1) {
     body(Eigen::Index{0}, n);
     return;
   }
-  if (balance == nullptr || balance->threads() != threads) {
-#pragma omp parallel for num_threads(threads) schedule(static)
-    for (int t = 0; t < threads; ++t) {
-      const Eigen::Index begin = n * t / threads, end = n * (t + 1) / threads;
-      body(begin, end);
-    }
-    return;
-  }
+  const bool timed = balance != nullptr && balance->threads() == threads;
   CoreBalance::Cuts cuts;
   CoreBalance::Seconds seconds;
-  balance->Split(n, &cuts);
+  if (timed) {
+    balance->Split(n, &cuts, granule);
+  } else {
+    CoreBalance(threads, /*adaptive=*/false).Split(n, &cuts, granule);
+  }
   // One iteration per thread under a static schedule: iteration t runs on thread t, the same
   // pool thread (and usually the same core) every time.
 #pragma omp parallel for num_threads(threads) schedule(static)
@@ -67,7 +64,7 @@ void ParallelRows(Eigen::Index n, const Body& body, Eigen::Index min_parallel = 
     seconds[static_cast<size_t>(t)] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
-  balance->Record(cuts, seconds);
+  if (timed) balance->Record(cuts, seconds);
 }
 
 // Resizes `m` only when its shape differs, so buffers reused across calls never reallocate.

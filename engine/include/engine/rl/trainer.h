@@ -2,12 +2,11 @@
 // a per-episode CVaR alpha, one learning step per environment step, periodic checkpoints and an
 // exact resume. Progress leaves through callbacks so the CLI prints it and the server stores it.
 //
-// Determinism: a run is a pure function of its TrainConfig (seed included) and the Eigen thread
-// count. A checkpoint is taken at an episode boundary and holds everything that moves (weights,
-// target, Adam moments, replay, epsilon position, curriculum, all RNG states), so a resumed run
-// continues bit for bit as if it had never stopped.
-// Run() sets Eigen's process-wide GEMM thread count: config.threads for learning steps, 1 for
-// acting (a 64-row decision does not gain from a second thread).
+// Determinism: a run is a pure function of its TrainConfig (seed included; for the DQN also of
+// the thread count, see docs/architecture.md). A checkpoint is taken at an episode boundary and
+// holds everything that moves (weights, target, Adam moments, replay, epsilon position, curriculum,
+// all RNG states), so a resumed run continues bit for bit as if it had never stopped. Run() sets
+// Eigen's process-wide GEMM thread count to config.threads, for learning and acting.
 #pragma once
 
 #include <cstdint>
