@@ -20,16 +20,16 @@ bool CoreBalance::SetShares(const double* shares) {
   return true;
 }
 
-void CoreBalance::Split(Index n, Cuts* cuts, Index granule) const {
-  const Index granules = n / granule;
-  const Index full = granules * granule;
+void CoreBalance::Split(Index n, Cuts* cuts) const {
+  const Index granules = n / kRowGranule;
+  const Index full = granules * kRowGranule;
   double cumulative = 0.0;
   (*cuts)[0] = 0;
   for (int t = 1; t < threads_; ++t) {
     cumulative += shares_[static_cast<size_t>(t - 1)];
     const auto at = static_cast<Index>(std::llround(cumulative * static_cast<double>(granules)));
     (*cuts)[static_cast<size_t>(t)] =
-        std::clamp(at * granule, (*cuts)[static_cast<size_t>(t - 1)], full);
+        std::clamp(at * kRowGranule, (*cuts)[static_cast<size_t>(t - 1)], full);
   }
   (*cuts)[static_cast<size_t>(threads_)] = n;
   // Blocks that would hold only the leftover rows hand them to the block before them.

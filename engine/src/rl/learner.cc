@@ -15,9 +15,13 @@ void FillUniformTaus(Rng* rng, Matrix* taus) {
   for (Eigen::Index i = 0; i < taus->size(); ++i) p[i] = rng->Uniform01f();
 }
 
-class IqnLearner final : public Learner {
+// What the IQN and DQN learners share: online and target networks (the target starts as a copy),
+// Adam, their workspaces, and the core balance that both networks' passes follow (it measures the
+// cores, not a layer).
+template <class Net, class Workspace>
+class NetLearner : public Learner {
  public:
-  IqnLearner(const TrainConfig& config, Rng* init_rng)
+  NetLearner(const TrainConfig& config, Rng* init_rng)
       : config_(config),
         online_(config.net),
         target_(config.net),
@@ -28,6 +32,33 @@ class IqnLearner final : public Learner {
     CopyParams(online_.Params(), target_.Params());
     adam_ = Adam(config.adam, online_.Params());
   }
+
+  ParamList OnlineParams() override { return online_.Params(); }
+  ParamList TargetParams() override { return target_.Params(); }
+  Adam& optimizer() override { return adam_; }
+  CoreBalance& balance() override { return balance_; }
+  Pilot MakePilot(const PilotConfig& config) const override { return Pilot(&online_, config); }
+
+ protected:
+  // Clips the online gradients, steps Adam and soft-updates the target; returns the gradient
+  // norm before clipping.
+  float ApplyGradients() {
+    const ParamList params = online_.Params();
+    const float norm = ClipGradNorm(params, config_.grad_clip_norm);
+    adam_.StepWithSoftUpdate(target_.Params(), config_.target_update_tau, config_.threads);
+    return norm;
+  }
+
+  TrainConfig config_;
+  Net online_, target_;
+  CoreBalance balance_;
+  Adam adam_;
+  Workspace online_ws_, target_ws_;
+};
+
+class IqnLearner final : public NetLearner<IqnNet, IqnWorkspace> {
+ public:
+  using NetLearner::NetLearner;
 
   LearnStats Learn(const ReplayBatch& batch, Rng* rng) override {
     const int b_size = static_cast<int>(batch.states.rows());
@@ -77,18 +108,10 @@ class IqnLearner final : public Learner {
       for (int i = 0; i < n; ++i)
         d_quantiles_(static_cast<Eigen::Index>(b) * n + i, batch.actions[b]) = d_pred_(b, i);
     online_.Backward(batch.states, d_quantiles_, &online_ws_);
-
-    const ParamList params = online_.Params();
-    stats.grad_norm = ClipGradNorm(params, config_.grad_clip_norm);
-    adam_.StepWithSoftUpdate(target_.Params(), config_.target_update_tau, config_.threads);
+    stats.grad_norm = ApplyGradients();
     return stats;
   }
 
-  ParamList OnlineParams() override { return online_.Params(); }
-  ParamList TargetParams() override { return target_.Params(); }
-  Adam& optimizer() override { return adam_; }
-  CoreBalance& balance() override { return balance_; }
-  Pilot MakePilot(const PilotConfig& config) const override { return Pilot(&online_, config); }
   void ExportWeights(Model* model) const override {
     model->info.algo = Algo::kIqn;
     model->info.net = config_.net;
@@ -96,27 +119,12 @@ class IqnLearner final : public Learner {
   }
 
  private:
-  TrainConfig config_;
-  IqnNet online_, target_;
-  CoreBalance balance_;  // shared by both networks' passes: it measures the cores, not a layer
-  Adam adam_;
-  IqnWorkspace online_ws_, target_ws_;
   Matrix taus_, target_taus_, pred_, target_values_, d_pred_, d_quantiles_;
 };
 
-class DqnLearner final : public Learner {
+class DqnLearner final : public NetLearner<DqnNet, DqnWorkspace> {
  public:
-  DqnLearner(const TrainConfig& config, Rng* init_rng)
-      : config_(config),
-        online_(config.net),
-        target_(config.net),
-        balance_(config.threads, config.balance_threads) {
-    online_ws_.balance = &balance_;
-    target_ws_.balance = &balance_;
-    online_.Init(init_rng);
-    CopyParams(online_.Params(), target_.Params());
-    adam_ = Adam(config.adam, online_.Params());
-  }
+  using NetLearner::NetLearner;
 
   LearnStats Learn(const ReplayBatch& batch, Rng* /*rng*/) override {
     const int b_size = static_cast<int>(batch.states.rows());
@@ -135,17 +143,10 @@ class DqnLearner final : public Learner {
       d_q_(b, batch.actions[b]) = -HuberGrad(delta, kappa) * inv_b;
     }
     online_.Backward(batch.states, d_q_, &online_ws_);
-    const ParamList params = online_.Params();
-    stats.grad_norm = ClipGradNorm(params, config_.grad_clip_norm);
-    adam_.StepWithSoftUpdate(target_.Params(), config_.target_update_tau, config_.threads);
+    stats.grad_norm = ApplyGradients();
     return stats;
   }
 
-  ParamList OnlineParams() override { return online_.Params(); }
-  ParamList TargetParams() override { return target_.Params(); }
-  Adam& optimizer() override { return adam_; }
-  CoreBalance& balance() override { return balance_; }
-  Pilot MakePilot(const PilotConfig& config) const override { return Pilot(&online_, config); }
   void ExportWeights(Model* model) const override {
     model->info.algo = Algo::kDqn;
     model->info.net = config_.net;
@@ -153,11 +154,6 @@ class DqnLearner final : public Learner {
   }
 
  private:
-  TrainConfig config_;
-  DqnNet online_, target_;
-  CoreBalance balance_;  // shared by both networks' passes: it measures the cores, not a layer
-  Adam adam_;
-  DqnWorkspace online_ws_, target_ws_;
   Matrix d_q_;
 };
 

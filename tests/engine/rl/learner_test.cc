@@ -164,9 +164,9 @@ TEST(Learner, IqnStepIsIdenticalOnOneAndTwoThreads) {
         << "first thread's share " << first_share;
 }
 
-// The DQN's 32-row forward products are too short to split and go to Eigen's own two-thread
-// GEMM, whose sums do depend on the thread count; what holds is that the balance's split of
-// the backward products changes nothing.
+// The DQN's 32-row dx products are too short to split and go to Eigen's own two-thread GEMM,
+// whose sums do depend on the thread count; what holds is that the balance's splits change
+// nothing.
 TEST(Learner, DqnStepDoesNotDependOnHowTheThreadsSplitIt) {
   const std::vector<float> even = TrainThreeSteps(Algo::kDqn, 2, 0.5);
   EXPECT_EQ(CountDiffering(even, TrainThreeSteps(Algo::kDqn, 2, 0.0)), 0u) << "adaptive";

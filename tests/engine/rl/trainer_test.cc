@@ -113,7 +113,8 @@ TEST(Trainer, EpsilonDecaysLinearlyThenHolds) {
   EXPECT_FLOAT_EQ(t->Epsilon(), 1.0f);
   RunLog log = RunToEnd(t.get());
   for (const TrainEvent& e : log.events) {
-    const double expected = e.frames >= 250 ? 0.2 : 1.0 - 0.8 * e.frames / 250.0;
+    const double expected =
+        e.frames >= 250 ? 0.2 : 1.0 - 0.8 * static_cast<double>(e.frames) / 250.0;
     EXPECT_NEAR(e.epsilon, expected, 1e-5) << e.frames;
   }
 }

@@ -43,10 +43,10 @@ class CoreBalance {
   bool SetShares(const double* shares);
 
   // Block t of n rows is [cuts[t], cuts[t + 1]): cuts[0] = 0, cuts[threads()] = n, non-decreasing.
-  // Every cut below n is a multiple of `granule`; the n % granule leftover rows go to the last
-  // block that starts below the last full granule, so no block is shorter than a granule unless
-  // empty (or n itself is).
-  void Split(Index n, Cuts* cuts, Index granule = kRowGranule) const;
+  // Every cut below n is a multiple of kRowGranule; the n % kRowGranule leftover rows go to the
+  // last block that starts below the last full granule, so no block is shorter than a granule
+  // unless empty (or n itself is).
+  void Split(Index n, Cuts* cuts) const;
   // One timed split: block t took seconds[t]. Moves the shares toward the measured speeds when
   // adaptive and every block was non-empty and long enough to time.
   void Record(const Cuts& cuts, const Seconds& seconds);

@@ -36,12 +36,12 @@ int64_t ParamCount(const ParamList& params);
 // Runs body(begin, end) over [0, n) in contiguous blocks on Eigen's thread count (the learning
 // step's threads; 1 while acting). The elementwise passes between the GEMMs would otherwise run
 // on one core while the other waits. Each element is computed the same way whatever the split.
-// Below `min_parallel` items a second thread costs more than it saves. The cuts fall on
-// multiples of `granule` (CoreBalance::Split); with a `balance` for the same thread count they
-// follow its shares and each block is timed for it, without one they are even.
+// Below `min_parallel` items a second thread costs more than it saves. The cuts are
+// CoreBalance's (granule multiples): with a `balance` for the same thread count they follow its
+// shares and each block is timed for it; without one they are even.
 template <class Body>
 void ParallelRows(Eigen::Index n, const Body& body, Eigen::Index min_parallel = 64,
-                  CoreBalance* balance = nullptr, Eigen::Index granule = CoreBalance::kRowGranule) {
+                  CoreBalance* balance = nullptr) {
   const int threads = n >= min_parallel ? Eigen::nbThreads() : 1;
   if (threads <= 1) {
     body(Eigen::Index{0}, n);
@@ -51,9 +51,9 @@ void ParallelRows(Eigen::Index n, const Body& body, Eigen::Index min_parallel = 
   CoreBalance::Cuts cuts;
   CoreBalance::Seconds seconds;
   if (timed) {
-    balance->Split(n, &cuts, granule);
+    balance->Split(n, &cuts);
   } else {
-    CoreBalance(threads, /*adaptive=*/false).Split(n, &cuts, granule);
+    CoreBalance(threads, /*adaptive=*/false).Split(n, &cuts);
   }
   // One iteration per thread under a static schedule: iteration t runs on thread t, the same
   // pool thread (and usually the same core) every time.
