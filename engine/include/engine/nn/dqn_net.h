@@ -3,8 +3,8 @@
 #pragma once
 
 #include "engine/nn/linear.h"
-#include "engine/nn/tensor.h"
 #include "engine/nn/net_spec.h"
+#include "engine/nn/tensor.h"
 #include "engine/rng.h"
 
 namespace engine {

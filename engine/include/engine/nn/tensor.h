@@ -59,10 +59,12 @@ void ParallelRows(Eigen::Index n, const Body& body, Eigen::Index min_parallel = 
   // pool thread (and usually the same core) every time.
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (int t = 0; t < threads; ++t) {
-    const auto start = std::chrono::steady_clock::now();
+    const auto start =
+        timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
     body(cuts[static_cast<size_t>(t)], cuts[static_cast<size_t>(t) + 1]);
-    seconds[static_cast<size_t>(t)] =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (timed)
+      seconds[static_cast<size_t>(t)] =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   if (timed) balance->Record(cuts, seconds);
 }
