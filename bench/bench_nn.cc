@@ -130,7 +130,7 @@ LearnStepTiming TimeLearnStep(const engine::TrainConfig& config, int reps) {
       obs[d] = static_cast<float>(rng.Uniform(-3, 3));
       next[d] = obs[d] + 0.05f;
     }
-    replay.Add(obs, static_cast<int>(rng.UniformInt(0, 11)), -0.1f, next, i % 50 == 0);
+    replay.Add(obs, static_cast<int>(rng.UniformInt(0, 11)), -0.1f, next, i % 50 == 0, 0.99f);
   }
   engine::ReplayBatch batch;
   for (int i = 0; i < 10; ++i) {

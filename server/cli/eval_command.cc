@@ -127,14 +127,16 @@ int RunEval(const EvalOptions& o) {
     }
     *slot = std::make_unique<engine::Model>(std::move(m.value()));
   }
-  if (!iqn && !dqn) {
-    std::cerr << "artiqn eval: give --iqn and/or --dqn\n";
+  // Without a model only the scripted agents (Oracle, Reactive) fly, in the preset's world.
+  if (!iqn && !dqn && o.preset.empty()) {
+    std::cerr << "artiqn eval: give --iqn and/or --dqn (or --preset for Oracle and Reactive "
+                 "alone)\n";
     return kExitBadInput;
   }
-  const engine::Model& reference_model = iqn ? *iqn : *dqn;
+  const engine::Model* reference_model = iqn ? iqn.get() : dqn.get();
   engine::EvalConfig config;
   if (o.preset.empty()) {
-    config.env = engine::TrainingEnvConfig(reference_model.info);
+    config.env = engine::TrainingEnvConfig(reference_model->info);
   } else {
     engine::StatusOr<engine::EnvConfig> env = engine::EnvPreset(o.preset);
     if (!env.ok()) {
@@ -149,7 +151,9 @@ int RunEval(const EvalOptions& o) {
   config.threads = o.threads;
   config.trace = !o.trace.empty();
 
-  engine::PilotConfig base = engine::DefaultPilotConfig(reference_model.info);
+  engine::PilotConfig base = reference_model != nullptr
+                                 ? engine::DefaultPilotConfig(reference_model->info)
+                                 : engine::PilotConfig{};
   base.v_max_mps = config.env.v_max_mps;
   if (!o.ewaf_variant.empty()) {
     engine::SelectEwafVariant(&base.ewaf, o.ewaf_variant == "paper"

@@ -11,6 +11,18 @@ json Num(double value) { return std::isfinite(value) ? json(value) : json(nullpt
 namespace {
 json Ci(const engine::Interval& ci) { return json::array({ci.lo, ci.hi}); }
 json F(float v) { return Num(static_cast<double>(v)); }
+json SplitJson(const engine::EvalRow::Split& s) {
+  return {{"episodes", s.episodes},
+          {"successes", s.successes},
+          {"collisions", s.collisions},
+          {"timeouts", s.timeouts},
+          {"success_rate", Num(s.success_rate)},
+          {"collision_rate", Num(s.collision_rate)},
+          {"timeout_rate", Num(s.timeout_rate)},
+          {"success_ci", Ci(s.success_ci)},
+          {"collision_ci", Ci(s.collision_ci)},
+          {"timeout_ci", Ci(s.timeout_ci)}};
+}
 }  // namespace
 
 json TrainEventJson(const engine::TrainEvent& e) {
@@ -29,7 +41,15 @@ json TrainEventJson(const engine::TrainEvent& e) {
           {"timeout_rate", Num(e.timeout_rate)},
           {"frames_per_s", Num(e.frames_per_s)},
           {"elapsed_s", Num(e.elapsed_s)},
-          {"eta_s", Num(e.eta_s)}};
+          {"eta_s", Num(e.eta_s)},
+          {"start_level", e.start_level >= 0.0f ? F(e.start_level) : json(nullptr)}};
+}
+
+json HeldoutEventJson(const engine::HeldoutEvent& e) {
+  json rows = json::array();
+  for (const engine::EvalRow& r : e.rows) rows.push_back(EvalRowJson(r));
+  return {{"type", "heldout"}, {"frames", e.frames},   {"episode", e.episode},
+          {"agent", e.agent},  {"seconds", e.seconds}, {"rows", rows}};
 }
 
 json EvalRowJson(const engine::EvalRow& row) {
@@ -45,7 +65,12 @@ json EvalRowJson(const engine::EvalRow& row) {
           {"collision_ci", Ci(row.collision_ci)},
           {"timeout_ci", Ci(row.timeout_ci)},
           {"nav_time_s", Num(row.nav_time_s)},
-          {"nav_time_sd", Num(row.nav_time_sd)}};
+          {"nav_time_sd", Num(row.nav_time_sd)},
+          {"successes", row.successes},
+          {"detours", row.detours},
+          {"detour_share", Num(row.detour_share)},
+          {"line_blocked", SplitJson(row.line_blocked)},
+          {"line_free", SplitJson(row.line_free)}};
 }
 
 json EpisodeJson(const engine::EpisodeRecord& e, const std::string& agent) {
@@ -57,7 +82,9 @@ json EpisodeJson(const engine::EpisodeRecord& e, const std::string& agent) {
           {"steps", e.steps},
           {"nav_time_s", F(e.nav_time_s)},
           {"mean_alpha", F(e.mean_alpha)},
-          {"mean_rtv", F(e.mean_rtv)}};
+          {"mean_rtv", F(e.mean_rtv)},
+          {"line_blocked", e.line_blocked},
+          {"max_deviation_m", F(e.max_deviation_m)}};
 }
 
 json DecisionJson(const engine::Decision& d) {

@@ -23,6 +23,7 @@
 //   {"type":"started","kind","pid"}                  always first ("kind" null if unreadable)
 //   {"type":"heartbeat","t":unix_seconds}            every heartbeat_s, from its own thread
 //   train: {"type":"episode", ...TrainEventJson} per episode;
+//          {"type":"heldout", ...HeldoutEventJson} per held-out check;
 //          {"type":"checkpoint","frames","path"} per checkpoint, the bytes in
 //          out_dir/checkpoint-<frames>.ckpt (written atomically; the last one at the end or stop);
 //          {"type":"model","path","header":{...ModelHeaderJson}} for out_dir/model.model;
@@ -174,6 +175,7 @@ int RunTrainJob(const JobSpec& spec, EventWriter* out, const StopFlag& stop) {
 
   engine::TrainCallbacks callbacks;
   callbacks.on_episode = [out](const engine::TrainEvent& e) { out->Write(TrainEventJson(e)); };
+  callbacks.on_heldout = [out](const engine::HeldoutEvent& e) { out->Write(HeldoutEventJson(e)); };
   callbacks.on_checkpoint = [&](int64_t frames, const std::vector<uint8_t>& bytes) {
     const std::string path = spec.out_dir + "/checkpoint-" + std::to_string(frames) + ".ckpt";
     const engine::Status s = engine::WriteFileAtomic(path, bytes);

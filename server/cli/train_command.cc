@@ -30,6 +30,7 @@ struct TrainOptions {
   std::string checkpoint;  // default: OUT.ckpt
   std::string curve;       // CSV training curve, one row per episode
   std::string info;        // the model's header (config, seed, frames, wall time) as JSON
+  std::string heldout;     // CSV of the held-out checks, one row per check and n_obs
   bool quiet = false;
 };
 
@@ -63,17 +64,44 @@ engine::StatusOr<engine::TrainConfig> BuildConfig(const TrainOptions& o) {
 
 constexpr const char* kCurveHeader =
     "episode,frames,return,outcome,steps,alpha,epsilon,loss,stage,success_rate,collision_rate,"
-    "timeout_rate,frames_per_s,elapsed_s";
+    "timeout_rate,frames_per_s,elapsed_s,start_level";
 
 std::string CurveRow(const engine::TrainEvent& e) {
   char row[320];
-  std::snprintf(row, sizeof(row), "%lld,%lld,%.4f,%s,%d,%.4f,%.4f,%.6g,%d,%.4f,%.4f,%.4f,%.1f,%.2f",
+  std::snprintf(row, sizeof(row),
+                "%lld,%lld,%.4f,%s,%d,%.4f,%.4f,%.6g,%d,%.4f,%.4f,%.4f,%.1f,%.2f,%.2f",
                 static_cast<long long>(e.episode), static_cast<long long>(e.frames),
                 static_cast<double>(e.episode_return), engine::OutcomeName(e.outcome), e.steps,
                 static_cast<double>(e.alpha), static_cast<double>(e.epsilon),
                 static_cast<double>(e.loss), e.stage, e.success_rate, e.collision_rate,
-                e.timeout_rate, e.frames_per_s, e.elapsed_s);
+                e.timeout_rate, e.frames_per_s, e.elapsed_s, static_cast<double>(e.start_level));
   return row;
+}
+
+constexpr const char* kHeldoutHeader =
+    "frames,episode,agent,n_obs,episodes,success_rate,success_lo,success_hi,collision_rate,"
+    "timeout_rate,nav_time_s";
+
+std::string HeldoutRow(const engine::HeldoutEvent& e, const engine::EvalRow& r) {
+  char row[256];
+  std::snprintf(row, sizeof(row), "%lld,%lld,%s,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.2f",
+                static_cast<long long>(e.frames), static_cast<long long>(e.episode),
+                e.agent.c_str(), r.n_obs, r.episodes, r.success_rate, r.success_ci.lo,
+                r.success_ci.hi, r.collision_rate, r.timeout_rate, r.nav_time_s);
+  return row;
+}
+
+// Opens FILE for appending (a resumed run continues it) and writes `header` when it is new.
+bool OpenAppendCsv(const std::string& path, const char* header, const char* flag,
+                   std::ofstream* file) {
+  const bool fresh = !std::ifstream(path).good();
+  file->open(path, std::ios::app);
+  if (!*file) {
+    std::cerr << "artiqn train: " << flag << ": cannot open " << path << "\n";
+    return false;
+  }
+  if (fresh) *file << header << "\n";
+  return true;
 }
 
 int RunTrain(const TrainOptions& o) {
@@ -113,17 +141,12 @@ int RunTrain(const TrainOptions& o) {
     events = &events_file;
   }
   const std::string checkpoint_path = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
-  std::ofstream curve_file;
-  if (!o.curve.empty()) {
-    // Appended like the events, so a resumed run continues the same curve.
-    const bool fresh = !std::ifstream(o.curve).good();
-    curve_file.open(o.curve, std::ios::app);
-    if (!curve_file) {
-      std::cerr << "artiqn train: --curve: cannot open " << o.curve << "\n";
-      return kExitBadInput;
-    }
-    if (fresh) curve_file << kCurveHeader << "\n";
-  }
+  // Appended like the events, so a resumed run continues the same curves.
+  std::ofstream curve_file, heldout_file;
+  if (!o.curve.empty() && !OpenAppendCsv(o.curve, kCurveHeader, "--curve", &curve_file))
+    return kExitBadInput;
+  if (!o.heldout.empty() && !OpenAppendCsv(o.heldout, kHeldoutHeader, "--heldout", &heldout_file))
+    return kExitBadInput;
 
   InstallStopSignals();
   ProgressLine progress(!o.quiet && StderrIsTerminal());
@@ -140,6 +163,23 @@ int RunTrain(const TrainOptions& o) {
                   static_cast<double>(e.episode_return), e.success_rate,
                   static_cast<double>(e.epsilon), e.stage, FormatDuration(e.eta_s).c_str());
     progress.Show(line);
+  };
+  callbacks.on_heldout = [&](const engine::HeldoutEvent& e) {
+    if (events) *events << HeldoutEventJson(e).dump() << "\n" << std::flush;
+    std::string line = "held-out check at " + std::to_string(e.frames) + " frames (" + e.agent +
+                       ", suite " + std::to_string(config.heldout_seed) + "):";
+    for (const engine::EvalRow& r : e.rows) {
+      if (heldout_file.is_open()) heldout_file << HeldoutRow(e, r) << "\n" << std::flush;
+      char part[96];
+      std::snprintf(part, sizeof(part), " n_obs %d success %.2f collision %.2f", r.n_obs,
+                    r.success_rate, r.collision_rate);
+      line += part;
+    }
+    // A line of its own, on a terminal or in a log: the check is the run's quality so far.
+    if (!o.quiet) {
+      progress.Finish();
+      std::cerr << line << "\n";
+    }
   };
   callbacks.on_checkpoint = [&](int64_t frames, const std::vector<uint8_t>& bytes) {
     engine::Status s = engine::WriteFileAtomic(checkpoint_path, bytes);
@@ -208,6 +248,8 @@ void AddTrainCommand(CLI::App* app, int* exit_code) {
   cmd->add_option("--events", o->events, "JSON-lines events to FILE (or - for stdout)");
   cmd->add_option("--checkpoint", o->checkpoint, "checkpoint file (default OUT.ckpt)");
   cmd->add_option("--curve", o->curve, "training curve as CSV (one row per episode) to FILE");
+  cmd->add_option("--heldout", o->heldout,
+                  "held-out checks as CSV (one row per check and n_obs) to FILE");
   cmd->add_option("--info", o->info,
                   "the model's header (config, seed, frames, wall time) as JSON");
   cmd->add_flag("--quiet", o->quiet, "no progress line");

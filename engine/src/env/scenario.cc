@@ -84,19 +84,37 @@ Obstacle DrawRandomRect(const EnvConfig& c, Rng* rng) {
   return MakeRect(cx, cy, width_m, height_m);
 }
 
+// Far-start band: level 0 starts this far below the lowest goal, at most this far to either
+// side of the evaluation start's x.
+constexpr float kFarStartNearGap_m = 1.0f;
+constexpr float kFarStartHalfSpread_m = 2.0f;
+
 }  // namespace
+
+Vec2 FarStartPoint(const EnvConfig& config, float depth, float spread) {
+  const float goal_low_y =
+      config.goal_rule == GoalRule::kBox ? config.goal_y_min_m : kDistanceGoalYMin_m;
+  const float near_y = goal_low_y - kFarStartNearGap_m;
+  return {config.start_x_m + spread * kFarStartHalfSpread_m * (1.0f - depth),
+          near_y + depth * (config.start_y_m - near_y)};
+}
 
 // Draw order: the fixed-start coin (only with train_fixed_start_share > 0), goal, then the
 // obstacles (each redrawn while it crowds a fixed start that must be kept clear), then the start
 // (kRandomClear only). An obstacle that still crowds the start after kObstacleAttempts draws is
 // dropped, so such a world has fewer obstacles than asked (never seen with the presets: a rectangle
 // is rejected with probability well below 1/2). A random start that finds no clear spot in
-// kStartAttempts draws falls back to the fixed start.
-World MakeRandomWorld(const EnvConfig& config, int n_obs, bool training_start, Rng* rng) {
+// kStartAttempts draws falls back to the fixed start. A far-start band start (start_level >= 0)
+// is drawn after the goal and before the obstacles, which are then kept clear of it as of a fixed
+// start: at depth 1 the world is drawn exactly as an evaluation world.
+World MakeRandomWorld(const EnvConfig& config, int n_obs, bool training_start, Rng* rng,
+                      float start_level) {
   World world;
   world.arena_half_width_m = config.arena_half_width_m;
-  const Vec2 fixed_start{config.start_x_m, config.start_y_m};
-  bool random_start = training_start && config.train_start == StartRule::kRandomClear;
+  const bool band_start = training_start && start_level >= 0.0f;
+  Vec2 fixed_start{config.start_x_m, config.start_y_m};
+  bool random_start =
+      training_start && !band_start && config.train_start == StartRule::kRandomClear;
   // Drawn first: whether the obstacles must keep the fixed start clear depends on it.
   if (random_start && config.train_fixed_start_share > 0.0f)
     random_start = rng->Uniform01f() >= config.train_fixed_start_share;
@@ -105,6 +123,14 @@ World MakeRandomWorld(const EnvConfig& config, int n_obs, bool training_start, R
   const bool keep_start_clear = training_start ? !random_start : config.eval_start_clear;
 
   world.goal = DrawGoal(config, rng);
+  if (band_start) {
+    // Half of the starts at the band's frontier, the rest anywhere between it and the goal, so
+    // the near starts already learnt keep being flown.
+    const float level = std::fmin(start_level, 1.0f);
+    const float depth = rng->Uniform01f() < 0.5f ? level : level * rng->Uniform01f();
+    const float spread = 2.0f * rng->Uniform01f() - 1.0f;
+    fixed_start = FarStartPoint(config, depth, spread);
+  }
   world.obstacles.reserve(static_cast<size_t>(n_obs > 0 ? n_obs : 0));
   for (int i = 0; i < n_obs; ++i) {
     for (int attempt = 0; attempt < kObstacleAttempts; ++attempt) {
@@ -180,7 +206,7 @@ StatusOr<World> MakeWorld(const EnvConfig& config, const ScenarioSpec& spec, Rng
       } else {
         return Status::InvalidArgument("stage", "must be 1 or 2");
       }
-      return MakeRandomWorld(config, n_obs, /*training_start=*/true, rng);
+      return MakeRandomWorld(config, n_obs, /*training_start=*/true, rng, spec.start_level);
     }
     case ScenarioKind::kEval:
       if (spec.n_obs < 0 || spec.n_obs > 64)

@@ -178,6 +178,15 @@ const std::vector<Field<TrainConfig>>& TrainFields() {
       Number("checkpoint_every_frames", &TrainConfig::checkpoint_every_frames, 1, 1e9),
       Number("threads", &TrainConfig::threads, 1, 64),
       Bool("balance_threads", &TrainConfig::balance_threads),
+      Number("shaping_per_m", &TrainConfig::shaping_per_m, 0, 1000),
+      Number("n_step", &TrainConfig::n_step, 1, 64),
+      Bool("far_start", &TrainConfig::far_start),
+      Number("far_start_window", &TrainConfig::far_start_window, 1, 100000),
+      Number("far_start_success", &TrainConfig::far_start_success, 0, 1),
+      Number("far_start_step", &TrainConfig::far_start_step, 1e-3, 1),
+      Number("heldout_every_frames", &TrainConfig::heldout_every_frames, 0, 1e9),
+      Number("heldout_episodes", &TrainConfig::heldout_episodes, 1, 1000),
+      Number("heldout_seed", &TrainConfig::heldout_seed, 0, 9.007199254740992e15),
   };
   return kFields;
 }

@@ -1,5 +1,7 @@
 #include "engine/rl/curriculum.h"
 
+#include <cmath>
+
 namespace engine {
 
 Curriculum::Curriculum(float success_threshold, int window)
@@ -50,6 +52,44 @@ bool Curriculum::Deserialize(ByteReader* in) {
   episodes_ = episodes;
   successes_ = successes;
   recent_ = std::move(recent);
+  return true;
+}
+
+StartCurriculum::StartCurriculum(int window, float success, float step)
+    : window_(window), success_(success), step_(step) {}
+
+void StartCurriculum::Record(bool success) {
+  if (level_ >= 1.0f) return;
+  ++episodes_;
+  if (success) ++successes_;
+  if (episodes_ < window_) return;
+  // As in Curriculum: a margin so that 70 of 100 counts as 0.7f.
+  if (static_cast<double>(successes_) / episodes_ >= static_cast<double>(success_) - 1e-6) {
+    ++moves_;
+    level_ = std::fmin(1.0f, static_cast<float>(moves_) * step_);
+  }
+  // Judged over whole windows, moved or not: a level is never judged on a half-old window.
+  episodes_ = 0;
+  successes_ = 0;
+}
+
+void StartCurriculum::Serialize(ByteWriter* out) const {
+  out->U32(static_cast<uint32_t>(moves_));
+  out->U32(static_cast<uint32_t>(episodes_));
+  out->U32(static_cast<uint32_t>(successes_));
+}
+
+bool StartCurriculum::Deserialize(ByteReader* in) {
+  const uint32_t moves = in->U32();
+  const uint32_t episodes = in->U32();
+  const uint32_t successes = in->U32();
+  if (!in->ok() || successes > episodes || episodes >= static_cast<uint32_t>(window_) ||
+      moves > 1000000)
+    return false;
+  moves_ = static_cast<int>(moves);
+  level_ = std::fmin(1.0f, static_cast<float>(moves_) * step_);
+  episodes_ = static_cast<int>(episodes);
+  successes_ = static_cast<int>(successes);
   return true;
 }
 

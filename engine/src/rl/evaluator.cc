@@ -10,6 +10,9 @@
 
 #include <Eigen/Core>
 
+#include "engine/rl/oracle_agent.h"
+#include "engine/rl/reactive_agent.h"
+
 namespace engine {
 namespace {
 
@@ -28,6 +31,67 @@ Pilot MakeAgentPilot(const AgentSpec& agent) {
   return Pilot(&agent.model->iqn, pc);
 }
 
+// One agent of an evaluation, whatever drives it: a Pilot (owned or borrowed) or a scripted
+// agent. Begin() starts an episode in its world; Decide() fills a Decision as a Pilot does (the
+// scripted agents have alpha 1 and no RTV).
+class AgentRunner {
+ public:
+  AgentRunner(const AgentSpec& spec, const EnvConfig& env) : kind_(spec.kind) {
+    if (kind_ == AgentKind::kOracle) {
+      oracle_.emplace(env);
+    } else if (kind_ == AgentKind::kReactive) {
+      reactive_.emplace(env);
+    } else {
+      owned_.emplace(MakeAgentPilot(spec));
+      pilot_ = &*owned_;
+    }
+    v_max_mps_ = env.v_max_mps;
+  }
+  AgentRunner(Pilot* pilot, const EnvConfig& env) : kind_(AgentKind::kIqnFixed), pilot_(pilot) {
+    v_max_mps_ = env.v_max_mps;
+  }
+
+  void Begin(const World& world) {
+    if (oracle_) oracle_->Plan(world);
+    if (reactive_) reactive_->Reset();
+    if (pilot_ != nullptr) pilot_->ResetEpisode();
+  }
+  const Decision& Decide(const Observation& obs, Vec2 position, Rng* rng) {
+    if (pilot_ != nullptr) return pilot_->Decide(obs, rng);
+    scripted_.action = oracle_ ? oracle_->Decide(position) : reactive_->Decide(obs);
+    scripted_.velocity_mps = ActionVelocity(scripted_.action, v_max_mps_);
+    return scripted_;
+  }
+  float alpha() const { return pilot_ != nullptr ? pilot_->alpha() : 1.0f; }
+
+ private:
+  AgentKind kind_;
+  Pilot* pilot_ = nullptr;
+  std::optional<Pilot> owned_;
+  std::optional<OracleAgent> oracle_;
+  std::optional<ReactiveAgent> reactive_;
+  Decision scripted_;
+  float v_max_mps_ = 1.0f;
+};
+
+void Count(const EpisodeRecord& e, EvalRow::Split* split) {
+  ++split->episodes;
+  split->successes += e.outcome == Outcome::kGoal ? 1 : 0;
+  split->collisions += e.outcome == Outcome::kCollision ? 1 : 0;
+  split->timeouts += e.outcome == Outcome::kTimeout ? 1 : 0;
+}
+
+void Rates(EvalRow::Split* s) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double n = s->episodes;
+  s->success_rate = s->episodes > 0 ? s->successes / n : nan;
+  s->collision_rate = s->episodes > 0 ? s->collisions / n : nan;
+  s->timeout_rate = s->episodes > 0 ? s->timeouts / n : nan;
+  s->success_ci = WilsonInterval(s->successes, s->episodes);
+  s->collision_ci = WilsonInterval(s->collisions, s->episodes);
+  s->timeout_ci = WilsonInterval(s->timeouts, s->episodes);
+}
+
 EvalRow Summarise(const std::string& agent, int n_obs,
                   const std::vector<const EpisodeRecord*>& eps) {
   EvalRow row;
@@ -37,6 +101,8 @@ EvalRow Summarise(const std::string& agent, int n_obs,
   int successes = 0, collisions = 0, timeouts = 0;
   double sum = 0, sum_sq = 0, nav_sum = 0, nav_sum_sq = 0;
   for (const EpisodeRecord* e : eps) {
+    Count(*e, e->line_blocked ? &row.line_blocked : &row.line_free);
+    if (e->outcome == Outcome::kGoal && e->max_deviation_m > kDetourMin_m) ++row.detours;
     sum += static_cast<double>(e->episode_return);
     sum_sq += static_cast<double>(e->episode_return) * static_cast<double>(e->episode_return);
     if (e->outcome == Outcome::kGoal) {
@@ -64,6 +130,11 @@ EvalRow Summarise(const std::string& agent, int n_obs,
       successes > 0
           ? std::sqrt(std::max(0.0, nav_sum_sq / successes - row.nav_time_s * row.nav_time_s))
           : std::numeric_limits<double>::quiet_NaN();
+  row.successes = successes;
+  row.detour_share = successes > 0 ? static_cast<double>(row.detours) / successes
+                                   : std::numeric_limits<double>::quiet_NaN();
+  Rates(&row.line_blocked);
+  Rates(&row.line_free);
   return row;
 }
 
@@ -90,23 +161,46 @@ std::vector<AgentSpec> Table2Agents(const Model* iqn, const Model* dqn, const Pi
     }
     agents.push_back({"ART-IQN", AgentKind::kArt, iqn, base});
   }
+  agents.push_back({"Oracle", AgentKind::kOracle, nullptr, base});
+  agents.push_back({"Reactive", AgentKind::kReactive, nullptr, base});
   return agents;
 }
 
-EpisodeRecord RunEpisode(const EnvConfig& env_config, const ScenarioSpec& scenario,
-                         uint64_t world_seed, uint64_t pilot_seed, Pilot* pilot, bool trace,
-                         bool trace_quantiles) {
+bool IsScripted(AgentKind kind) {
+  return kind == AgentKind::kOracle || kind == AgentKind::kReactive;
+}
+
+Segment StraightCorridor(const World& world, float goal_radius_m) {
+  const float dx = world.goal.x - world.start.x, dy = world.goal.y - world.start.y;
+  const float d = std::hypot(dx, dy);
+  if (d <= goal_radius_m) return {world.start, world.start};
+  const float keep = (d - goal_radius_m) / d;
+  return {world.start, {world.start.x + keep * dx, world.start.y + keep * dy}};
+}
+
+bool StraightLineBlocked(const World& world, const EnvConfig& config) {
+  const Segment corridor = StraightCorridor(world, config.goal_radius_m);
+  return SweptClearance(world, corridor.a, corridor.b) <= config.drone_radius_m;
+}
+
+namespace {
+
+EpisodeRecord RunEpisodeWith(const EnvConfig& env_config, const ScenarioSpec& scenario,
+                             uint64_t world_seed, uint64_t pilot_seed, AgentRunner* agent,
+                             bool trace, bool trace_quantiles) {
   EpisodeRecord rec;
   NavEnv env(env_config, world_seed);
   StatusOr<Observation> first = env.Reset(scenario);
   if (!first.ok()) return rec;
   Observation obs = *first;
   Rng rng(pilot_seed);
-  pilot->ResetEpisode();
+  agent->Begin(env.world());
+  rec.line_blocked = StraightLineBlocked(env.world(), env_config);
+  const Segment line{env.world().start, env.world().goal};
   double alpha_sum = 0, rtv_sum = 0;
   StepResult step;
   do {
-    const Decision& d = pilot->Decide(obs, &rng);
+    const Decision& d = agent->Decide(obs, env.position(), &rng);
     if (trace) {
       TraceStep ts;
       ts.t = env.steps();
@@ -126,6 +220,8 @@ EpisodeRecord RunEpisode(const EnvConfig& env_config, const ScenarioSpec& scenar
     alpha_sum += static_cast<double>(d.alpha);
     rtv_sum += static_cast<double>(d.rtv);
     step = env.Step(d.action);
+    rec.max_deviation_m =
+        std::fmax(rec.max_deviation_m, PointSegmentDistance(env.position(), line));
     rec.episode_return += step.reward;
     obs = step.obs;
   } while (!step.done());
@@ -136,7 +232,7 @@ EpisodeRecord RunEpisode(const EnvConfig& env_config, const ScenarioSpec& scenar
     last.y = env.position().y;
     for (int i = 0; i < 4; ++i) last.lasers[i] = obs[3 + i];
     last.action = -1;
-    last.alpha = pilot->alpha();
+    last.alpha = agent->alpha();
     last.rtv = rec.trace.empty() ? 0.0f : rec.trace.back().rtv;
     rec.trace.push_back(last);
     rec.world = env.world();
@@ -149,6 +245,24 @@ EpisodeRecord RunEpisode(const EnvConfig& env_config, const ScenarioSpec& scenar
   return rec;
 }
 
+}  // namespace
+
+EpisodeRecord RunEpisode(const EnvConfig& env_config, const ScenarioSpec& scenario,
+                         uint64_t world_seed, uint64_t pilot_seed, Pilot* pilot, bool trace,
+                         bool trace_quantiles) {
+  AgentRunner runner(pilot, env_config);
+  return RunEpisodeWith(env_config, scenario, world_seed, pilot_seed, &runner, trace,
+                        trace_quantiles);
+}
+
+EpisodeRecord RunAgentEpisode(const EnvConfig& env_config, const ScenarioSpec& scenario,
+                              uint64_t world_seed, uint64_t pilot_seed, const AgentSpec& agent,
+                              bool trace, bool trace_quantiles) {
+  AgentRunner runner(agent, env_config);
+  return RunEpisodeWith(env_config, scenario, world_seed, pilot_seed, &runner, trace,
+                        trace_quantiles);
+}
+
 StatusOr<EvalResult> RunEvaluation(const EvalConfig& config, const std::vector<AgentSpec>& agents,
                                    const std::function<void(const EpisodeRecord&)>& on_episode) {
   ENGINE_RETURN_IF_ERROR(config.env.Validate());
@@ -158,7 +272,8 @@ StatusOr<EvalResult> RunEvaluation(const EvalConfig& config, const std::vector<A
   for (int n : config.n_obs)
     if (n < 0 || n > 64) return Status::InvalidArgument("n_obs", "values must be in [0, 64]");
   for (const AgentSpec& a : agents)
-    if (a.model == nullptr) return Status::InvalidArgument("agents", a.name + " has no model");
+    if (a.model == nullptr && !IsScripted(a.kind))
+      return Status::InvalidArgument("agents", a.name + " has no model");
   if (config.threads < 1 || config.threads > 64)
     return Status::InvalidArgument("threads", "must be in [1, 64]");
 
@@ -172,7 +287,7 @@ StatusOr<EvalResult> RunEvaluation(const EvalConfig& config, const std::vector<A
   std::mutex callback_mutex;
 
   auto worker = [&]() {
-    std::vector<std::optional<Pilot>> pilots(n_agents);
+    std::vector<std::optional<AgentRunner>> runners(n_agents);
     for (;;) {
       const int64_t task = next.fetch_add(1);
       if (task >= n_tasks) return;
@@ -181,15 +296,15 @@ StatusOr<EvalResult> RunEvaluation(const EvalConfig& config, const std::vector<A
       const int episode = static_cast<int>((task / n_agents) % config.episodes);
       const int set = static_cast<int>(task / (static_cast<int64_t>(n_agents) * config.episodes));
       const int n_obs = config.n_obs[set];
-      if (!pilots[agent]) pilots[agent].emplace(MakeAgentPilot(agents[agent]));
+      if (!runners[agent]) runners[agent].emplace(agents[agent], config.env);
       ScenarioSpec spec;
       spec.kind = ScenarioKind::kEval;
       spec.n_obs = n_obs;
       const uint64_t world_seed =
           DeriveSeed(config.seed, static_cast<uint64_t>(n_obs), static_cast<uint64_t>(episode));
       const uint64_t pilot_seed = DeriveSeed(world_seed, 0x9117);
-      EpisodeRecord rec = RunEpisode(config.env, spec, world_seed, pilot_seed, &*pilots[agent],
-                                     config.trace, config.trace && config.trace_quantiles);
+      EpisodeRecord rec = RunEpisodeWith(config.env, spec, world_seed, pilot_seed, &*runners[agent],
+                                         config.trace, config.trace && config.trace_quantiles);
       rec.agent = agent;
       rec.n_obs = n_obs;
       rec.episode = episode;

@@ -82,7 +82,7 @@ class IqnLearner final : public NetLearner<IqnNet, IqnWorkspace> {
 
     const Matrix& zt = target_ws_.quantiles;  // (B*N') x A
     for (int b = 0; b < b_size; ++b) {
-      const float scale = config_.gamma * batch.not_done[b];
+      const float scale = batch.discount[b] * batch.not_done[b];
       const auto rows = zt.middleRows(static_cast<Eigen::Index>(b) * n_target, n_target);
       if (config_.target_rule == TargetRule::kArgmaxMean) {
         Eigen::Index best = 0;
@@ -137,7 +137,7 @@ class DqnLearner final : public NetLearner<DqnNet, DqnWorkspace> {
     const float inv_b = 1.0f / static_cast<float>(b_size);
     for (int b = 0; b < b_size; ++b) {
       const float target =
-          batch.rewards[b] + config_.gamma * batch.not_done[b] * target_ws_.q.row(b).maxCoeff();
+          batch.rewards[b] + batch.discount[b] * batch.not_done[b] * target_ws_.q.row(b).maxCoeff();
       const float delta = target - online_ws_.q(b, batch.actions[b]);
       stats.loss += Huber(delta, kappa) * inv_b;
       d_q_(b, batch.actions[b]) = -HuberGrad(delta, kappa) * inv_b;

@@ -11,16 +11,18 @@ ReplayBuffer::ReplayBuffer(int capacity, int obs_dim)
       next_obs_(static_cast<size_t>(capacity) * obs_dim),
       rewards_(capacity),
       not_done_(capacity),
+      discount_(capacity),
       actions_(capacity) {}
 
-void ReplayBuffer::Add(const float* obs, int action, float reward, const float* next_obs,
-                       bool done) {
+void ReplayBuffer::Add(const float* obs, int action, float reward, const float* next_obs, bool done,
+                       float discount) {
   const size_t base = static_cast<size_t>(next_) * obs_dim_;
   std::copy(obs, obs + obs_dim_, obs_.begin() + static_cast<std::ptrdiff_t>(base));
   std::copy(next_obs, next_obs + obs_dim_, next_obs_.begin() + static_cast<std::ptrdiff_t>(base));
   actions_[next_] = action;
   rewards_[next_] = reward;
   not_done_[next_] = done ? 0.0f : 1.0f;
+  discount_[next_] = discount;
   next_ = (next_ + 1) % capacity_;
   size_ = std::min(size_ + 1, capacity_);
 }
@@ -31,6 +33,7 @@ void ReplayBuffer::Sample(int batch_size, Rng* rng, ReplayBatch* batch) const {
   batch->actions.resize(batch_size);
   batch->rewards.resize(batch_size);
   batch->not_done.resize(batch_size);
+  batch->discount.resize(batch_size);
   for (int b = 0; b < batch_size; ++b) {
     const int i = static_cast<int>(rng->UniformInt(0, size_ - 1));
     const size_t base = static_cast<size_t>(i) * obs_dim_;
@@ -41,6 +44,7 @@ void ReplayBuffer::Sample(int batch_size, Rng* rng, ReplayBatch* batch) const {
     batch->actions[b] = actions_[i];
     batch->rewards[b] = rewards_[i];
     batch->not_done[b] = not_done_[i];
+    batch->discount[b] = discount_[i];
   }
 }
 
@@ -55,6 +59,7 @@ void ReplayBuffer::Serialize(ByteWriter* out) const {
   out->Floats(next_obs_.data(), n * obs_dim_);
   out->Floats(rewards_.data(), n);
   out->Floats(not_done_.data(), n);
+  out->Floats(discount_.data(), n);
   out->U64(n);
   out->Raw(actions_.data(), n * sizeof(int32_t));
 }
@@ -69,7 +74,8 @@ bool ReplayBuffer::Deserialize(ByteReader* in) {
     return false;
   const size_t n = static_cast<size_t>(size);
   if (!in->Floats(obs_.data(), n * obs_dim_) || !in->Floats(next_obs_.data(), n * obs_dim_) ||
-      !in->Floats(rewards_.data(), n) || !in->Floats(not_done_.data(), n))
+      !in->Floats(rewards_.data(), n) || !in->Floats(not_done_.data(), n) ||
+      !in->Floats(discount_.data(), n))
     return false;
   if (in->U64() != n || !in->Raw(actions_.data(), n * sizeof(int32_t))) return false;
   for (size_t i = 0; i < n; ++i)

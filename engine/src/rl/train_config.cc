@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "engine/rl/evaluator.h"
+
 namespace engine {
 
 const char* AlgoName(Algo algo) { return algo == Algo::kIqn ? "iqn" : "dqn"; }
@@ -37,6 +39,21 @@ Status TrainConfig::Validate() const {
   if (checkpoint_every_frames < 1)
     return Status::InvalidArgument("checkpoint_every_frames", "must be >= 1");
   if (threads < 1 || threads > 64) return Status::InvalidArgument("threads", "must be in [1, 64]");
+  if (!std::isfinite(shaping_per_m) || shaping_per_m < 0.0f)
+    return Status::InvalidArgument("shaping_per_m", "must be a finite number >= 0");
+  if (n_step < 1 || n_step > 64) return Status::InvalidArgument("n_step", "must be in [1, 64]");
+  if (far_start_window < 1) return Status::InvalidArgument("far_start_window", "must be >= 1");
+  if (!(far_start_success >= 0.0f && far_start_success <= 1.0f))
+    return Status::InvalidArgument("far_start_success", "must be in [0, 1]");
+  if (!(far_start_step > 0.0f && far_start_step <= 1.0f))
+    return Status::InvalidArgument("far_start_step", "must be in (0, 1]");
+  if (heldout_every_frames < 0)
+    return Status::InvalidArgument("heldout_every_frames", "must be >= 0 (0 = off)");
+  if (heldout_episodes < 1 || heldout_episodes > 1000)
+    return Status::InvalidArgument("heldout_episodes", "must be in [1, 1000]");
+  if (heldout_seed == kTable2SuiteSeed)
+    return Status::InvalidArgument(
+        "heldout_seed", "must not be Table II's suite seed 2022 (held out means unseen)");
   return Status::Ok();
 }
 

@@ -63,7 +63,10 @@ Trainer::Trainer(const TrainConfig& config)
       env_(config.env, DeriveSeed(config.seed, 2)),
       replay_(config.replay_capacity, config.net.obs_dim),
       curriculum_(config.curriculum_success, config.curriculum_window),
-      next_checkpoint_frames_(config.checkpoint_every_frames) {
+      start_curriculum_(config.far_start_window, config.far_start_success, config.far_start_step),
+      n_step_(config.n_step, config.gamma, config.net.obs_dim),
+      next_checkpoint_frames_(config.checkpoint_every_frames),
+      next_heldout_frames_(config.heldout_every_frames) {
   Rng init_rng(DeriveSeed(config.seed, 3));
   learner_ = MakeLearner(config, &init_rng);
   pilot_ = std::make_unique<Pilot>(learner_->MakePilot(ActingPilotConfig(config)));
@@ -89,6 +92,7 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
   ScenarioSpec spec;
   spec.kind = ScenarioKind::kTraining;
   spec.stage = curriculum_.stage();
+  if (config_.far_start) spec.start_level = start_curriculum_.level();
   StatusOr<Observation> first = env_.Reset(spec);
   if (!first.ok()) return first.status();
   Observation obs = *first;
@@ -112,7 +116,13 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
     step = env_.Step(action);
     const bool terminal = step.outcome == Outcome::kGoal || step.outcome == Outcome::kCollision ||
                           (step.outcome == Outcome::kTimeout && !config_.bootstrap_on_timeout);
-    replay_.Add(obs.data(), action, step.reward, step.obs.data(), terminal);
+    const float stored_reward =
+        config_.shaping_per_m > 0.0f
+            ? ShapedReward(step.reward, config_.gamma, config_.shaping_per_m, obs[2], step.obs[2],
+                           terminal)
+            : step.reward;
+    n_step_.Add(obs.data(), action, stored_reward, step.obs.data(), terminal, step.done(),
+                &replay_);
     ++frames_;
     ++steps;
     episode_return += step.reward;
@@ -129,10 +139,14 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
       ++learn_steps;
     }
     if (step.done()) break;
-    if (frames_ >= config_.frames) return Status::Ok();  // budget spent mid-episode: not counted
+    if (frames_ >= config_.frames) {  // budget spent mid-episode: not counted
+      n_step_.Clear();
+      return Status::Ok();
+    }
   }
 
   curriculum_.Record(step.outcome == Outcome::kGoal);
+  if (config_.far_start) start_curriculum_.Record(step.outcome == Outcome::kGoal);
   recent_outcomes_.push_back(static_cast<uint8_t>(step.outcome));
   if (recent_outcomes_.size() > kOutcomeWindow) recent_outcomes_.pop_front();
   if (callbacks.on_episode) {
@@ -146,6 +160,7 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
     e.epsilon = Epsilon();
     e.loss = learn_steps > 0 ? static_cast<float>(loss_sum / learn_steps) : 0.0f;
     e.stage = curriculum_.stage();
+    e.start_level = config_.far_start ? start_curriculum_.level() : -1.0f;
     e.success_rate = curriculum_.success_rate();
     int collisions = 0, timeouts = 0;
     for (uint8_t o : recent_outcomes_) {
@@ -165,6 +180,33 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
   return Status::Ok();
 }
 
+StatusOr<HeldoutEvent> Trainer::HeldoutCheck() const {
+  const double start_s = NowSeconds();
+  const Model model = ExportModel();
+  PilotConfig pc = ActingPilotConfig(config_);
+  pc.alpha = 1.0f;
+  const bool dqn = config_.algo == Algo::kDqn;
+  const std::vector<AgentSpec> agents = {
+      {dqn ? "DQN" : "IQN(1.0)", dqn ? AgentKind::kDqn : AgentKind::kIqnFixed, &model, pc}};
+  EvalConfig ec;
+  ec.env = config_.env;
+  ec.n_obs = HeldoutNObs();
+  ec.episodes = config_.heldout_episodes;
+  ec.seed = config_.heldout_seed;
+  ec.threads = config_.threads;
+  StatusOr<EvalResult> result = RunEvaluation(ec, agents);
+  // The evaluation ran its workers on one GEMM thread each; learning and acting use config's.
+  Eigen::setNbThreads(config_.threads);
+  if (!result.ok()) return result.status();
+  HeldoutEvent e;
+  e.frames = frames_;
+  e.episode = curriculum_.episodes();
+  e.agent = agents[0].name;
+  e.rows = std::move(result->rows);
+  e.seconds = NowSeconds() - start_s;
+  return e;
+}
+
 double Trainer::wall_time_s() const {
   return wall_time_s_ + (run_start_s_ > 0.0 ? NowSeconds() - run_start_s_ : 0.0);
 }
@@ -174,7 +216,22 @@ Status Trainer::Run(const TrainCallbacks& callbacks) {
   run_start_s_ = NowSeconds();
   const double start_s = run_start_s_;
   const int64_t start_frames = frames_;
+  auto heldout = [&]() -> Status {
+    if (!callbacks.on_heldout) return Status::Ok();
+    StatusOr<HeldoutEvent> e = HeldoutCheck();
+    if (!e.ok()) return e.status();
+    last_heldout_frames_ = frames_;
+    callbacks.on_heldout(*e);
+    return Status::Ok();
+  };
   auto finish = [&](Status status) {
+    // A run that spent its budget ends with a check of what it ships, once it is at least one
+    // period long (short test runs skip it).
+    if (status.ok() && config_.heldout_every_frames > 0 &&
+        frames_ >= config_.heldout_every_frames && frames_ != last_heldout_frames_) {
+      const Status s = heldout();
+      if (!s.ok()) status = s;
+    }
     wall_time_s_ = wall_time_s();
     run_start_s_ = 0.0;
     // A numerical failure leaves no checkpoint: resuming it would only fail again. A periodic
@@ -188,6 +245,12 @@ Status Trainer::Run(const TrainCallbacks& callbacks) {
          (config_.max_episodes == 0 || curriculum_.episodes() < config_.max_episodes)) {
     Status status = PlayEpisode(callbacks, start_s, start_frames);
     if (!status.ok()) return finish(status);
+    if (config_.heldout_every_frames > 0 && frames_ >= next_heldout_frames_ &&
+        frames_ < config_.frames) {
+      while (next_heldout_frames_ <= frames_) next_heldout_frames_ += config_.heldout_every_frames;
+      const Status checked = heldout();
+      if (!checked.ok()) return finish(checked);
+    }
     if (frames_ >= next_checkpoint_frames_) {
       while (next_checkpoint_frames_ <= frames_)
         next_checkpoint_frames_ += config_.checkpoint_every_frames;
@@ -210,6 +273,7 @@ std::vector<uint8_t> Trainer::Checkpoint() const {
   header["episodes"] = curriculum_.episodes();
   header["stage"] = curriculum_.stage();
   header["next_checkpoint_frames"] = next_checkpoint_frames_;
+  header["next_heldout_frames"] = next_heldout_frames_;
   header["wall_time_s"] = wall_time_s();
   header["nan_losses"] = nan_losses_;
   header["build_rev"] = BuildRevision();
@@ -230,6 +294,7 @@ std::vector<uint8_t> Trainer::Checkpoint() const {
   WriteRng(rng_.state(), &w);
   WriteRng(env_.rng_state(), &w);
   curriculum_.Serialize(&w);
+  start_curriculum_.Serialize(&w);
   return BuildContainer(kCheckpointMagic, header.dump(), w.bytes());
 }
 
@@ -245,6 +310,8 @@ StatusOr<std::unique_ptr<Trainer>> Trainer::Resume(const std::vector<uint8_t>& c
   try {
     t->frames_ = header.at("frames").get<int64_t>();
     t->next_checkpoint_frames_ = header.at("next_checkpoint_frames").get<int64_t>();
+    t->next_heldout_frames_ =
+        header.value("next_heldout_frames", t->config_.heldout_every_frames);  // absent: older
     t->wall_time_s_ = header.at("wall_time_s").get<double>();
     t->nan_losses_ = header.value("nan_losses", int64_t{0});
     for (char ch : header.value("recent_outcomes", std::string())) {  // absent in old checkpoints
@@ -267,7 +334,7 @@ StatusOr<std::unique_ptr<Trainer>> Trainer::Resume(const std::vector<uint8_t>& c
   if (ok) {
     t->rng_.set_state(ReadRng(&r));
     t->env_.set_rng_state(ReadRng(&r));
-    ok = t->curriculum_.Deserialize(&r);
+    ok = t->curriculum_.Deserialize(&r) && t->start_curriculum_.Deserialize(&r);
   }
   if (!ok || !r.ok() || r.remaining() != 0)
     return Status::Corrupt("checkpoint payload does not match its config (truncated or foreign)");

@@ -174,6 +174,68 @@ TEST(Scenario, FixedStartShareMixesTheEvaluationStartIntoRandomStarts) {
   EXPECT_LT(half, 580);
 }
 
+TEST(Scenario, FarStartBandRunsFromNearTheGoalToTheEvaluationStart) {
+  const EnvConfig c = PresetReference();
+  const Vec2 near = FarStartPoint(c, 0.0f, 0.0f);
+  EXPECT_FLOAT_EQ(near.x, c.start_x_m);
+  EXPECT_FLOAT_EQ(near.y, c.goal_y_min_m - 1.0f);  // 1 m below the lowest goal
+  EXPECT_FLOAT_EQ(FarStartPoint(c, 0.0f, -1.0f).x, c.start_x_m - 2.0f);
+  const Vec2 far = FarStartPoint(c, 1.0f, 0.7f);  // no spread left at the evaluation start
+  EXPECT_FLOAT_EQ(far.x, c.start_x_m);
+  EXPECT_FLOAT_EQ(far.y, c.start_y_m);
+  EXPECT_FLOAT_EQ(FarStartPoint(c, 0.5f, 1.0f).y, 0.5f * (near.y + c.start_y_m));
+}
+
+TEST(Scenario, FarStartLevelBoundsTheStartsAndKeepsThemClear) {
+  const EnvConfig c = PresetReference();
+  for (float level : {0.0f, 0.4f, 1.0f}) {
+    ScenarioSpec spec = Training(2);
+    spec.start_level = level;
+    int at_frontier = 0, at_eval_start = 0;
+    for (uint64_t seed = 0; seed < 400; ++seed) {
+      const World w = Make(c, spec, seed);
+      // The frontier is at depth `level`; no start lies beyond it.
+      const Vec2 frontier = FarStartPoint(c, level, 0.0f);
+      EXPECT_GE(w.start.y, frontier.y - 1e-5f) << "level " << level << " seed " << seed;
+      EXPECT_LE(w.start.y, FarStartPoint(c, 0.0f, 0.0f).y + 1e-5f);
+      EXPECT_GE(ClearanceAt(w, w.start), c.start_clearance_m) << "seed " << seed;
+      EXPECT_FALSE(CoversPoint(w, w.start)) << "seed " << seed;
+      at_frontier += std::fabs(w.start.y - frontier.y) < 1e-5f ? 1 : 0;
+      at_eval_start += w.start.x == c.start_x_m && w.start.y == c.start_y_m ? 1 : 0;
+    }
+    if (level == 0.0f) {
+      EXPECT_EQ(at_frontier, 400);  // every start 1 m below the goal box
+      continue;
+    }
+    // Half the starts at the frontier (binomial(400, 1/2): sd 10), the rest nearer the goal.
+    EXPECT_GT(at_frontier, 160) << "level " << level;
+    EXPECT_LT(at_frontier, 240) << "level " << level;
+    if (level == 1.0f) {
+      EXPECT_EQ(at_eval_start, at_frontier);  // depth 1 is the eval start
+    }
+  }
+}
+
+TEST(Scenario, FarStartAtLevelOneDrawsObstaclesAsAnEvaluationWorldDoes) {
+  // At depth 1 the start is the evaluation start and the obstacles keep it clear the same way,
+  // so such a training world's obstacles follow the evaluation distribution.
+  const EnvConfig c = PresetReference();
+  ScenarioSpec spec = Training(2);
+  spec.start_level = 1.0f;
+  int eval_like = 0;
+  for (uint64_t seed = 0; seed < 200; ++seed) {
+    const World w = Make(c, spec, seed);
+    if (w.start.y != c.start_y_m) continue;
+    ++eval_like;
+    for (const Obstacle& o : w.obstacles)
+      for (size_t i = 0; i < o.points.size(); ++i) {
+        const Segment seg{o.points[i], o.points[(i + 1) % o.points.size()]};
+        EXPECT_GE(PointSegmentDistance(w.start, seg), c.start_clearance_m);
+      }
+  }
+  EXPECT_GT(eval_like, 60);
+}
+
 TEST(Scenario, FixedStartShareOutsideZeroToOneIsRefused) {
   EnvConfig c = PresetReference();
   for (float bad : {-0.1f, 1.5f, std::nanf("")}) {

@@ -23,6 +23,11 @@ TEST(TrainConfigJson, RoundTripIsExact) {
   a.env.laser_noise_sd_m = 0.0137f;
   a.target_rule = TargetRule::kArgmaxMean;
   a.balance_threads = false;
+  a.shaping_per_m = 0.7f;
+  a.n_step = 3;
+  a.far_start = true;
+  a.far_start_step = 0.05f;
+  a.heldout_seed = 77;
   StatusOr<TrainConfig> b = TrainConfigFromJson(TrainConfigToJson(a));
   ASSERT_TRUE(b.ok()) << b.status().ToString();
   EXPECT_EQ(TrainConfigToJson(*b), TrainConfigToJson(a));
@@ -30,6 +35,11 @@ TEST(TrainConfigJson, RoundTripIsExact) {
   EXPECT_EQ(b->env.laser_noise_sd_m, a.env.laser_noise_sd_m);
   EXPECT_EQ(b->target_rule, TargetRule::kArgmaxMean);
   EXPECT_FALSE(b->balance_threads);
+  EXPECT_EQ(b->shaping_per_m, 0.7f);
+  EXPECT_EQ(b->n_step, 3);
+  EXPECT_TRUE(b->far_start);
+  EXPECT_EQ(b->far_start_step, 0.05f);
+  EXPECT_EQ(b->heldout_seed, 77u);
 }
 
 struct BadCase {
@@ -52,6 +62,16 @@ TEST(TrainConfigJson, BadInputNamesTheField) {
       {R"({"loss_norm": "l2"})", "loss_norm"},
       {R"({"cvar_training": 1})", "cvar_training"},
       {R"({"balance_threads": "yes"})", "balance_threads"},
+      {R"({"shaping_per_m": -1})", "shaping_per_m"},
+      {R"({"n_step": 0})", "n_step"},
+      {R"({"n_step": 2.5})", "n_step"},
+      {R"({"far_start": "on"})", "far_start"},
+      {R"({"far_start_success": 1.2})", "far_start_success"},
+      {R"({"far_start_step": 0})", "far_start_step"},
+      {R"({"far_start_window": 0})", "far_start_window"},
+      {R"({"heldout_seed": 2022})", "heldout_seed"},
+      {R"({"heldout_episodes": 0})", "heldout_episodes"},
+      {R"({"heldout_every_frames": -1})", "heldout_every_frames"},
       {R"({"epsilon_start": 0.1, "epsilon_end": 0.5})", "epsilon_end"},
       {R"([1, 2])", "config"},
       {R"({"frames": )", "config"},

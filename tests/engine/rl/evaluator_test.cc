@@ -36,10 +36,14 @@ TEST(Evaluator, Table2AgentsAreThePapersRows) {
   const std::vector<AgentSpec> agents = Table2Agents(&iqn, &dqn, SmallPilot());
   std::vector<std::string> names;
   for (const AgentSpec& a : agents) names.push_back(a.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"DQN", "IQN(0.1)", "IQN(0.25)", "IQN(0.5)",
-                                             "IQN(0.75)", "IQN(1.0)", "ART-IQN"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"DQN", "IQN(0.1)", "IQN(0.25)", "IQN(0.5)", "IQN(0.75)",
+                                      "IQN(1.0)", "ART-IQN", "Oracle", "Reactive"}));
   EXPECT_FLOAT_EQ(agents[2].pilot.alpha, 0.25f);
-  EXPECT_EQ(agents.back().kind, AgentKind::kArt);
+  EXPECT_EQ(agents[6].kind, AgentKind::kArt);
+  EXPECT_EQ(agents[7].kind, AgentKind::kOracle);
+  EXPECT_EQ(agents[8].kind, AgentKind::kReactive);
+  EXPECT_EQ(agents[7].model, nullptr);
 }
 
 TEST(Evaluator, TableDoesNotDependOnThreadsAndIsDeterministic) {

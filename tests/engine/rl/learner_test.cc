@@ -17,7 +17,7 @@ void FillTerminalCoinFlips(ReplayBuffer* replay, Rng* rng) {
   float obs[7] = {0.5f, -1.0f, 3.0f, 1.0f, 2.0f, 0.5f, 1.5f};
   for (int i = 0; i < replay->capacity(); ++i) {
     const float reward = rng->Uniform01() < 0.5 ? 0.0f : 2.0f;
-    replay->Add(obs, 4, reward, obs, /*done=*/true);
+    replay->Add(obs, 4, reward, obs, /*done=*/true, 0.99f);
   }
 }
 
@@ -90,8 +90,8 @@ TEST(Learner, BootstrapsThroughNonTerminalTransitions) {
     std::unique_ptr<Learner> learner = MakeLearner(c, &rng);
     ReplayBuffer replay(64);
     float s0[7] = {0, -2, 4, 1, 1, 1, 1}, s1[7] = {0, 2, 1, 1, 1, 1, 1};
-    for (int a = 0; a < 12; ++a) replay.Add(s1, a, 1.0f, s1, true);
-    for (int i = 0; i < 12; ++i) replay.Add(s0, 2, 0.0f, s1, false);
+    for (int a = 0; a < 12; ++a) replay.Add(s1, a, 1.0f, s1, true, c.gamma);
+    for (int i = 0; i < 12; ++i) replay.Add(s0, 2, 0.0f, s1, false, c.gamma);
     ReplayBatch batch;
     for (int step = 0; step < 4000; ++step) {
       replay.Sample(c.batch_size, &rng, &batch);
@@ -131,7 +131,7 @@ std::vector<float> TrainThreeSteps(Algo algo, int threads, double first_share) {
       next[d] = obs[d] + 0.1f;
     }
     replay.Add(obs, static_cast<int>(rng.UniformInt(0, 11)), rng.Uniform01f() - 0.5f, next,
-               i % 20 == 0);
+               i % 20 == 0, 0.99f);
   }
   ReplayBatch batch;
   for (int step = 0; step < 3; ++step) {

@@ -13,7 +13,7 @@ void AddNumbered(ReplayBuffer* rb, int i) {
     obs[d] = static_cast<float>(i);
     next[d] = static_cast<float>(i) + 0.5f;
   }
-  rb->Add(obs, i % 12, static_cast<float>(-i), next, i % 3 == 0);
+  rb->Add(obs, i % 12, static_cast<float>(-i), next, i % 3 == 0, 1.0f / static_cast<float>(i + 2));
 }
 
 TEST(ReplayBuffer, RingOverwritesTheOldest) {
@@ -33,6 +33,7 @@ TEST(ReplayBuffer, RingOverwritesTheOldest) {
       EXPECT_EQ(batch.actions[b], i % 12);
       EXPECT_FLOAT_EQ(batch.rewards[b], static_cast<float>(-i));
       EXPECT_FLOAT_EQ(batch.not_done[b], i % 3 == 0 ? 0.0f : 1.0f);
+      EXPECT_FLOAT_EQ(batch.discount[b], 1.0f / static_cast<float>(i + 2));
     }
   }
   EXPECT_EQ(seen, (std::set<int>{2, 3, 4, 5}));  // 0 and 1 were overwritten
@@ -53,6 +54,7 @@ TEST(ReplayBuffer, SerializeRoundTripSamplesIdentically) {
   b.Sample(32, &rb, &y);
   EXPECT_EQ(x.states, y.states);
   EXPECT_EQ(x.actions, y.actions);
+  EXPECT_EQ(x.discount, y.discount);
   // New additions overwrite the same slot in both.
   AddNumbered(&a, 99);
   AddNumbered(&b, 99);

@@ -19,9 +19,11 @@ struct RunLog {
   std::vector<std::pair<int64_t, std::vector<uint8_t>>> checkpoints;
 };
 
-RunLog RunToEnd(Trainer* t) {
+RunLog RunToEnd(Trainer* t, std::vector<HeldoutEvent>* heldout = nullptr) {
   RunLog log;
   TrainCallbacks cb;
+  if (heldout != nullptr)
+    cb.on_heldout = [heldout](const HeldoutEvent& e) { heldout->push_back(e); };
   cb.on_episode = [&](const TrainEvent& e) { log.events.push_back(e); };
   cb.on_checkpoint = [&](int64_t f, const std::vector<uint8_t>& b) {
     log.checkpoints.push_back({f, b});
@@ -95,6 +97,124 @@ TEST(Trainer, ResumeContinuesBitForBit) {
     EXPECT_EQ(rest.events[i].collision_rate, full.events[offset + i].collision_rate);
     EXPECT_EQ(rest.events[i].timeout_rate, full.events[offset + i].timeout_rate);
   }
+}
+
+// Every lever on at once (shaping, 3-step returns, far starts, timeouts bootstrapped): still a
+// pure function of the seed, and a resume continues it bit for bit.
+TEST(Trainer, LeversKeepTrainingsDeterministicAndResumable) {
+  TrainConfig c = TinyTrainConfig(12);
+  c.env = PresetReference();
+  c.frames = 900;
+  c.shaping_per_m = 1.0f;
+  c.n_step = 3;
+  c.far_start = true;
+  c.far_start_window = 2;
+  c.far_start_success = 0.0f;  // moves out every two episodes
+  c.bootstrap_on_timeout = true;
+  auto a = std::move(Trainer::Create(c).value());
+  RunLog la = RunToEnd(a.get());
+  auto b = std::move(Trainer::Create(c).value());
+  RunToEnd(b.get());
+  EXPECT_EQ(Weights(*a), Weights(*b));
+  ASSERT_GE(la.events.size(), 4u);
+  EXPECT_EQ(la.events[0].start_level, 0.0f);
+  EXPECT_FLOAT_EQ(la.events[1].start_level, 0.1f);  // after the first window of two
+  EXPECT_FLOAT_EQ(la.events[3].start_level, 0.2f);
+
+  ASSERT_GE(la.checkpoints.size(), 2u);
+  StatusOr<std::unique_ptr<Trainer>> resumed = Trainer::Resume(la.checkpoints.front().second);
+  ASSERT_TRUE(resumed.ok()) << resumed.status().ToString();
+  RunLog rest = RunToEnd(resumed->get());
+  EXPECT_EQ(Weights(*a), Weights(**resumed));
+  ASSERT_FALSE(rest.events.empty());
+  EXPECT_EQ(rest.events.back().start_level, la.events.back().start_level);
+
+  // Each lever changes the training (so none is silently ignored).
+  for (int lever = 0; lever < 3; ++lever) {
+    TrainConfig d = c;
+    if (lever == 0) d.shaping_per_m = 0.0f;
+    if (lever == 1) d.n_step = 1;
+    if (lever == 2) d.far_start = false;
+    auto t = std::move(Trainer::Create(d).value());
+    RunToEnd(t.get());
+    EXPECT_NE(Weights(*t), Weights(*a)) << "lever " << lever;
+  }
+}
+
+TEST(Trainer, WithoutTheFarStartCurriculumEventsHaveNoLevel) {
+  auto t = std::move(Trainer::Create(TinyTrainConfig(3)).value());
+  const RunLog log = RunToEnd(t.get());
+  ASSERT_FALSE(log.events.empty());
+  for (const TrainEvent& e : log.events) EXPECT_EQ(e.start_level, -1.0f);
+}
+
+// The held-out check reads the networks and nothing else: the same training with and without
+// it; its rows are the fixed-start suite at n_obs 6 and 12, every period and at the end.
+TEST(Trainer, HeldoutChecksDoNotChangeTheTraining) {
+  TrainConfig c = TinyTrainConfig(9);
+  c.frames = 700;
+  c.heldout_every_frames = 300;
+  c.heldout_episodes = 3;
+  auto with = std::move(Trainer::Create(c).value());
+  std::vector<HeldoutEvent> checks;
+  const RunLog lw = RunToEnd(with.get(), &checks);
+  auto without = std::move(Trainer::Create(c).value());
+  const RunLog lo = RunToEnd(without.get());
+  EXPECT_EQ(Weights(*with), Weights(*without));
+  ASSERT_EQ(lw.events.size(), lo.events.size());
+  for (size_t i = 0; i < lw.events.size(); ++i)
+    EXPECT_EQ(lw.events[i].episode_return, lo.events[i].episode_return);
+
+  // At the first episode end past each multiple of 300 (an episode may cover several), and at
+  // the end of the run.
+  ASSERT_GE(checks.size(), 2u);
+  int64_t period = 300;
+  for (size_t i = 0; i + 1 < checks.size(); ++i) {
+    EXPECT_GE(checks[i].frames, period);
+    EXPECT_LT(checks[i].frames, c.frames);
+    while (period <= checks[i].frames) period += 300;
+  }
+  EXPECT_EQ(checks.back().frames, c.frames);
+  for (const HeldoutEvent& e : checks) {
+    EXPECT_EQ(e.agent, "IQN(1.0)");
+    ASSERT_EQ(e.rows.size(), 2u);
+    EXPECT_EQ(e.rows[0].n_obs, 6);
+    EXPECT_EQ(e.rows[1].n_obs, 12);
+    for (const EvalRow& r : e.rows) {
+      EXPECT_EQ(r.episodes, 3);
+      EXPECT_NEAR(r.success_rate + r.collision_rate + r.timeout_rate, 1.0, 1e-9);
+    }
+  }
+  // A check is an evaluation of the network at that moment: the last one is the shipped model's.
+  Model shipped = with->ExportModel();
+  PilotConfig pc;
+  pc.k_policy = c.k_policy;
+  pc.with_rtv = false;
+  EvalConfig ec;
+  ec.env = c.env;
+  ec.n_obs = {6, 12};
+  ec.episodes = 3;
+  ec.seed = c.heldout_seed;
+  const StatusOr<EvalResult> direct =
+      RunEvaluation(ec, {{"IQN(1.0)", AgentKind::kIqnFixed, &shipped, pc}});
+  ASSERT_TRUE(direct.ok());
+  for (size_t i = 0; i < 2; ++i)
+    EXPECT_EQ(direct->rows[i].success_rate, checks.back().rows[i].success_rate);
+}
+
+TEST(Trainer, HeldoutSuiteMustNotBeTableII) {
+  TrainConfig c = TinyTrainConfig(1);
+  c.heldout_seed = kTable2SuiteSeed;
+  EXPECT_EQ(Trainer::Create(c).status().field(), "heldout_seed");
+  c.heldout_seed = 4242;
+  c.n_step = 0;
+  EXPECT_EQ(Trainer::Create(c).status().field(), "n_step");
+  c.n_step = 3;
+  c.shaping_per_m = -1.0f;
+  EXPECT_EQ(Trainer::Create(c).status().field(), "shaping_per_m");
+  c.shaping_per_m = 1.0f;
+  c.far_start_step = 0.0f;
+  EXPECT_EQ(Trainer::Create(c).status().field(), "far_start_step");
 }
 
 TEST(Trainer, ResumeRefusesDamagedCheckpoints) {

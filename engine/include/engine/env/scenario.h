@@ -22,7 +22,11 @@ enum class ScenarioKind {
 
 struct ScenarioSpec {
   ScenarioKind kind = ScenarioKind::kTraining;
-  int stage = 1;         // kTraining: 1 or 2
+  int stage = 1;  // kTraining: 1 or 2
+  // kTraining: >= 0 draws the start on the far-start band at this level in [0, 1] (0 near the
+  // goal, 1 the evaluation start; see FarStartPoint) and keeps the obstacles clear of it. < 0:
+  // env.train_start decides.
+  float start_level = -1.0f;
   int n_obs = 6;         // kEval
   std::string map_json;  // kMap: the map document itself
   int room = 1;          // kRoom: 1, 2 or 3
@@ -32,7 +36,12 @@ struct ScenarioSpec {
 StatusOr<World> MakeWorld(const EnvConfig& config, const ScenarioSpec& spec, Rng* rng);
 
 // Random training/eval worlds (the two kinds above), exposed for tests.
-World MakeRandomWorld(const EnvConfig& config, int n_obs, bool training_start, Rng* rng);
+World MakeRandomWorld(const EnvConfig& config, int n_obs, bool training_start, Rng* rng,
+                      float start_level = -1.0f);
+// The far-start band at `depth` in [0, 1]: from 1 m below the goal box (depth 0) straight down to
+// the evaluation start (depth 1), with x spread by `spread` in [-1, 1] over +-2 m at depth 0,
+// narrowing to the evaluation start's x at depth 1.
+Vec2 FarStartPoint(const EnvConfig& config, float depth, float spread);
 World MakeRepresentativeWorld(const EnvConfig& config);
 World MakeUShapeWorld(const EnvConfig& config);
 // Three 10 x 10 m rooms furnished like the paper's real test rooms (boxes, a slanted shelf, an

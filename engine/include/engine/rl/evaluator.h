@@ -17,23 +17,43 @@
 
 namespace engine {
 
-enum class AgentKind { kDqn = 0, kIqnFixed = 1, kArt = 2 };
+enum class AgentKind {
+  kDqn = 0,
+  kIqnFixed = 1,
+  kArt = 2,
+  kOracle = 3,    // knows the map: shortest path, the ceiling (OracleAgent; no model)
+  kReactive = 4,  // scripted wall follower on the observation, the floor (ReactiveAgent; no model)
+};
 
 struct AgentSpec {
-  std::string name;  // "DQN", "IQN(0.1)", "ART-IQN"
+  std::string name;  // "DQN", "IQN(0.1)", "ART-IQN", "Oracle", "Reactive"
   AgentKind kind = AgentKind::kIqnFixed;
-  const Model* model = nullptr;  // not owned; must outlive the evaluation
+  const Model* model = nullptr;  // not owned; must outlive the evaluation; null for the scripted
   PilotConfig pilot;             // alpha for kIqnFixed, ewaf for kArt
 };
 
-// The paper's Table II agents: DQN (when dqn is not null), IQN at 0.1/0.25/0.5/0.75/1.0, ART-IQN.
+// The paper's Table II agents: DQN (when dqn is not null), IQN at 0.1/0.25/0.5/0.75/1.0, ART-IQN,
+// then the two reference agents that do not learn, Oracle and Reactive.
 std::vector<AgentSpec> Table2Agents(const Model* iqn, const Model* dqn, const PilotConfig& base);
+bool IsScripted(AgentKind kind);  // Oracle and Reactive: no model, no risk
+
+// Diagnostics of one episode's world and path (Table II's navigation columns).
+// The straight corridor: from the start to where the line towards the goal enters the goal disc.
+Segment StraightCorridor(const World& world, float goal_radius_m);
+// True when the corridor of width 2 r_d along it touches an obstacle or a wall: a drone flying
+// straight at the goal would collide.
+bool StraightLineBlocked(const World& world, const EnvConfig& config);
+// A success detoured when its path left the straight start-goal line by more than this.
+inline constexpr float kDetourMin_m = 0.5f;
+
+// The paper's Table II suite. Tuning and held-out checks must use other seeds.
+inline constexpr uint64_t kTable2SuiteSeed = 2022;
 
 struct EvalConfig {
   EnvConfig env;
   std::vector<int> n_obs = {2, 6, 12};
   int episodes = 100;
-  uint64_t seed = 2022;
+  uint64_t seed = kTable2SuiteSeed;
   int threads = 2;
   bool trace = false;  // keep per-step traces in the episode records
   // With trace: also the return distribution of every step (12 x rtv_levels/2 floats each), for
@@ -60,6 +80,8 @@ struct EpisodeRecord {
   float nav_time_s = 0.0f;
   float mean_alpha = 1.0f;
   float mean_rtv = 0.0f;
+  bool line_blocked = false;     // StraightLineBlocked of the episode's world
+  float max_deviation_m = 0.0f;  // farthest the path got from the straight start-goal segment
   std::vector<TraceStep> trace;  // when EvalConfig::trace
   World world;                   // when EvalConfig::trace: the episode's world, for replays
 };
@@ -79,6 +101,17 @@ struct EvalRow {
   Interval success_ci, collision_ci, timeout_ci;
   double nav_time_s = 0.0;   // mean over successful episodes; NaN when none succeeded
   double nav_time_sd = 0.0;  // their population sd; NaN when none succeeded
+  // Navigation diagnostics: successes whose path left the straight line by > kDetourMin_m, and
+  // the outcomes split by whether that straight line was blocked.
+  int successes = 0;
+  int detours = 0;
+  double detour_share = 0.0;  // detours / successes; NaN when none succeeded
+  struct Split {
+    int episodes = 0, successes = 0, collisions = 0, timeouts = 0;
+    double success_rate = 0.0, collision_rate = 0.0, timeout_rate = 0.0;  // NaN when empty
+    Interval success_ci, collision_ci, timeout_ci;
+  };
+  Split line_blocked, line_free;
 };
 
 struct EvalResult {
@@ -95,5 +128,9 @@ StatusOr<EvalResult> RunEvaluation(
 EpisodeRecord RunEpisode(const EnvConfig& env_config, const ScenarioSpec& scenario,
                          uint64_t world_seed, uint64_t pilot_seed, Pilot* pilot, bool trace,
                          bool trace_quantiles = false);
+// The same for any agent of an evaluation, the scripted ones included.
+EpisodeRecord RunAgentEpisode(const EnvConfig& env_config, const ScenarioSpec& scenario,
+                              uint64_t world_seed, uint64_t pilot_seed, const AgentSpec& agent,
+                              bool trace, bool trace_quantiles = false);
 
 }  // namespace engine

@@ -62,11 +62,39 @@ struct TrainConfig {
   // CoreBalance); false splits them evenly. The weights are the same either way.
   bool balance_threads = true;
 
+  // Training-protocol levers (docs/reproduction.md, "The lab preset"). Each is off in the paper
+  // and reference presets, which stay faithful; off means no extra random draw, so seeds keep
+  // their trainings.
+  // Potential-based shaping F = gamma Phi(s') - Phi(s), Phi(s) = -c d_g, Phi(terminal) = 0 (Ng,
+  // Harada & Russell 1999): it leaves the optimal policy unchanged and tells every step whether
+  // it got closer. 0 = off. Added to the stored reward only; returns are reported unshaped.
+  float shaping_per_m = 0.0f;
+  // n-step returns: a stored transition sums up to n rewards and bootstraps with gamma^m from
+  // the state m <= n steps later; never across an episode end. 1 = one-step (the presets).
+  int n_step = 1;
+  // Far-start curriculum: training starts on a band from near the goal (level 0) out to the
+  // evaluation start (level 1); the level moves out by far_start_step each time the success rate
+  // over far_start_window episodes since the last move reaches far_start_success. Independent
+  // of the obstacle curriculum. Overrides env.train_start while on.
+  bool far_start = false;
+  int far_start_window = 100;
+  float far_start_success = 0.7f;
+  float far_start_step = 0.1f;
+
+  // Held-out check: every heldout_every_frames (at the next episode end), the greedy policy
+  // (IQN at alpha 1, or the DQN) flies heldout_episodes fixed-start environments at n_obs 6 and
+  // 12 of suite heldout_seed (never Table II's 2022). It reads the networks only, so a training
+  // is the same with or without it. 0 = off.
+  int64_t heldout_every_frames = 20000;
+  int heldout_episodes = 50;
+  uint64_t heldout_seed = 4242;
+
   Status Validate() const;
 };
 
 TrainConfig TrainPresetPaper();
 TrainConfig TrainPresetReference();
+// "paper", "reference" or "lab"; InvalidArgument(field "preset") otherwise.
 StatusOr<TrainConfig> TrainPreset(const std::string& name);
 
 }  // namespace engine

@@ -17,10 +17,12 @@
 
 #include "engine/env/nav_env.h"
 #include "engine/rl/curriculum.h"
+#include "engine/rl/evaluator.h"
 #include "engine/rl/learner.h"
 #include "engine/rl/model.h"
 #include "engine/rl/pilot.h"
 #include "engine/rl/replay.h"
+#include "engine/rl/returns.h"
 #include "engine/rl/train_config.h"
 
 namespace engine {
@@ -35,6 +37,7 @@ struct TrainEvent {
   float epsilon = 1.0f;       // at the episode's end
   float loss = 0.0f;          // mean learning loss over the episode (0 before learning starts)
   int stage = 1;              // curriculum stage
+  float start_level = -1.0f;  // far-start level in [0, 1]; -1 without the far-start curriculum
   double success_rate = 0.0;  // over the curriculum window (or cumulative)
   // Over the last kOutcomeWindow episodes (for plots; the curriculum uses success_rate).
   double collision_rate = 0.0, timeout_rate = 0.0;
@@ -43,8 +46,23 @@ struct TrainEvent {
   double eta_s = 0.0;  // to the frame budget at the current speed
 };
 
+// The held-out check (TrainConfig::heldout_*): one row per n_obs of the greedy policy.
+struct HeldoutEvent {
+  int64_t frames = 0;
+  int64_t episode = 0;  // the episode after which it ran
+  std::string agent;    // "IQN(1.0)" or "DQN"
+  std::vector<EvalRow> rows;
+  double seconds = 0.0;  // wall time of the check
+};
+// The n_obs of every held-out check.
+inline const std::vector<int>& HeldoutNObs() {
+  static const std::vector<int> kNObs = {6, 12};
+  return kNObs;
+}
+
 struct TrainCallbacks {
   std::function<void(const TrainEvent&)> on_episode;
+  std::function<void(const HeldoutEvent&)> on_heldout;  // may be empty
   // Called with a checkpoint every checkpoint_every_frames (at the next episode end) and once at
   // the end of Run(). May be empty.
   std::function<void(int64_t frames, const std::vector<uint8_t>& checkpoint)> on_checkpoint;
@@ -76,6 +94,8 @@ class Trainer {
  private:
   explicit Trainer(const TrainConfig& config);
   Status PlayEpisode(const TrainCallbacks& callbacks, double run_start_s, int64_t run_start_frames);
+  // The held-out check of the current online network (see TrainConfig::heldout_every_frames).
+  StatusOr<HeldoutEvent> HeldoutCheck() const;
 
   TrainConfig config_;
   Rng rng_;     // acting (epsilon, random actions, taus), replay sampling, per-episode alpha
@@ -85,10 +105,14 @@ class Trainer {
   ReplayBuffer replay_;
   ReplayBatch batch_;
   Curriculum curriculum_;
+  StartCurriculum start_curriculum_;  // used only with config.far_start
+  NStepAccumulator n_step_;
   static constexpr size_t kOutcomeWindow = 100;
   std::deque<uint8_t> recent_outcomes_;  // Outcome codes of the last kOutcomeWindow episodes
   int64_t frames_ = 0;
   int64_t next_checkpoint_frames_ = 0;
+  int64_t next_heldout_frames_ = 0;
+  int64_t last_heldout_frames_ = -1;
   int64_t last_checkpoint_frames_ = -1;  // frames of the last periodic checkpoint of this Run()
   double wall_time_s_ = 0.0;             // accumulated over finished runs
   double run_start_s_ = 0.0;             // > 0 while Run() is active
