@@ -8,6 +8,7 @@
 #include "bench/bench.h"
 #include "bench/timing.h"
 #include "engine/rl/evaluator.h"
+#include "engine/rl/oracle_agent.h"
 #include "engine/rl/trainer.h"
 
 namespace bench {
@@ -79,7 +80,30 @@ nlohmann::json BenchEval(const BenchOptions& options) {
   };
   const auto [one, steps_one] = run(1);
   const auto [two, steps_two] = run(2);
-  return {{"eval_episodes_per_s", two},
+
+  // The Oracle plans every map once (a grid over the arena); timed against the ART-IQN episode
+  // of the same run, which is what it adds to in every evaluation.
+  std::vector<double> plan_ms;
+  engine::OracleAgent oracle(config.env);
+  for (int i = 0; i < (options.quick ? 10 : 40); ++i) {
+    engine::Rng world_rng(engine::DeriveSeed(77, static_cast<uint64_t>(i)));
+    const engine::World world =
+        engine::MakeRandomWorld(config.env, 12, /*training_start=*/false, &world_rng);
+    const double t0 = NowS();
+    oracle.Plan(world);
+    plan_ms.push_back(1e3 * (NowS() - t0));
+  }
+  const double plan_p50 = Quantile(&plan_ms, 0.5);
+  config.threads = 1;
+  const double t_scripted = NowS();
+  engine::StatusOr<engine::EvalResult> scripted =
+      engine::RunEvaluation(config, {{"Oracle", engine::AgentKind::kOracle, nullptr, pc},
+                                     {"Reactive", engine::AgentKind::kReactive, nullptr, pc}});
+  const double scripted_per_s = 2.0 * config.episodes / (NowS() - t_scripted);
+  return {{"eval_oracle_plan_ms_p50_n12", plan_p50},
+          {"eval_oracle_plan_vs_art_episode", plan_p50 / (1e3 / one)},
+          {"eval_scripted_episodes_per_s_1thread", scripted.ok() ? scripted_per_s : 0.0},
+          {"eval_episodes_per_s", two},
           {"eval_episodes_per_s_1thread", one},
           {"eval_speedup_2_vs_1_threads", two / one},
           {"eval_steps_identical_across_threads", steps_one == steps_two},

@@ -46,10 +46,17 @@ json TrainEventJson(const engine::TrainEvent& e) {
 }
 
 json HeldoutEventJson(const engine::HeldoutEvent& e) {
-  json rows = json::array();
-  for (const engine::EvalRow& r : e.rows) rows.push_back(EvalRowJson(r));
-  return {{"type", "heldout"}, {"frames", e.frames},   {"episode", e.episode},
-          {"agent", e.agent},  {"seconds", e.seconds}, {"rows", rows}};
+  json out = {{"type", "heldout"}, {"frames", e.frames},   {"episode", e.episode},
+              {"agent", e.agent},  {"seconds", e.seconds}, {"rows", json::array()}};
+  for (const engine::EvalRow& r : e.rows) {
+    out["rows"].push_back(EvalRowJson(r));
+    // Flat copies, so the store can keep them as metrics at step = episode.
+    const std::string n = std::to_string(r.n_obs);
+    out["success_n" + n] = Num(r.success_rate);
+    out["collision_n" + n] = Num(r.collision_rate);
+    out["timeout_n" + n] = Num(r.timeout_rate);
+  }
+  return out;
 }
 
 json EvalRowJson(const engine::EvalRow& row) {
@@ -69,6 +76,7 @@ json EvalRowJson(const engine::EvalRow& row) {
           {"successes", row.successes},
           {"detours", row.detours},
           {"detour_share", Num(row.detour_share)},
+          {"unseen_collisions", row.unseen_collisions},
           {"line_blocked", SplitJson(row.line_blocked)},
           {"line_free", SplitJson(row.line_free)}};
 }
@@ -84,6 +92,7 @@ json EpisodeJson(const engine::EpisodeRecord& e, const std::string& agent) {
           {"mean_alpha", F(e.mean_alpha)},
           {"mean_rtv", F(e.mean_rtv)},
           {"line_blocked", e.line_blocked},
+          {"unseen_collision", e.unseen_collision},
           {"max_deviation_m", F(e.max_deviation_m)}};
 }
 

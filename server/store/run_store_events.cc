@@ -493,13 +493,34 @@ Status StoreEvalRow(Db* tx, int64_t run_id, size_t index, const TopLevel& data,
       .status();
 }
 
-enum class EventKind { kPlain, kEpisode, kEvalEpisode, kTrajectory, kEvalRow };
+// A training's "heldout" check: its flat rates (success_nN, collision_nN, timeout_nN) become
+// metrics "heldout_<key>" at step = the episode after which it ran, beside the training curves.
+// Replaced, not added: a resumed job repeats the checks after its checkpoint.
+Status StoreHeldout(Db* tx, int64_t run_id, size_t index, const TopLevel& data) {
+  EventFields f(data, index);
+  DbValue episode = f.Integer("episode", true);
+  ENGINE_RETURN_IF_ERROR(f.status());
+  std::vector<DbValue> point = {run_id, std::string(), AsInt(episode), 0.0};
+  for (size_t i = 0; i < data.size(); ++i) {
+    const TopLevel::Member& m = data[i];
+    const bool rate = m.key.rfind("success_n", 0) == 0 || m.key.rfind("collision_n", 0) == 0 ||
+                      m.key.rfind("timeout_n", 0) == 0;
+    if (!rate || !EventFields::IsNumber(m)) continue;
+    point[1] = "heldout_" + m.key;
+    point[3] = m.number;
+    ENGINE_RETURN_IF_ERROR(tx->Run(kReplaceMetric, point).status());
+  }
+  return Status::Ok();
+}
+
+enum class EventKind { kPlain, kEpisode, kEvalEpisode, kTrajectory, kEvalRow, kHeldout };
 
 EventKind KindOf(const std::string& type) {
   if (type == "episode") return EventKind::kEpisode;
   if (type == "eval_episode") return EventKind::kEvalEpisode;
   if (type == "trajectory") return EventKind::kTrajectory;
   if (type == "eval_row") return EventKind::kEvalRow;
+  if (type == "heldout") return EventKind::kHeldout;
   return EventKind::kPlain;
 }
 
@@ -550,6 +571,8 @@ Status RunStore::AppendEvents(int64_t run_id, const std::vector<StoredEvent>& ev
         ENGINE_RETURN_IF_ERROR(StoreEvalEpisode(tx, run_id, i, data, e.data_json, &batch));
       } else if (kind == EventKind::kTrajectory) {
         ENGINE_RETURN_IF_ERROR(StoreTrajectory(tx, run_id, i, data, e.data_json, &batch));
+      } else if (kind == EventKind::kHeldout) {
+        ENGINE_RETURN_IF_ERROR(StoreHeldout(tx, run_id, i, data));
       } else {
         ENGINE_RETURN_IF_ERROR(StoreEvalRow(tx, run_id, i, data, e.data_json));
       }

@@ -104,16 +104,27 @@ TEST(Cli, EvalPrintsTheTableRows) {
       RunArtiqn("eval --iqn " + TrainedModel() + " --n-obs 2,6 --episodes 3 --json --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json report = json::parse(r.out);
-  ASSERT_EQ(report["rows"].size(), 6u * 2u);  // 5 fixed alphas + ART, x 2 n_obs
+  // 5 fixed alphas, ART, Oracle and Reactive, x 2 n_obs.
+  ASSERT_EQ(report["rows"].size(), 8u * 2u);
   const json& row = report["rows"][0];
   EXPECT_EQ(row["agent"], "IQN(0.1)");
   EXPECT_EQ(row["n_obs"], 2);
   EXPECT_EQ(row["episodes"], 3);
-  for (const char* key :
-       {"return_mean", "return_sd", "success_rate", "collision_rate", "timeout_rate", "success_ci",
-        "collision_ci", "nav_time_s", "nav_time_sd"})
+  for (const char* key : {"return_mean", "return_sd", "success_rate", "collision_rate",
+                          "timeout_rate", "success_ci", "collision_ci", "nav_time_s", "nav_time_sd",
+                          "successes", "detours", "detour_share", "line_blocked", "line_free"})
     EXPECT_TRUE(row.contains(key)) << key;
-  EXPECT_EQ(report["rows"].back()["agent"], "ART-IQN");
+  EXPECT_EQ(report["rows"][11]["agent"], "ART-IQN");
+  EXPECT_EQ(report["rows"][12]["agent"], "Oracle");
+  EXPECT_EQ(report["rows"].back()["agent"], "Reactive");
+  // Oracle and Reactive need no model: the preset's world alone.
+  const Result scripted =
+      RunArtiqn("eval --preset reference --n-obs 6 --episodes 5 --json --quiet");
+  ASSERT_EQ(scripted.exit_code, 0) << scripted.err;
+  const json only = json::parse(scripted.out);
+  ASSERT_EQ(only["rows"].size(), 2u);
+  EXPECT_EQ(only["rows"][0]["agent"], "Oracle");
+  EXPECT_EQ(RunArtiqn("eval --n-obs 6 --episodes 5 --json --quiet").exit_code, 2);
 }
 
 TEST(Cli, EvalTraceHasOneLinePerStep) {

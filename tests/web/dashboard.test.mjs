@@ -183,7 +183,8 @@ step('a training launched from the form shows its curves growing live', async ()
   await page.selectOption('select[name=preset]', 'paper');
   await page.fill('input[name=frames]', '1000');
   await page.fill('input[name=seed]', '7');
-  await page.fill('textarea[name=advanced]', '{"threads": 1}');
+  // A held-out check every 400 frames (2 environments per n_obs), so the short run shows some.
+  await page.fill('textarea[name=advanced]', '{"threads": 1, "heldout_every_frames": 400, "heldout_episodes": 2}');
   await page.click('[data-testid=submit]');
   await page.waitForURL(/#\/runs\/\d+$/);
   state.trainRun = Number(page.url().match(/#\/runs\/(\d+)$/)[1]);
@@ -199,6 +200,7 @@ step('a training launched from the form shows its curves growing live', async ()
   assert.ok((await points('rates')) >= 1, 'rates plot has points');
   assert.ok((await points('loss')) >= 1, 'loss plot has points');
   assert.ok((await points('explore')) >= 1, 'epsilon/alpha plot has points');
+  await waitUntil('a held-out check on its plot', async () => (await points('heldout')) >= 1, 90000, 200);
   const episodesShown = Number((await page.textContent('[data-testid=fig-episodes]')).replace(/,/g, ''));
   assert.ok(episodesShown >= 2, `episodes figure ${episodesShown}`);
   assert.match(await page.textContent('[data-testid=fig-fps]'), /^\d+(\.\d)?$/);
@@ -216,6 +218,10 @@ step('a training launched from the form shows its curves growing live', async ()
   await page.locator('[data-testid=run-status] [data-status=succeeded]').waitFor();
   const stored = await waitUntil('the stored curve', async () => points('return'), 15000);
   assert.ok(stored >= grown, `stored curve ${stored} points, live had ${grown}`);
+  // The checks after 400 and 800 frames and the one at the end, from the stored metrics.
+  const { body: held } = await api(`/runs/${state.trainRun}/metrics?keys=heldout_success_n6,heldout_collision_n12`);
+  assert.ok(held.series.heldout_success_n6.steps.length >= 2, JSON.stringify(held));
+  assert.equal(await points('heldout'), held.series.heldout_success_n6.steps.length);
   await shot('train-done');
   assertNoConsoleErrors();
 });
@@ -234,16 +240,27 @@ async function launchEvalFromForm(seed, name, { quantiles = false } = {}) {
   await page.waitForURL(/#\/runs\/\d+$/);
   const run = Number(page.url().match(/#\/runs\/(\d+)$/)[1]);
   await page.locator('[data-testid=run-status] [data-status=succeeded]').waitFor({ timeout: 90000 });
-  // 6 agents (IQN at 5 alphas and ART-IQN) x 2 n_obs.
-  await waitUntil('Table II on the eval page', async () => (await page.locator('[data-testid=table2] tbody tr').count()) === 6, 20000);
+  // 8 agents (IQN at 5 alphas, ART-IQN, Oracle and Reactive) x 2 n_obs.
+  await waitUntil('Table II on the eval page', async () => (await page.locator('[data-testid=table2] tbody tr').count()) === 8, 20000);
   // The run was opened while queued: its episodes were drawn as they finished, the last one stays.
   await waitUntil('the latest episode drawn', async () =>
     /n_obs \d+ · episode \d+ · \d+ steps/.test(await page.locator('[data-testid=live-episode]').textContent()), 10000);
   assert.ok(Number(await page.locator('[data-testid=live-episode-box] [data-testid=arena]').getAttribute('data-trail')) > 1,
     'the live arena has a trail');
-  // With the distributions traced, the live episode shows its return distribution too.
+  // With the distributions traced, the live episode shows its return distribution too, unless
+  // it is one of the agents that do not learn (they have none).
+  const liveAgent = (await page.locator('[data-testid=live-episode]').textContent()).split(' · ')[0];
+  const learnt = !['Oracle', 'Reactive'].includes(liveAgent);
   const dist = page.locator('[data-testid=live-episode-box] [data-plot=dist]');
-  assert.equal(await dist.evaluate((el) => el.classList.contains('hidden')), !quantiles, 'distribution shown iff traced');
+  assert.equal(await dist.evaluate((el) => el.classList.contains('hidden')), !(quantiles && learnt),
+    `distribution shown iff traced and learnt (${liveAgent})`);
+  if (quantiles && !learnt) {
+    // A learnt agent's episode of the same run shows it in its replay.
+    const { body: eps } = await api(`/runs/${run}/episodes?limit=100`);
+    const iqn = eps.episodes.find((e) => e.agent === 'ART-IQN');
+    await goto(`#/runs/${run}/replay?episode=${iqn.idx}`);
+    await waitUntil('the replayed return distribution', async () => (await points('dist')) === 8, 10000);
+  }
   return run;
 }
 
@@ -262,8 +279,8 @@ step('two evaluations of the trained model compare in Table II, with a CSV', asy
   const groups = await table.locator('thead th.group').allTextContents();
   assert.deepEqual(groups, ['n_obs = 2', 'n_obs = 6']);
   const sub = await table.locator('thead tr').nth(1).locator('th').allTextContents();
-  assert.deepEqual(sub.slice(0, 5), ['Return', 'Success', 'Collision', 'Timeout', 'Nav. time (s)']);
-  assert.equal(await table.locator('tbody tr').count(), 12, '6 agents x 2 runs');
+  assert.deepEqual(sub.slice(0, 7), ['Return', 'Success', 'Collision', 'Timeout', 'Nav. time (s)', 'Detour', 'Success, line blocked']);
+  assert.equal(await table.locator('tbody tr').count(), 16, '8 agents x 2 runs');
   const labels = await table.locator('tbody td.agent').allTextContents();
   assert.ok(labels.includes(`run ${a} · ART-IQN`) && labels.includes(`run ${b} · IQN(0.1)`), labels.join(', '));
   // The marked cells are exactly the best of their column (highest return and success, lowest
@@ -271,10 +288,12 @@ step('two evaluations of the trained model compare in Table II, with a CSV', asy
   // values are all equal has no best.
   const { body: cmp } = await api(`/compare?runs=${a},${b}`);
   const expected = [];
-  const metrics = { return: ['return_mean', 1], success: ['success_rate', 1], collision: ['collision_rate', -1], timeout: ['timeout_rate', -1], nav: ['nav_time_s', -1] };
+  // The detour share is a diagnostic: never marked.
+  const metrics = { return: ['return_mean', 1], success: ['success_rate', 1], collision: ['collision_rate', -1], timeout: ['timeout_rate', -1], nav: ['nav_time_s', -1], blocked: ['line_blocked.success_rate', 1] };
+  const field = (x, key) => key.split('.').reduce((o, k) => (o == null ? o : o[k]), x);
   for (const n of [2, 6]) {
     for (const [col, [key, sign]] of Object.entries(metrics)) {
-      const cells = cmp.runs.flatMap((r) => r.eval.filter((x) => x.n_obs === n && Number.isFinite(x[key])).map((x) => ({ label: `run ${r.id} · ${x.agent}`, v: x[key] })));
+      const cells = cmp.runs.flatMap((r) => r.eval.filter((x) => x.n_obs === n && Number.isFinite(field(x, key))).map((x) => ({ label: `run ${r.id} · ${x.agent}`, v: field(x, key) })));
       if (cells.length < 2) continue;
       const top = Math.max(...cells.map((c) => sign * c.v));
       if (cells.every((c) => Math.abs(sign * c.v - top) < 1e-12)) continue;
@@ -285,12 +304,19 @@ step('two evaluations of the trained model compare in Table II, with a CSV', asy
   assert.deepEqual(marked.sort(), expected.sort(), 'best-in-column marks');
   // Each rate cell carries its confidence interval.
   assert.match(await table.locator('tbody tr').first().locator('td[data-col="2:success"]').textContent(), /\d+%\[\d+%, \d+%\]/);
+  // The Oracle knows the map: it solves every environment; its detour cell counts successes, and
+  // a blocked-line cell (where the suite has such maps) its maps with their interval.
+  const oracle = table.locator(`tbody tr[data-agent="Oracle"][data-run="${a}"]`);
+  assert.match(await oracle.locator('td[data-col="6:success"]').textContent(), /^100%/);
+  assert.match(await oracle.locator('td[data-col="6:detour"]').textContent(), /^(\d+%\d+\/4|–)$/);
+  assert.match(await oracle.locator('td[data-col="6:blocked"]').textContent(), /^(\d+%\d+\/\d+ \[\d+%, \d+%\]|–)$/);
   await page.locator('[data-plot=success-vs-nobs]').waitFor();
 
   const [download] = await Promise.all([page.waitForEvent('download'), page.click('[data-testid=csv]')]);
   const csv = fs.readFileSync(await download.path(), 'utf8').trim().split('\n');
   assert.match(csv[0], /^run_id,run_name,agent,n_obs,episodes,return_mean,return_sd,return_ci_lo,return_ci_hi,success_rate/);
-  assert.equal(csv.length, 1 + 24, 'a header and 2 runs x 6 agents x 2 n_obs rows');
+  assert.equal(csv.length, 1 + 32, 'a header and 2 runs x 8 agents x 2 n_obs rows');
+  assert.match(csv[0], /,detour_share,line_blocked_episodes,/);
   await shot('compare');
   assertNoConsoleErrors();
 });

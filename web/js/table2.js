@@ -1,6 +1,9 @@
 // The paper's Table II: agents x n_obs, with return, success, collision and timeout rates and
 // navigation time; 95% intervals (Wilson for rates, from the server; mean ± 1.96 SE for the
-// return); the best value of every column marked. Also its CSV and a success-vs-n_obs plot.
+// return); the best value of every column marked. Navigation diagnostics beside them: the share
+// of successes that detoured (left the straight start-goal line by more than 0.5 m) and the
+// success rate on maps whose straight line is blocked, with its count and interval. Also its CSV
+// and a success-vs-n_obs plot.
 import { h } from './dom.js';
 import { AGENTS } from './validate.js';
 import { makePlot } from './plots.js';
@@ -12,6 +15,10 @@ const COLUMNS = [
   { key: 'collision', label: 'Collision', better: 'min', value: (r) => r.collision_rate },
   { key: 'timeout', label: 'Timeout', better: 'min', value: (r) => r.timeout_rate },
   { key: 'nav', label: 'Nav. time (s)', better: 'min', value: (r) => r.nav_time_s },
+  { key: 'detour', label: 'Detour', better: null, value: (r) => r.detour_share,
+    title: 'share of successes whose path left the straight start-goal line by more than 0.5 m' },
+  { key: 'blocked', label: 'Success, line blocked', better: 'max', value: (r) => (r.line_blocked ? r.line_blocked.success_rate : null),
+    title: 'success rate on the maps whose straight start-goal corridor is blocked (count of such maps)' },
 ];
 
 export function returnCi(r) {
@@ -40,6 +47,7 @@ function layout(entries) {
   const best = new Map();
   for (const n of nObs) {
     for (const col of COLUMNS) {
+      if (!col.better) continue;  // a diagnostic, not a score
       const values = lines.map((l) => l.cells.get(n)).filter(Boolean).map(col.value).filter(Number.isFinite);
       if (values.length < 2) continue;  // one agent is not a comparison
       const top = col.better === 'max' ? Math.max(...values) : Math.min(...values);
@@ -57,6 +65,15 @@ function cell(col, r) {
     return [num(r.return_mean, 2), ci ? `[${num(ci[0], 2)}, ${num(ci[1], 2)}]` : null];
   }
   if (col.key === 'nav') return [num(r.nav_time_s, 2), null];
+  if (col.key === 'detour') {
+    if (!Number.isFinite(r.detour_share)) return ['–', null];
+    return [pct(r.detour_share, 0), `${r.detours}/${r.successes}`];
+  }
+  if (col.key === 'blocked') {
+    const b = r.line_blocked;
+    if (!b || !(b.episodes > 0)) return ['–', null];
+    return [pct(b.success_rate, 0), `${b.successes}/${b.episodes} [${pct(b.success_ci[0], 0)}, ${pct(b.success_ci[1], 0)}]`];
+  }
   const ci = r[`${col.key}_ci`];
   return [pct(col.value(r), 0), Array.isArray(ci) ? `[${pct(ci[0], 0)}, ${pct(ci[1], 0)}]` : null];
 }
@@ -66,7 +83,7 @@ export function renderTable2(entries) {
   if (!lines.length) return h('p', { class: 'muted' }, 'No evaluation rows yet.');
   const head1 = h('tr', {}, h('th', { class: 'agent', rowspan: 2 }, 'Agent'),
     nObs.map((n) => h('th', { class: 'group group-start', colspan: COLUMNS.length }, `n_obs = ${n}`)));
-  const head2 = h('tr', {}, nObs.flatMap((n) => COLUMNS.map((c, i) => h('th', { class: i === 0 ? 'group-start' : '' }, c.label))));
+  const head2 = h('tr', {}, nObs.flatMap((n) => COLUMNS.map((c, i) => h('th', { class: i === 0 ? 'group-start' : '', title: c.title || null }, c.label))));
   const body = lines.map((l) => h('tr', { 'data-agent': l.agent, 'data-run': l.run.id },
     h('td', { class: 'agent' }, l.label),
     nObs.flatMap((n) => COLUMNS.map((c, i) => {
@@ -89,15 +106,19 @@ function csvCell(v) {
 export function table2Csv(entries) {
   const header = ['run_id', 'run_name', 'agent', 'n_obs', 'episodes', 'return_mean', 'return_sd', 'return_ci_lo', 'return_ci_hi',
     'success_rate', 'success_ci_lo', 'success_ci_hi', 'collision_rate', 'collision_ci_lo', 'collision_ci_hi',
-    'timeout_rate', 'timeout_ci_lo', 'timeout_ci_hi', 'nav_time_s'];
+    'timeout_rate', 'timeout_ci_lo', 'timeout_ci_hi', 'nav_time_s', 'successes', 'detours', 'detour_share', 'unseen_collisions',
+    'line_blocked_episodes', 'line_blocked_successes', 'line_blocked_success_rate', 'line_blocked_collision_rate',
+    'line_free_episodes', 'line_free_successes', 'line_free_success_rate', 'line_free_collision_rate'];
   const out = [header.join(',')];
   for (const { run, rows } of entries) {
     for (const r of [...rows].sort((a, b) => agentOrder(a.agent) - agentOrder(b.agent) || a.n_obs - b.n_obs)) {
       const ci = returnCi(r) || [null, null];
       const pair = (k) => (Array.isArray(r[k]) ? r[k] : [null, null]);
+      const split = (b) => (b ? [b.episodes, b.successes, b.success_rate, b.collision_rate] : [null, null, null, null]);
       out.push([run.id, run.name, r.agent, r.n_obs, r.episodes, r.return_mean, r.return_sd, ci[0], ci[1],
         r.success_rate, ...pair('success_ci'), r.collision_rate, ...pair('collision_ci'),
-        r.timeout_rate, ...pair('timeout_ci'), r.nav_time_s].map(csvCell).join(','));
+        r.timeout_rate, ...pair('timeout_ci'), r.nav_time_s, r.successes, r.detours, r.detour_share, r.unseen_collisions,
+        ...split(r.line_blocked), ...split(r.line_free)].map(csvCell).join(','));
     }
   }
   return out.join('\n') + '\n';

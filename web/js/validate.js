@@ -15,7 +15,7 @@ export const LIMITS = {
   thresholds: 64,
 };
 
-export const AGENTS = ['DQN', 'IQN(0.1)', 'IQN(0.25)', 'IQN(0.5)', 'IQN(0.75)', 'IQN(1.0)', 'ART-IQN'];
+export const AGENTS = ['DQN', 'IQN(0.1)', 'IQN(0.25)', 'IQN(0.5)', 'IQN(0.75)', 'IQN(1.0)', 'ART-IQN', 'Oracle', 'Reactive'];
 export const METRICS = ['success_rate', 'collision_rate', 'timeout_rate', 'return_mean'];
 export const SCENARIOS = ['representative', 'ushape', 'training', 'room1', 'room2', 'room3'];
 

@@ -103,6 +103,7 @@ EvalRow Summarise(const std::string& agent, int n_obs,
   for (const EpisodeRecord* e : eps) {
     Count(*e, e->line_blocked ? &row.line_blocked : &row.line_free);
     if (e->outcome == Outcome::kGoal && e->max_deviation_m > kDetourMin_m) ++row.detours;
+    if (e->unseen_collision) ++row.unseen_collisions;
     sum += static_cast<double>(e->episode_return);
     sum_sq += static_cast<double>(e->episode_return) * static_cast<double>(e->episode_return);
     if (e->outcome == Outcome::kGoal) {
@@ -220,6 +221,11 @@ EpisodeRecord RunEpisodeWith(const EnvConfig& env_config, const ScenarioSpec& sc
     alpha_sum += static_cast<double>(d.alpha);
     rtv_sum += static_cast<double>(d.rtv);
     step = env.Step(d.action);
+    if (step.outcome == Outcome::kCollision) {
+      const float move_m =
+          ActionSpeed(d.action % kNumSpeeds, env_config.v_max_mps) * env_config.dt_s;
+      rec.unseen_collision = obs[3 + d.action / kNumSpeeds] > move_m + env_config.drone_radius_m;
+    }
     rec.max_deviation_m =
         std::fmax(rec.max_deviation_m, PointSegmentDistance(env.position(), line));
     rec.episode_return += step.reward;

@@ -99,6 +99,20 @@ TEST(Oracle, SolvesTheUShape) {
             Outcome::kGoal);
 }
 
+// Clipping a corner beside the ray is an unseen collision: Reactive flies straight up past a box
+// whose edge is 0.03 m beside its centre line, which the +y ray never shows.
+TEST(Diagnostics, ACornerBesideTheRayIsAnUnseenCollision) {
+  const EnvConfig c = Reference();
+  ScenarioSpec spec;
+  spec.kind = ScenarioKind::kMap;
+  spec.map_json = WorldToJson(MakeWorld({MakeRect(0.53f, -2, 1, 0.4f)}));
+  const AgentSpec reactive{"Reactive", AgentKind::kReactive, nullptr, PilotConfig{}};
+  const EpisodeRecord rec = RunAgentEpisode(c, spec, 1, 2, reactive, false);
+  EXPECT_EQ(rec.outcome, Outcome::kCollision);
+  EXPECT_TRUE(rec.unseen_collision);
+  EXPECT_LT(rec.steps, 15);  // at the box, 1 m up
+}
+
 TEST(Reactive, LocatesTheGoalOnceItHasMovedAlongBothAxes) {
   const EnvConfig c = Reference();
   ReactiveAgent agent(c);
@@ -151,7 +165,7 @@ TEST(Diagnostics, DetourShareAndLineSplitsAreRecountedFromTheEpisodes) {
   StatusOr<EvalResult> r = RunEvaluation(ec, agents);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   for (const EvalRow& row : r->rows) {
-    int successes = 0, detours = 0, blocked = 0, blocked_goals = 0;
+    int successes = 0, detours = 0, blocked = 0, blocked_goals = 0, unseen = 0;
     for (const EpisodeRecord& e : r->episodes) {
       if (agents[e.agent].name != row.agent || e.n_obs != row.n_obs) continue;
       const bool goal = e.outcome == Outcome::kGoal;
@@ -159,7 +173,10 @@ TEST(Diagnostics, DetourShareAndLineSplitsAreRecountedFromTheEpisodes) {
       detours += goal && e.max_deviation_m > kDetourMin_m ? 1 : 0;
       blocked += e.line_blocked ? 1 : 0;
       blocked_goals += e.line_blocked && goal ? 1 : 0;
+      unseen += e.unseen_collision ? 1 : 0;
+      EXPECT_TRUE(!e.unseen_collision || e.outcome == Outcome::kCollision);
     }
+    EXPECT_EQ(row.unseen_collisions, unseen);
     EXPECT_EQ(row.successes, successes);
     EXPECT_EQ(row.detours, detours);
     if (successes > 0) {

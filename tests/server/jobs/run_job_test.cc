@@ -177,11 +177,11 @@ TEST_F(RunJobTest, EvaluationOfTheTrainedModel) {
 
   const std::vector<json> events = Events(&rec_, 2);
   const std::vector<std::string> types = Types(events);
-  // No DQN model: IQN at five alphas and ART-IQN, 1 n_obs x 2 episodes each.
+  // No DQN model: IQN at five alphas, ART-IQN, Oracle and Reactive, 1 n_obs x 2 episodes each.
   EXPECT_EQ(types.front(), "started");
-  EXPECT_EQ(Count(types, "eval_episode"), 12);
-  EXPECT_EQ(Count(types, "trajectory"), 12);
-  EXPECT_EQ(Count(types, "eval_row"), 6);
+  EXPECT_EQ(Count(types, "eval_episode"), 16);
+  EXPECT_EQ(Count(types, "trajectory"), 16);
+  EXPECT_EQ(Count(types, "eval_row"), 8);
   EXPECT_EQ(types.back(), "done");
   EXPECT_EQ(events.back()["status"], "succeeded");
   // Each episode is followed at once by its trajectory (same agent and episode); rows last.
@@ -207,7 +207,10 @@ TEST_F(RunJobTest, EvaluationOfTheTrainedModel) {
     }
     if (e["type"] == "eval_row") {
       EXPECT_EQ(e["episodes"], 2);
-      EXPECT_TRUE(e.contains("success_rate"));
+      for (const char* key : {"success_rate", "detour_share", "line_blocked", "line_free"})
+        EXPECT_TRUE(e.contains(key)) << key;
+      EXPECT_EQ(e["line_blocked"]["episodes"].get<int>() + e["line_free"]["episodes"].get<int>(),
+                2);
     }
     if (e["type"] == "eval_episode") {
       EXPECT_TRUE(e.contains("outcome"));
@@ -232,12 +235,17 @@ TEST_F(RunJobTest, EvaluationTracesCanCarryTheReturnDistribution) {
     if (e["type"] != "trajectory") continue;
     ++trajectories;
     const json& step = e["steps"][0];
+    // The agents that do not learn have no return distribution to show.
+    if (e["agent"] == "Oracle" || e["agent"] == "Reactive") {
+      EXPECT_FALSE(step.contains("quantiles")) << step.dump();
+      continue;
+    }
     ASSERT_TRUE(step.contains("quantiles")) << step.dump();
     EXPECT_EQ(step["q"].size(), 12u);
     EXPECT_EQ(step["quantiles"].size(), 12u * step["taus"].size());
     EXPECT_FALSE(step["taus"].empty());
   }
-  EXPECT_EQ(trajectories, 6);  // IQN at five alphas and ART-IQN
+  EXPECT_EQ(trajectories, 8);  // IQN at five alphas, ART-IQN, Oracle and Reactive
 }
 
 TEST_F(RunJobTest, CancelStopsATrainingWithAFinalCheckpoint) {

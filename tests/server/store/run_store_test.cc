@@ -553,6 +553,36 @@ TEST_F(RunStoreTest, RepeatedEpisodesReplaceTheirRows) {
   EXPECT_EQ(Count("events"), 7);
 }
 
+TEST_F(RunStoreTest, HeldoutChecksBecomeMetricsAtTheirEpisode) {
+  const int64_t run = NewRun();
+  const auto check = [](int episode, double success6) {
+    return json{{"type", "heldout"},    {"episode", episode},    {"frames", 20000},
+                {"agent", "IQN(1.0)"},  {"rows", json::array()}, {"success_n6", success6},
+                {"collision_n6", 0.25}, {"timeout_n6", 0.1},     {"success_n12", nullptr}};
+  };
+  ASSERT_OK(store_->AppendEvents(
+      run, {Event(1, "episode", TrainEpisode(1, 1.0, 0.1)), Event(2, "heldout", check(1, 0.5)),
+            Event(3, "heldout", check(7, 0.6))}));
+  StatusOr<std::vector<MetricPoint>> s6 = store_->Metrics(run, "heldout_success_n6", 0, 100);
+  ASSERT_OK(s6.status());
+  ASSERT_EQ(s6->size(), 2u);
+  EXPECT_EQ(s6->at(0).step, 1);
+  EXPECT_DOUBLE_EQ(s6->at(1).value, 0.6);
+  EXPECT_EQ(store_->Metrics(run, "heldout_collision_n6", 0, 100)->size(), 2u);
+  // Neither the null rate nor the frames, agent or rows become metrics.
+  EXPECT_TRUE(store_->Metrics(run, "heldout_success_n12", 0, 100)->empty());
+  EXPECT_TRUE(store_->Metrics(run, "heldout_frames", 0, 100)->empty());
+  // A resumed job repeats a check: it replaces the point.
+  ASSERT_OK(store_->AppendEvents(run, {Event(4, "heldout", check(7, 0.7))}));
+  s6 = store_->Metrics(run, "heldout_success_n6", 0, 100);
+  ASSERT_EQ(s6->size(), 2u);
+  EXPECT_DOUBLE_EQ(s6->at(1).value, 0.7);
+  // An episode-less check is refused naming the field.
+  const Status bad = store_->AppendEvents(run, {Event(5, "heldout", json{{"success_n6", 1}})});
+  EXPECT_EQ(bad.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.field().find("episode"), std::string::npos) << bad.ToString();
+}
+
 TEST_F(RunStoreTest, TrainingTrajectoryIsKeyedByEpisode) {
   const int64_t run = NewRun();
   const json steps = json::array({json{{"x", 1.0}, {"y", 2.0}}, json{{"x", 1.5}, {"y", 2.5}}});

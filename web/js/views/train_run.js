@@ -3,7 +3,8 @@
 // History: GET /metrics?max_points= (decimated by the server: each bucket keeps its first, min and
 // max point, so a 100k-frame run costs the same to draw as a short one) plus the outcomes of
 // GET /episodes for the rates. Live: `episode` events on the run's WebSocket topic, drawn at most
-// once per animation frame.
+// once per animation frame. The held-out check (greedy policy on a fixed-start suite at n_obs 6
+// and 12, every 20k frames) comes as `heldout` events, stored as heldout_* metrics.
 import { h, rafThrottle, figure } from '../dom.js';
 import { api, allEpisodes } from '../api.js';
 import { subscribe, openedOrTimeout } from '../ws.js';
@@ -101,7 +102,14 @@ export async function mountTrainRun(container, run, header) {
       scales: { y: { range: [0, 1.05] } }, series: [
         { label: 'epsilon', stroke: '#444444', width: 2 },
         { label: 'alpha (per episode)', stroke: '#CC79A7', width: 0, points: { show: true, size: 4, fill: '#CC79A7' } }] }),
+    heldout: makePlot(grid, { ...common, title: 'Held-out check (fixed start, greedy)', testId: 'heldout',
+      scales: { y: { range: [0, 1] } }, series: [
+        { label: 'success n_obs 6', stroke: '#009E73', width: 2, points: { show: true, size: 6 } },
+        { label: 'success n_obs 12', stroke: '#0b6e4f', width: 2, dash: [6, 3], points: { show: true, size: 6 } },
+        { label: 'collision n_obs 6', stroke: '#C0392B', width: 1.5, points: { show: true, size: 5 } },
+        { label: 'collision n_obs 12', stroke: '#7f1d1d', width: 1.5, dash: [6, 3], points: { show: true, size: 5 } }] }),
   };
+  const HELDOUT_KEYS = ['heldout_success_n6', 'heldout_success_n12', 'heldout_collision_n6', 'heldout_collision_n12'];
   const data = {};
   const redraw = rafThrottle(() => {
     for (const k of Object.keys(plots)) {
@@ -135,6 +143,16 @@ export async function mountTrainRun(container, run, header) {
     if (Number.isFinite(stage) && stage > cur) stageMarks.push({ x: ep, stage, label: `stage ${stage}` });
   }
 
+  // One live held-out check: a point per series at the episode after which it ran.
+  function appendHeldout(e) {
+    if (!Number.isInteger(e.episode) || !data.heldout) return;
+    const cols = data.heldout;
+    if (cols[0].length && cols[0][cols[0].length - 1] >= e.episode) return;
+    cols[0].push(e.episode);
+    HELDOUT_KEYS.forEach((k, i) => cols[i + 1].push(e[k.slice('heldout_'.length)] ?? null));
+    redraw();
+  }
+
   // One live episode event.
   function append(e) {
     if (!Number.isInteger(e.episode) || e.episode <= lastEp) return;
@@ -161,15 +179,16 @@ export async function mountTrainRun(container, run, header) {
   if (!TERMINAL.has(run.status)) {
     sub = subscribe(`run:${id}`, {
       onMessage(m) {
-        if (m.type !== 'episode') return;
-        if (ready) append(m.data); else buffer.push(m.data);
+        if (m.type !== 'episode' && m.type !== 'heldout') return;
+        if (ready) (m.type === 'episode' ? append : appendHeldout)(m.data);
+        else buffer.push(m);
       },
     });
     await openedOrTimeout(sub);
   }
 
   const [metrics, episodes] = await Promise.all([
-    api.metrics(id, ['return', 'loss', 'epsilon', 'alpha'], MAX_POINTS).catch(() => ({ series: {} })),
+    api.metrics(id, ['return', 'loss', 'epsilon', 'alpha', ...HELDOUT_KEYS], MAX_POINTS).catch(() => ({ series: {} })),
     allEpisodes(id, last ? last.episode : null).catch(() => []),
   ]);
 
@@ -195,11 +214,12 @@ export async function mountTrainRun(container, run, header) {
   data.rates = thinTo(rateCols);
   data.loss = series(metrics, 'loss').map((c) => c.slice());
   data.explore = uPlot.join([series(metrics, 'epsilon'), series(metrics, 'alpha')]);
+  data.heldout = uPlot.join(HELDOUT_KEYS.map((k) => series(metrics, k)));
   for (const k of Object.keys(data)) data[k] = data[k].map((c) => Array.from(c));
   if (episodes.length) last = { ...episodes[episodes.length - 1], ...(last || {}) };
   if (last && Number.isFinite(last.eta_s)) etaAt = Date.now() + 1000 * last.eta_s;
   ready = true;
-  for (const e of buffer) append(e);
+  for (const m of buffer) (m.type === 'episode' ? append : appendHeldout)(m.data);
   showFigures();
   redraw();
 

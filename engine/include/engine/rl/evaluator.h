@@ -82,6 +82,9 @@ struct EpisodeRecord {
   float mean_rtv = 0.0f;
   bool line_blocked = false;     // StraightLineBlocked of the episode's world
   float max_deviation_m = 0.0f;  // farthest the path got from the straight start-goal segment
+  // A collision with something the laser along the move did not show: the last decision's ray
+  // in its direction read more than the move plus r_d (a corner or edge beside the ray).
+  bool unseen_collision = false;
   std::vector<TraceStep> trace;  // when EvalConfig::trace
   World world;                   // when EvalConfig::trace: the episode's world, for replays
 };
@@ -105,6 +108,7 @@ struct EvalRow {
   // the outcomes split by whether that straight line was blocked.
   int successes = 0;
   int detours = 0;
+  int unseen_collisions = 0;  // collisions with what the ray along the move did not show
   double detour_share = 0.0;  // detours / successes; NaN when none succeeded
   struct Split {
     int episodes = 0, successes = 0, collisions = 0, timeouts = 0;
