@@ -80,23 +80,29 @@ void PrintTable(const std::vector<engine::EvalRow>& rows) {
 
 // Per-episode outcomes, for paired comparisons across agents on the same environments:
 // agent -> n_obs -> arrays indexed by episode.
+// Per agent and n_obs, one array per key, indexed by environment.
+constexpr const char* kEpisodeKeys[] = {"outcome",      "return",          "nav_time_s",
+                                        "line_blocked", "max_deviation_m", "unseen_collision"};
+
 nlohmann::json EpisodesJson(const std::vector<engine::EpisodeRecord>& episodes,
                             const std::vector<engine::AgentSpec>& agents) {
   nlohmann::json out = nlohmann::json::object();
   for (const engine::EpisodeRecord& e : episodes) {
     nlohmann::json& cell = out[agents[e.agent].name][std::to_string(e.n_obs)];
     if (cell.is_null()) {
-      cell = {{"outcome", nlohmann::json::array()},
-              {"return", nlohmann::json::array()},
-              {"nav_time_s", nlohmann::json::array()}};
+      cell = nlohmann::json::object();
+      for (const char* key : kEpisodeKeys) cell[key] = nlohmann::json::array();
     }
     const auto at = static_cast<size_t>(e.episode);
-    for (const char* key : {"outcome", "return", "nav_time_s"}) {
+    for (const char* key : kEpisodeKeys) {
       while (cell[key].size() <= at) cell[key].push_back(nullptr);
     }
     cell["outcome"][at] = engine::OutcomeName(e.outcome);
     cell["return"][at] = Num(static_cast<double>(e.episode_return));
     cell["nav_time_s"][at] = Num(static_cast<double>(e.nav_time_s));
+    cell["line_blocked"][at] = e.line_blocked;
+    cell["max_deviation_m"][at] = Num(static_cast<double>(e.max_deviation_m));
+    cell["unseen_collision"][at] = e.unseen_collision;
   }
   return out;
 }
@@ -260,8 +266,9 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
                   "EWAF for ART-IQN: paper (Algorithm 1) or reference (windowed)")
       ->check(CLI::IsMember({"paper", "reference"}));
   cmd->add_option("--agents", o->agents, "keep only these agents, e.g. \"ART-IQN,IQN(1.0)\"");
-  cmd->add_flag("--with-episodes", o->with_episodes,
-                "put every episode's outcome, return and time in the JSON report");
+  cmd->add_flag(
+      "--with-episodes", o->with_episodes,
+      "put every episode's outcome, return, time and navigation diagnostics in the JSON report");
   cmd->add_flag("--json", o->json, "print the JSON report");
   cmd->add_flag("--quiet", o->quiet, "no progress line");
   cmd->callback([o, exit_code] { *exit_code = RunEval(*o); });
