@@ -268,7 +268,7 @@ step('two evaluations of the trained model compare in Table II, with a CSV', asy
   assert.ok(state.trainRun, 'needs the training run of the previous test');
   const page = state.page;
   const a = await launchEvalFromForm(11, 'web-eval-a');
-  await waitUntil('the episode list', async () => /^48 \/ 48 episodes/.test(await page.textContent('[data-testid=episode-count]')), 20000);
+  await waitUntil('the episode list', async () => /^64 \/ 64 episodes/.test(await page.textContent('[data-testid=episode-count]')), 20000);
   await shot('eval-run');
   const b = await launchEvalFromForm(12, 'web-eval-b', { quantiles: true });
   state.evalRuns = [a, b];
@@ -316,7 +316,7 @@ step('two evaluations of the trained model compare in Table II, with a CSV', asy
   const csv = fs.readFileSync(await download.path(), 'utf8').trim().split('\n');
   assert.match(csv[0], /^run_id,run_name,agent,n_obs,episodes,return_mean,return_sd,return_ci_lo,return_ci_hi,success_rate/);
   assert.equal(csv.length, 1 + 32, 'a header and 2 runs x 8 agents x 2 n_obs rows');
-  assert.match(csv[0], /,detour_share,line_blocked_episodes,/);
+  assert.match(csv[0], /,detour_share,unseen_collisions,line_blocked_episodes,/);
   await shot('compare');
   assertNoConsoleErrors();
 });

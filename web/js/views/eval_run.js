@@ -14,7 +14,8 @@ const PAGE = 100;
 export async function mountEvalRun(container, run, header) {
   const id = run.id;
   const cfg = run.config || {};
-  const agents = (cfg.iqn !== undefined ? 6 : 0) + (cfg.dqn !== undefined ? 1 : 0);
+  // IQN at five alphas and ART-IQN, DQN, and the two agents that do not learn (every evaluation).
+  const agents = (cfg.iqn !== undefined ? 6 : 0) + (cfg.dqn !== undefined ? 1 : 0) + 2;
   const expected = agents * (cfg.n_obs || []).length * (cfg.episodes || 0);
 
   const tableBox = h('div', { 'data-testid': 'table2-box' });
