@@ -235,13 +235,19 @@ TEST_F(ServerTest, TrainThenEvaluateThenReport) {
   const int64_t eval_run = ev.body["run_id"];
   Reply report = Call(*client_, "GET", "/api/v1/runs/" + std::to_string(eval_run) + "/report");
   ASSERT_EQ(report.status, 200);
-  EXPECT_EQ(report.body["eval"].size(), 6u);  // 5 fixed alphas + ART-IQN at one n_obs
+  // 5 fixed alphas, ART-IQN, Oracle and Reactive at one n_obs, each with its diagnostics.
+  ASSERT_EQ(report.body["eval"].size(), 8u);
+  for (const json& row : report.body["eval"]) {
+    EXPECT_TRUE(row.contains("detour_share")) << row.dump();
+    EXPECT_EQ(row["line_blocked"]["episodes"].get<int>() + row["line_free"]["episodes"].get<int>(),
+              3);
+  }
   ASSERT_EQ(report.body["thresholds"].size(), 2u);
   EXPECT_EQ(report.body["thresholds"][0]["pass"], true);
   EXPECT_EQ(report.body["thresholds"][1]["pass"], false);
   EXPECT_EQ(report.body["pass"], false);
   Reply eval_eps = Call(*client_, "GET", "/api/v1/runs/" + std::to_string(eval_run) + "/episodes");
-  ASSERT_EQ(eval_eps.body["episodes"].size(), 6u * 3u);  // 6 agents x 3 episodes
+  ASSERT_EQ(eval_eps.body["episodes"].size(), 8u * 3u);  // 8 agents x 3 episodes
   const int64_t first = eval_eps.body["episodes"][0]["idx"];
   Reply traj = Call(
       *client_, "GET",
