@@ -40,7 +40,9 @@ void ReactiveAgent::UpdateGoalEstimate(Vec2 p, float d_g) {
     return;
   }
   // |g - p|^2 = d^2 minus the same at p0 is linear in g: 2 (p - p0) . g = b.
-  const double px = p.x, py = p.y, qx = p0_.x, qy = p0_.y, d = d_g, d0 = d0_;
+  const auto wide = [](float v) { return static_cast<double>(v); };
+  const double px = wide(p.x), py = wide(p.y), qx = wide(p0_.x), qy = wide(p0_.y);
+  const double d = wide(d_g), d0 = wide(d0_);
   const double ax = 2.0 * (px - qx), ay = 2.0 * (py - qy);
   const double b = (px * px + py * py - d * d) - (qx * qx + qy * qy - d0 * d0);
   ata_[0] += ax * ax;
