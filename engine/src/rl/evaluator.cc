@@ -36,20 +36,20 @@ Pilot MakeAgentPilot(const AgentSpec& agent) {
 // scripted agents have alpha 1 and no RTV).
 class AgentRunner {
  public:
-  AgentRunner(const AgentSpec& spec, const EnvConfig& env) : kind_(spec.kind) {
-    if (kind_ == AgentKind::kOracle) {
+  AgentRunner(const AgentSpec& spec, const EnvConfig& env) : v_max_mps_(env.v_max_mps) {
+    if (spec.kind == AgentKind::kOracle) {
       oracle_.emplace(env);
-    } else if (kind_ == AgentKind::kReactive) {
+    } else if (spec.kind == AgentKind::kReactive) {
       reactive_.emplace(env);
     } else {
       owned_.emplace(MakeAgentPilot(spec));
       pilot_ = &*owned_;
     }
-    v_max_mps_ = env.v_max_mps;
   }
-  AgentRunner(Pilot* pilot, const EnvConfig& env) : kind_(AgentKind::kIqnFixed), pilot_(pilot) {
-    v_max_mps_ = env.v_max_mps;
-  }
+  AgentRunner(Pilot* pilot, const EnvConfig& env) : pilot_(pilot), v_max_mps_(env.v_max_mps) {}
+  // pilot_ may point into owned_: never copied or moved (built in place where it is kept).
+  AgentRunner(const AgentRunner&) = delete;
+  AgentRunner& operator=(const AgentRunner&) = delete;
 
   void Begin(const World& world) {
     if (oracle_) oracle_->Plan(world);
@@ -65,13 +65,12 @@ class AgentRunner {
   float alpha() const { return pilot_ != nullptr ? pilot_->alpha() : 1.0f; }
 
  private:
-  AgentKind kind_;
   Pilot* pilot_ = nullptr;
   std::optional<Pilot> owned_;
   std::optional<OracleAgent> oracle_;
   std::optional<ReactiveAgent> reactive_;
   Decision scripted_;
-  float v_max_mps_ = 1.0f;
+  float v_max_mps_;
 };
 
 void Count(const EpisodeRecord& e, EvalRow::Split* split) {

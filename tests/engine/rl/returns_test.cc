@@ -1,5 +1,6 @@
 #include "engine/rl/returns.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
