@@ -31,6 +31,7 @@ struct TrainOptions {
   std::string curve;       // CSV training curve, one row per episode
   std::string info;        // the model's header (config, seed, frames, wall time) as JSON
   std::string heldout;     // CSV of the held-out checks, one row per check and n_obs
+  std::string best_out;    // the network of the best held-out check so far, as a model file
   bool quiet = false;
 };
 
@@ -148,6 +149,16 @@ int RunTrain(const TrainOptions& o) {
   if (!o.heldout.empty() && !OpenAppendCsv(o.heldout, kHeldoutHeader, "--heldout", &heldout_file))
     return kExitBadInput;
 
+  // The best held-out check so far; a resumed run starts from the score its best model holds.
+  double best_heldout = -1.0;
+  if (!o.best_out.empty() && !o.resume.empty()) {
+    engine::StatusOr<std::vector<uint8_t>> bytes = engine::ReadFileBytes(o.best_out, 1 << 30);
+    if (bytes.ok()) {
+      engine::StatusOr<engine::ModelInfo> info = engine::ReadModelInfo(*bytes);
+      if (info.ok() && info->selection) best_heldout = info->selection->heldout_success;
+    }
+  }
+
   InstallStopSignals();
   ProgressLine progress(!o.quiet && StderrIsTerminal());
   engine::TrainCallbacks callbacks;
@@ -174,6 +185,20 @@ int RunTrain(const TrainOptions& o) {
       std::snprintf(part, sizeof(part), " n_obs %d success %.2f collision %.2f", r.n_obs,
                     r.success_rate, r.collision_rate);
       line += part;
+    }
+    const double score = engine::HeldoutScore(e);
+    // Ties go to the later network: it has trained longer for the same held-out quality.
+    if (!o.best_out.empty() && score >= best_heldout) {
+      engine::Model best = trainer->ExportModel();
+      best.info.selection = engine::ModelSelection{score, config.heldout_seed,
+                                                   config.heldout_episodes, config.frames};
+      const engine::Status saved = engine::SaveModel(&best, o.best_out);
+      if (saved.ok()) {
+        best_heldout = score;
+        line += " (best so far, saved to " + o.best_out + ")";
+      } else {
+        std::cerr << "\nartiqn train: --best-out: " << saved.ToString() << "\n";
+      }
     }
     // A line of its own, on a terminal or in a log: the check is the run's quality so far.
     if (!o.quiet) {
@@ -250,6 +275,8 @@ void AddTrainCommand(CLI::App* app, int* exit_code) {
   cmd->add_option("--curve", o->curve, "training curve as CSV (one row per episode) to FILE");
   cmd->add_option("--heldout", o->heldout,
                   "held-out checks as CSV (one row per check and n_obs) to FILE");
+  cmd->add_option("--best-out", o->best_out,
+                  "also keep the network of the best held-out check (mean success) as a model");
   cmd->add_option("--info", o->info,
                   "the model's header (config, seed, frames, wall time) as JSON");
   cmd->add_flag("--quiet", o->quiet, "no progress line");

@@ -99,6 +99,54 @@ TEST(Cli, TrainWritesAModelAndJsonLinesEvents) {
   EXPECT_TRUE(done);
 }
 
+// --best-out keeps the network of the best held-out check (the later one on ties), with the
+// check's score in its header; --out stays the run's last network.
+TEST(Cli, BestOutKeepsTheNetworkOfTheBestHeldoutCheck) {
+  const std::string config = Dir() + "/heldout.json";
+  std::ofstream(config) << R"({"preset": "reference", "net": {"hidden": 16, "n_cos": 8},
+    "n_taus": 4, "n_target_taus": 4, "k_policy": 8, "batch_size": 8, "replay_capacity": 1000,
+    "threads": 1, "heldout_every_frames": 300, "heldout_episodes": 4, "obs_history": 2})";
+  const std::string last = Dir() + "/last.model", best = Dir() + "/best.model";
+  const std::string events = Dir() + "/best-events.jsonl";
+  const Result r = RunArtiqn("train --config " + config + " --frames 1200 --seed 4 --quiet --out " +
+                             last + " --best-out " + best + " --events " + events);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(events);
+  std::string line;
+  double best_score = -1.0;
+  int64_t best_frames = -1;
+  int checks = 0;
+  while (std::getline(in, line)) {
+    const json e = json::parse(line);
+    if (e["type"] != "heldout") continue;
+    ++checks;
+    const double score =
+        (e["success_n6"].get<double>() + e["success_n12"].get<double>()) / 2.0;
+    if (score >= best_score) {
+      best_score = score;
+      best_frames = e["frames"].get<int64_t>();
+    }
+  }
+  ASSERT_GE(checks, 3);
+  engine::StatusOr<engine::Model> kept = engine::LoadModel(best);
+  ASSERT_TRUE(kept.ok()) << kept.status().ToString();
+  ASSERT_TRUE(kept->info.selection.has_value());
+  EXPECT_EQ(kept->info.frames, best_frames);
+  EXPECT_NEAR(kept->info.selection->heldout_success, best_score, 1e-9);
+  EXPECT_EQ(kept->info.selection->heldout_seed, 4242u);
+  EXPECT_EQ(kept->info.selection->final_frames, 1200);
+  EXPECT_EQ(kept->info.net.obs_dim, 2 * engine::kObsDim);
+  engine::StatusOr<engine::Model> final_model = engine::LoadModel(last);
+  ASSERT_TRUE(final_model.ok());
+  EXPECT_EQ(final_model->info.frames, 1200);
+  EXPECT_FALSE(final_model->info.selection.has_value());
+  // A memory model evaluates like any other.
+  const Result ev = RunArtiqn("eval --iqn " + best +
+                              " --agents 'IQN(1.0),ART-IQN' --n-obs 2 --episodes 3 --quiet --json");
+  ASSERT_EQ(ev.exit_code, 0) << ev.err;
+  EXPECT_EQ(json::parse(ev.out)["rows"].size(), 2u);
+}
+
 TEST(Cli, EvalPrintsTheTableRows) {
   const Result r =
       RunArtiqn("eval --iqn " + TrainedModel() + " --n-obs 2,6 --episodes 3 --json --quiet");

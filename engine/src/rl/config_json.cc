@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/rl/obs_history.h"
+
 namespace engine {
 namespace {
 
@@ -184,6 +186,7 @@ const std::vector<Field<TrainConfig>>& TrainFields() {
       Number("far_start_window", &TrainConfig::far_start_window, 1, 100000),
       Number("far_start_success", &TrainConfig::far_start_success, 0, 1),
       Number("far_start_step", &TrainConfig::far_start_step, 1e-3, 1),
+      Number("obs_history", &TrainConfig::obs_history, 1, kMaxObsHistory),
       Number("heldout_every_frames", &TrainConfig::heldout_every_frames, 0, 1e9),
       Number("heldout_episodes", &TrainConfig::heldout_episodes, 1, 1000),
       Number("heldout_seed", &TrainConfig::heldout_seed, 0, 9.007199254740992e15),

@@ -1,6 +1,7 @@
 #include "engine/rl/model.h"
 
 #include <cstring>
+#include <string>
 #include <ctime>
 
 #include <nlohmann/json.hpp>
@@ -43,6 +44,12 @@ json InfoToJson(const ModelInfo& info) {
   j["created_utc"] = info.created_utc;
   j["k_policy"] = info.k_policy;
   j["rtv_levels"] = info.rtv_levels;
+  if (info.selection) {
+    j["selection"] = {{"heldout_success", info.selection->heldout_success},
+                      {"heldout_seed", info.selection->heldout_seed},
+                      {"heldout_episodes", info.selection->heldout_episodes},
+                      {"final_frames", info.selection->final_frames}};
+  }
   if (info.tuned_ewaf) {
     j["tuned_ewaf"] = {{"eta", ShortestDecimal(info.tuned_ewaf->eta)},
                        {"b", ShortestDecimal(info.tuned_ewaf->b)},
@@ -75,6 +82,11 @@ StatusOr<ModelInfo> InfoFromJson(const std::string& text) {
     info.net.n_actions = net.at("n_actions").get<int>();
     if (Status s = info.net.Validate(); !s.ok())
       return Status::Corrupt("model header: net." + s.field() + " " + s.message());
+    // The input is the last L observations (obs_history.h).
+    if (info.net.obs_dim % kObsDim != 0 || info.net.obs_dim / kObsDim > kMaxObsHistory)
+      return Status::Corrupt("model header: net.obs_dim must be " + std::to_string(kObsDim) +
+                             " times a history length in [1, " + std::to_string(kMaxObsHistory) +
+                             "]");
     info.preset = j.value("preset", "");
     info.seed = j.value("seed", uint64_t{0});
     info.frames = j.value("frames", int64_t{0});
@@ -85,6 +97,13 @@ StatusOr<ModelInfo> InfoFromJson(const std::string& text) {
     info.k_policy = j.value("k_policy", 64);
     info.rtv_levels = j.value("rtv_levels", 16);
     if (j.contains("train_config")) info.train_config_json = j["train_config"].dump();
+    if (j.contains("selection")) {
+      const json& sel = j["selection"];
+      info.selection = ModelSelection{sel.at("heldout_success").get<double>(),
+                                      sel.at("heldout_seed").get<uint64_t>(),
+                                      sel.at("heldout_episodes").get<int>(),
+                                      sel.value("final_frames", int64_t{0})};
+    }
     if (j.contains("tuned_ewaf")) {
       const json& t = j["tuned_ewaf"];
       TunedEwaf tuned{t.at("eta").get<float>(), t.at("b").get<float>(), t.value("chosen_on", "")};

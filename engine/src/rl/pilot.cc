@@ -1,17 +1,25 @@
 #include "engine/rl/pilot.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 namespace engine {
 
+namespace {
+int HistoryLength(int obs_dim) {
+  assert(obs_dim % kObsDim == 0 && obs_dim / kObsDim >= 1 && obs_dim / kObsDim <= kMaxObsHistory);
+  return obs_dim / kObsDim;
+}
+}  // namespace
+
 Pilot::Pilot(const IqnNet* iqn, const PilotConfig& config)
-    : iqn_(iqn), config_(config), ewaf_(config.ewaf) {
+    : iqn_(iqn), config_(config), ewaf_(config.ewaf), history_(HistoryLength(iqn->spec().obs_dim)) {
   Allocate();
 }
 
 Pilot::Pilot(const DqnNet* dqn, const PilotConfig& config)
-    : dqn_(dqn), config_(config), ewaf_(config.ewaf) {
+    : dqn_(dqn), config_(config), ewaf_(config.ewaf), history_(HistoryLength(dqn->spec().obs_dim)) {
   Allocate();
 }
 
@@ -34,6 +42,7 @@ void Pilot::Allocate() {
 
 void Pilot::ResetEpisode() {
   ewaf_.Reset();
+  history_started_ = false;
   decision_.next_alpha = alpha();
 }
 
@@ -55,7 +64,17 @@ void Pilot::set_eta(float eta) {
 }
 
 const Decision& Pilot::Decide(const Observation& obs, Rng* rng) {
-  for (int d = 0; d < static_cast<int>(obs.size()); ++d) state_(0, d) = obs[d];
+  if (history_started_) {
+    history_.Push(obs);
+  } else {
+    history_.Reset(obs);
+    history_started_ = true;
+  }
+  return DecideOnInput(history_.data(), rng);
+}
+
+const Decision& Pilot::DecideOnInput(const float* input, Rng* rng) {
+  for (int d = 0; d < input_dim(); ++d) state_(0, d) = input[d];
   Decision& out = decision_;
   if (dqn_) {
     dqn_->Forward(state_, &dqn_ws_);

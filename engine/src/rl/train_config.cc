@@ -1,8 +1,10 @@
 #include "engine/rl/train_config.h"
 
 #include <cmath>
+#include <string>
 
 #include "engine/rl/evaluator.h"
+#include "engine/rl/obs_history.h"
 
 namespace engine {
 
@@ -47,6 +49,11 @@ Status TrainConfig::Validate() const {
     return Status::InvalidArgument("far_start_success", "must be in [0, 1]");
   if (!(far_start_step > 0.0f && far_start_step <= 1.0f))
     return Status::InvalidArgument("far_start_step", "must be in (0, 1]");
+  if (obs_history < 1 || obs_history > kMaxObsHistory)
+    return Status::InvalidArgument("obs_history",
+                                   "must be in [1, " + std::to_string(kMaxObsHistory) + "]");
+  if (net.obs_dim != kObsDim && net.obs_dim != kObsDim * obs_history)
+    return Status::InvalidArgument("net.obs_dim", "must be kObsDim * obs_history");
   if (heldout_every_frames < 0)
     return Status::InvalidArgument("heldout_every_frames", "must be >= 0 (0 = off)");
   if (heldout_episodes < 1 || heldout_episodes > 1000)
@@ -55,6 +62,11 @@ Status TrainConfig::Validate() const {
     return Status::InvalidArgument(
         "heldout_seed", "must not be Table II's suite seed 2022 (held out means unseen)");
   return Status::Ok();
+}
+
+TrainConfig WithInputDim(TrainConfig config) {
+  config.net.obs_dim = kObsDim * config.obs_history;
+  return config;
 }
 
 TrainConfig TrainPresetPaper() { return TrainConfig{}; }

@@ -1,5 +1,6 @@
 #include "engine/rl/trainer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -58,18 +59,20 @@ PilotConfig ActingPilotConfig(const TrainConfig& config) {
 }  // namespace
 
 Trainer::Trainer(const TrainConfig& config)
-    : config_(config),
+    : config_(WithInputDim(config)),
       rng_(DeriveSeed(config.seed, 1)),
       env_(config.env, DeriveSeed(config.seed, 2)),
-      replay_(config.replay_capacity, config.net.obs_dim),
+      replay_(config.replay_capacity, config_.net.obs_dim),
       curriculum_(config.curriculum_success, config.curriculum_window),
       start_curriculum_(config.far_start_window, config.far_start_success, config.far_start_step),
-      n_step_(config.n_step, config.gamma, config.net.obs_dim),
+      n_step_(config.n_step, config.gamma, config_.net.obs_dim),
+      history_(config.obs_history),
+      input_(static_cast<size_t>(config_.net.obs_dim)),
       next_checkpoint_frames_(config.checkpoint_every_frames),
       next_heldout_frames_(config.heldout_every_frames) {
   Rng init_rng(DeriveSeed(config.seed, 3));
-  learner_ = MakeLearner(config, &init_rng);
-  pilot_ = std::make_unique<Pilot>(learner_->MakePilot(ActingPilotConfig(config)));
+  learner_ = MakeLearner(config_, &init_rng);
+  pilot_ = std::make_unique<Pilot>(learner_->MakePilot(ActingPilotConfig(config_)));
 }
 
 StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& config) {
@@ -96,6 +99,7 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
   StatusOr<Observation> first = env_.Reset(spec);
   if (!first.ok()) return first.status();
   Observation obs = *first;
+  history_.Reset(obs);
   // alpha ~ U(0, 1]: 1 - U[0, 1) never draws 0, which would collapse every tau to 0.
   const float alpha = config_.cvar_training ? 1.0f - rng_.Uniform01f() : 1.0f;
   pilot_->set_fixed_alpha(alpha);
@@ -111,9 +115,12 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
       action = static_cast<int>(rng_.UniformInt(0, kNumActions - 1));
     } else {
       // On the learn threads too: a 32-row decision split 16 and 16 ran 1.4x faster than on one.
-      action = pilot_->Decide(obs, &rng_).action;
+      action = pilot_->DecideOnInput(history_.data(), &rng_).action;
     }
     step = env_.Step(action);
+    // The input this step acted on, then the next one.
+    std::copy(history_.data(), history_.data() + history_.dim(), input_.begin());
+    history_.Push(step.obs);
     const bool terminal = step.outcome == Outcome::kGoal || step.outcome == Outcome::kCollision ||
                           (step.outcome == Outcome::kTimeout && !config_.bootstrap_on_timeout);
     const float stored_reward =
@@ -121,7 +128,7 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
             ? ShapedReward(step.reward, config_.gamma, config_.shaping_per_m, obs[2], step.obs[2],
                            terminal)
             : step.reward;
-    n_step_.Add(obs.data(), action, stored_reward, step.obs.data(), terminal, step.done(),
+    n_step_.Add(input_.data(), action, stored_reward, history_.data(), terminal, step.done(),
                 &replay_);
     ++frames_;
     ++steps;
@@ -178,6 +185,13 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
     callbacks.on_episode(e);
   }
   return Status::Ok();
+}
+
+double HeldoutScore(const HeldoutEvent& e) {
+  if (e.rows.empty()) return 0.0;
+  double sum = 0.0;
+  for (const EvalRow& r : e.rows) sum += r.success_rate;
+  return sum / static_cast<double>(e.rows.size());
 }
 
 StatusOr<HeldoutEvent> Trainer::HeldoutCheck() const {

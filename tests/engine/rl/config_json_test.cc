@@ -69,6 +69,8 @@ TEST(TrainConfigJson, BadInputNamesTheField) {
       {R"({"far_start_success": 1.2})", "far_start_success"},
       {R"({"far_start_step": 0})", "far_start_step"},
       {R"({"far_start_window": 0})", "far_start_window"},
+      {R"({"obs_history": 0})", "obs_history"},
+      {R"({"obs_history": 9})", "obs_history"},
       {R"({"heldout_seed": 2022})", "heldout_seed"},
       {R"({"heldout_episodes": 0})", "heldout_episodes"},
       {R"({"heldout_every_frames": -1})", "heldout_every_frames"},

@@ -45,6 +45,40 @@ TEST(ModelFile, RoundTripKeepsHeaderAndWeights) {
   EXPECT_EQ(Flatten(&m), Flatten(&back.value()));
 }
 
+// A memory model (obs_history 3) and the best-check selection survive the file; an input width
+// that is not a whole number of observations is refused.
+TEST(ModelFile, KeepsHistoryWidthAndSelectionAndRefusesPartialObservations) {
+  NetSpec spec;
+  spec.hidden = 16;
+  spec.n_cos = 8;
+  spec.obs_dim = 3 * kObsDim;
+  Model m;
+  m.info.net = spec;
+  m.info.selection = ModelSelection{0.62, 4242, 50, 200000};
+  m.iqn = IqnNet(spec);
+  Rng rng(9);
+  m.iqn.Init(&rng);
+  StatusOr<Model> back = ParseModel(SerializeModel(&m));
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->info.net.obs_dim, 21);
+  ASSERT_TRUE(back->info.selection.has_value());
+  EXPECT_EQ(back->info.selection->heldout_success, 0.62);
+  EXPECT_EQ(back->info.selection->heldout_seed, 4242u);
+  EXPECT_EQ(back->info.selection->heldout_episodes, 50);
+  EXPECT_EQ(back->info.selection->final_frames, 200000);
+  EXPECT_EQ(Flatten(&m), Flatten(&back.value()));
+
+  spec.obs_dim = 10;
+  Model odd;
+  odd.info.net = spec;
+  odd.iqn = IqnNet(spec);
+  odd.iqn.Init(&rng);
+  StatusOr<Model> refused = ParseModel(SerializeModel(&odd));
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kCorrupt);
+  EXPECT_NE(refused.status().message().find("net.obs_dim"), std::string::npos);
+}
+
 TEST(ModelFile, SaveAndLoadThroughAFile) {
   Model m = TinyIqnModel(4);
   const std::string path = testing::TempDir() + "/model_test.model";

@@ -1,6 +1,8 @@
 #include "engine/rl/pilot.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -119,6 +121,49 @@ TEST(Pilot, FlagsNonFiniteDecisions) {
   Pilot pilot(&net, pc);
   Rng rng(0);
   EXPECT_FALSE(pilot.Decide(kObs, &rng).finite);
+}
+
+// A network whose input is three observations long: Decide() stacks the last three, newest
+// first, with the episode's first observation in every slot at its start.
+TEST(Pilot, HistoryNetworkSeesTheLastObservationsNewestFirst) {
+  NetSpec spec;
+  spec.hidden = 16;
+  spec.n_cos = 8;
+  spec.obs_dim = 3 * kObsDim;
+  IqnNet net(spec);
+  Rng init(5);
+  net.Init(&init);
+  PilotConfig pc;
+  pc.k_policy = 8;
+  Pilot pilot(&net, pc);
+  Pilot by_hand(&net, pc);
+  ASSERT_EQ(pilot.input_dim(), 3 * kObsDim);
+  std::vector<Observation> seq(4, kObs);
+  for (int t = 0; t < 4; ++t) seq[t][0] += 0.1f * static_cast<float>(t + 1);
+  auto stacked = [&](int t) {  // [o_t, o_t-1, o_t-2], clamped at the first step
+    std::vector<float> in;
+    for (int back = 0; back < 3; ++back) {
+      const Observation& o = seq[std::max(0, t - back)];
+      in.insert(in.end(), o.begin(), o.end());
+    }
+    return in;
+  };
+  for (int episode = 0; episode < 2; ++episode) {
+    pilot.ResetEpisode();
+    for (int t = 0; t < 4; ++t) {
+      Rng a(30 + t), b(30 + t);
+      const Decision d = pilot.Decide(seq[t], &a);
+      const std::vector<float> in = stacked(t);
+      const Decision e = by_hand.DecideOnInput(in.data(), &b);
+      EXPECT_EQ(d.q, e.q) << "episode " << episode << " step " << t;
+    }
+  }
+  // The history matters: the same last observation after a different past decides differently.
+  pilot.ResetEpisode();
+  Rng a(7), b(7);
+  const Decision fresh = pilot.Decide(seq[3], &a);
+  const std::vector<float> in = stacked(3);
+  EXPECT_NE(fresh.q, by_hand.DecideOnInput(in.data(), &b).q);
 }
 
 }  // namespace

@@ -99,8 +99,8 @@ TEST(Trainer, ResumeContinuesBitForBit) {
   }
 }
 
-// Every lever on at once (shaping, 3-step returns, far starts, timeouts bootstrapped): still a
-// pure function of the seed, and a resume continues it bit for bit.
+// Every lever on at once (shaping, 3-step returns, far starts, timeouts bootstrapped, a memory of
+// three observations): still a pure function of the seed, and a resume continues it bit for bit.
 TEST(Trainer, LeversKeepTrainingsDeterministicAndResumable) {
   TrainConfig c = TinyTrainConfig(12);
   c.env = PresetReference();
@@ -111,6 +111,7 @@ TEST(Trainer, LeversKeepTrainingsDeterministicAndResumable) {
   c.far_start_window = 2;
   c.far_start_success = 0.0f;  // moves out every two episodes
   c.bootstrap_on_timeout = true;
+  c.obs_history = 3;
   auto a = std::move(Trainer::Create(c).value());
   RunLog la = RunToEnd(a.get());
   auto b = std::move(Trainer::Create(c).value());
@@ -128,6 +129,11 @@ TEST(Trainer, LeversKeepTrainingsDeterministicAndResumable) {
   EXPECT_EQ(Weights(*a), Weights(**resumed));
   ASSERT_FALSE(rest.events.empty());
   EXPECT_EQ(rest.events.back().start_level, la.events.back().start_level);
+
+  // The memory widens the network's input to three observations.
+  const Model exported = a->ExportModel();
+  EXPECT_EQ(exported.info.net.obs_dim, 3 * kObsDim);
+  EXPECT_EQ(exported.iqn.spec().obs_dim, 3 * kObsDim);
 
   // Each lever changes the training (so none is silently ignored).
   for (int lever = 0; lever < 3; ++lever) {

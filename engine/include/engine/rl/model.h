@@ -13,6 +13,7 @@
 
 #include "engine/nn/dqn_net.h"
 #include "engine/nn/iqn_net.h"
+#include "engine/rl/obs_history.h"
 #include "engine/rl/pilot.h"
 #include "engine/rl/train_config.h"
 #include "engine/status.h"
@@ -30,6 +31,16 @@ struct TunedEwaf {
   std::string chosen_on;  // the suites, episodes and scores it was chosen and checked on
 };
 
+// How a model was picked from its run when it is not the run's last network: the held-out check
+// (TrainConfig::heldout_*) with the best mean success over its n_obs (`artiqn train --best-out`).
+// Table II's suite plays no part in the choice.
+struct ModelSelection {
+  double heldout_success = 0.0;  // mean over HeldoutNObs() of the check it won
+  uint64_t heldout_seed = 0;
+  int heldout_episodes = 0;
+  int64_t final_frames = 0;  // the run's frame budget (info.frames says where it was taken)
+};
+
 struct ModelInfo {
   Algo algo = Algo::kIqn;
   NetSpec net;
@@ -45,6 +56,7 @@ struct ModelInfo {
   int k_policy = 64;
   int rtv_levels = 16;
   std::optional<TunedEwaf> tuned_ewaf;  // absent: the EWAF variant's published eta and b
+  std::optional<ModelSelection> selection;  // absent: the run's last network
 };
 
 struct Model {

@@ -5,6 +5,8 @@
 //   DQN: argmax of Q.
 // A Pilot reads a network it does not own (the net must outlive it) and owns its buffers, so
 // Decide() does not allocate. Not thread-safe: one Pilot per thread.
+// A network whose input is obs_dim = L * kObsDim sees the last L observations (obs_history.h):
+// Decide() keeps them, so call it once per step and ResetEpisode() at every start.
 #pragma once
 
 #include <array>
@@ -15,6 +17,7 @@
 #include "engine/env/nav_env.h"
 #include "engine/nn/dqn_net.h"
 #include "engine/nn/iqn_net.h"
+#include "engine/rl/obs_history.h"
 #include "engine/rl/risk.h"
 #include "engine/rng.h"
 
@@ -51,6 +54,10 @@ class Pilot {
   // Start of an episode or a flight: ART returns to its risk-neutral start.
   void ResetEpisode();
   const Decision& Decide(const Observation& obs, Rng* rng);
+  // Decides on a network input built by the caller (input_dim() floats), leaving the pilot's own
+  // history alone: the trainer keeps its history itself, since it acts at random at times.
+  const Decision& DecideOnInput(const float* input, Rng* rng);
+  int input_dim() const { return static_cast<int>(state_.cols()); }
 
   bool is_iqn() const { return iqn_ != nullptr; }
   float alpha() const;                // the alpha of the next decision
@@ -66,6 +73,8 @@ class Pilot {
   PilotConfig config_;
   EwafAdapter ewaf_;
   std::vector<float> rtv_taus_;
+  ObservationHistory history_;
+  bool history_started_ = false;  // false until the episode's first Decide()
   Matrix state_, taus_;
   IqnWorkspace iqn_ws_;
   DqnWorkspace dqn_ws_;

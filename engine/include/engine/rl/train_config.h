@@ -80,6 +80,9 @@ struct TrainConfig {
   int far_start_window = 100;
   float far_start_success = 0.7f;
   float far_start_step = 0.1f;
+  // Memory: the network sees the last obs_history observations (obs_history.h), so
+  // net.obs_dim = kObsDim * obs_history (the trainer sets it). 1 = the paper's input.
+  int obs_history = 1;
 
   // Held-out check: every heldout_every_frames (at the next episode end), the greedy policy
   // (IQN at alpha 1, or the DQN) flies heldout_episodes fixed-start environments at n_obs 6 and
@@ -91,6 +94,9 @@ struct TrainConfig {
 
   Status Validate() const;
 };
+
+// config with net.obs_dim set from obs_history (what the trainer trains).
+TrainConfig WithInputDim(TrainConfig config);
 
 TrainConfig TrainPresetPaper();
 TrainConfig TrainPresetReference();

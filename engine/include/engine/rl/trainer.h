@@ -20,6 +20,7 @@
 #include "engine/rl/evaluator.h"
 #include "engine/rl/learner.h"
 #include "engine/rl/model.h"
+#include "engine/rl/obs_history.h"
 #include "engine/rl/pilot.h"
 #include "engine/rl/replay.h"
 #include "engine/rl/returns.h"
@@ -59,6 +60,9 @@ inline const std::vector<int>& HeldoutNObs() {
   static const std::vector<int> kNObs = {6, 12};
   return kNObs;
 }
+
+// The score model selection ranks held-out checks by: the mean success over their rows.
+double HeldoutScore(const HeldoutEvent& e);
 
 struct TrainCallbacks {
   std::function<void(const TrainEvent&)> on_episode;
@@ -107,6 +111,8 @@ class Trainer {
   Curriculum curriculum_;
   StartCurriculum start_curriculum_;  // used only with config.far_start
   NStepAccumulator n_step_;
+  ObservationHistory history_;  // the network input of the current step
+  std::vector<float> input_;    // the previous step's input, for its transition
   static constexpr size_t kOutcomeWindow = 100;
   std::deque<uint8_t> recent_outcomes_;  // Outcome codes of the last kOutcomeWindow episodes
   int64_t frames_ = 0;
