@@ -181,7 +181,7 @@ step('a training launched from the form shows its curves growing live', async ()
   await goto('#/launch?kind=train');
   await page.fill('input[name=name]', 'web-train');
   await page.selectOption('select[name=preset]', 'paper');
-  await page.fill('input[name=frames]', '1000');
+  await page.fill('input[name=frames]', '1500');
   await page.fill('input[name=seed]', '7');
   // A held-out check every 400 frames (2 environments per n_obs), so the short run shows some.
   await page.fill('textarea[name=advanced]', '{"threads": 1, "heldout_every_frames": 400, "heldout_episodes": 2}');
@@ -191,12 +191,35 @@ step('a training launched from the form shows its curves growing live', async ()
   assert.equal(await page.textContent('[data-testid=run-name]'), 'web-train');
 
   // The return plot gains points from WebSocket events, without a reload.
-  const first = await waitUntil('a first episode on the return plot', async () => (await points('return')) >= 1 && (await points('return')), 90000);
+  const first = await waitUntil('two episodes on the return plot', async () => (await points('return')) >= 2 && (await points('return')), 90000, 200);
+  // The user zooms into the first episodes and hides the raw return: live episodes keep both.
+  const view = async (id) => page.locator(`[data-plot="${id}"]`).evaluate((el) => ({ view: el.dataset.view, min: Number(el.dataset.xMin), max: Number(el.dataset.xMax) }));
+  const over = await page.locator('[data-plot="return"] .u-over').boundingBox();
+  await page.mouse.move(over.x + 2, over.y + over.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(over.x + over.width * 0.5, over.y + over.height / 2 + 5, { steps: 5 });
+  await page.mouse.up();
+  const zoomed = await view('return');
+  assert.equal(zoomed.view, 'user', 'a drag is the user\'s zoom');
+  await page.locator('[data-plot="return"] .u-legend .u-series').nth(1).click();  // "raw"
   const grown = await waitUntil('more episodes on the return plot', async () => {
     const n = await points('return');
     return n > first ? n : 0;
   }, 90000, 200);
   assert.ok(grown > first);
+  assert.deepEqual(await view('return'), zoomed, 'live episodes must not reset the zoom');
+  assert.ok(await page.locator('[data-plot="return"] .u-legend .u-series').nth(1).evaluate((el) => el.classList.contains('u-off')), 'the hidden series stays hidden');
+  // Follow latest: the window keeps its width and slides to the newest episode.
+  await page.check('[data-testid=follow-latest]');
+  const before = await points('return');
+  await waitUntil('an episode past the zoomed window', async () => (await points('return')) > before, 90000, 200);
+  const slid = await view('return');
+  assert.ok(Math.abs((slid.max - slid.min) - (zoomed.max - zoomed.min)) < 1e-6 * Math.max(1, zoomed.max), `width kept: ${JSON.stringify([zoomed, slid])}`);
+  assert.ok(slid.max > zoomed.max, 'the window follows the newest episode');
+  await page.uncheck('[data-testid=follow-latest]');
+  await page.click('[data-testid=full-range]');
+  assert.equal((await view('return')).view, 'full');
+  await page.locator('[data-plot="return"] .u-legend .u-series').nth(1).click();  // "raw" back on
   assert.ok((await points('rates')) >= 1, 'rates plot has points');
   assert.ok((await points('loss')) >= 1, 'loss plot has points');
   assert.ok((await points('explore')) >= 1, 'epsilon/alpha plot has points');
@@ -242,6 +265,8 @@ async function launchEvalFromForm(seed, name, { quantiles = false } = {}) {
   await page.locator('[data-testid=run-status] [data-status=succeeded]').waitFor({ timeout: 90000 });
   // 8 agents (IQN at 5 alphas, ART-IQN, Oracle and Reactive) x 2 n_obs.
   await waitUntil('Table II on the eval page', async () => (await page.locator('[data-testid=table2] tbody tr').count()) === 8, 20000);
+  // Every live row redrew the success plot: it is still one card.
+  assert.equal(await page.locator('[data-plot=success-vs-nobs]').count(), 1, 'one success-vs-n_obs card');
   // The run was opened while queued: its episodes were drawn as they finished, the last one stays.
   await waitUntil('the latest episode drawn', async () =>
     /n_obs \d+ · episode \d+ · \d+ steps/.test(await page.locator('[data-testid=live-episode]').textContent()), 10000);

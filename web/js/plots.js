@@ -26,21 +26,67 @@ const INTEGER_INCRS = [1, 2, 5, 10, 20, 25, 50, 100, 200, 250, 500, 1000, 2000, 
 
 export const AXIS = { stroke: '#3c4756', grid: { stroke: '#e6eaf0', width: 1 }, ticks: { stroke: '#c9d1db', width: 1 }, values: tickValues };
 
+// The user's own view of a plot: drag a range (or a box, for y too) to zoom, Shift-drag to pan,
+// Ctrl-wheel (or a pinch) to zoom x at the cursor, double-click to go back to the full range.
+// Once the user has a view, live data never resets it; with follow() true its x window keeps
+// its width and slides to the newest point. Toggled series stay toggled (uPlot keeps `show`).
+function viewControls(state, follow) {
+  const pan = { on: false, x0: 0, min: 0, max: 0 };
+  return {
+    drag: { x: true, y: true, uni: 40 },
+    bind: {
+      // Shift-drag pans instead of selecting a zoom range.
+      mousedown: (u, targ, handler) => (e) => {
+        if (!e.shiftKey) return handler(e);
+        pan.on = true;
+        pan.x0 = e.clientX;
+        pan.min = u.scales.x.min;
+        pan.max = u.scales.x.max;
+        const move = (m) => {
+          const dx = ((m.clientX - pan.x0) / u.over.clientWidth) * (pan.max - pan.min);
+          state.user = true;
+          u.setScale('x', { min: pan.min - dx, max: pan.max - dx });
+        };
+        const up = () => { pan.on = false; window.removeEventListener('mousemove', move); window.removeEventListener('mouseup', up); };
+        window.addEventListener('mousemove', move);
+        window.addEventListener('mouseup', up);
+        e.preventDefault();
+        return null;
+      },
+      dblclick: (u, targ, handler) => (e) => { state.user = false; return handler(e); },
+    },
+    follow,
+  };
+}
+
 // A titled plot card appended to `parent`. `series` excludes the x series (added here).
-// Returns {u, el, setData(data, resetScales), redraw(), destroy()}.
+// Returns {u, el, setData(data, resetScales), redraw(), destroy()}; destroy() removes the card.
 export function makePlot(parent, {
   title, height = 210, xLabel = '', yLabel = '', series, data, scales = {}, axes = null,
   plugins = [], syncKey = null, xRange = null, testId = null, legend = true, xInteger = false,
+  follow = () => false,
 }) {
-  const box = h('div', { class: 'plot', 'data-plot': testId || title, 'data-points': '0' },
+  const box = h('div', { class: 'plot', 'data-plot': testId || title, 'data-points': '0', 'data-view': 'full' },
     title ? h('h3', {}, title) : null);
   parent.appendChild(box);
   const width = Math.max(240, box.clientWidth - 14);
+  const view = { user: false };
+  const controls = viewControls(view, follow);
+  const showView = (u) => {
+    box.dataset.view = view.user ? 'user' : 'full';
+    box.dataset.xMin = String(u.scales.x.min);
+    box.dataset.xMax = String(u.scales.x.max);
+  };
   const opts = {
     width,
     height,
     legend: { show: legend },
-    cursor: syncKey ? { sync: { key: syncKey } } : {},
+    cursor: { drag: controls.drag, bind: controls.bind, ...(syncKey ? { sync: { key: syncKey } } : {}) },
+    hooks: {
+      // A finished drag is the user's zoom (uPlot applies it right after this hook).
+      setSelect: [(u) => { if (u.select.width > 2 || u.select.height > 2) view.user = true; }],
+      setScale: [(u, key) => { if (key === 'x') showView(u); }],
+    },
     scales: { x: { time: false, ...(xRange ? { range: xRange } : {}) }, ...scales },
     axes: axes || [
       { ...AXIS, label: xLabel, labelSize: xLabel ? 18 : 0, ...(xInteger ? { incrs: INTEGER_INCRS } : {}) },
@@ -64,17 +110,41 @@ export function makePlot(parent, {
   });
   ro.observe(box);
 
+  // Ctrl-wheel (a trackpad pinch sends the same) zooms x around the cursor; a plain wheel
+  // scrolls the page as everywhere else.
+  u.over.addEventListener('wheel', (e) => {
+    if (!e.ctrlKey) return;
+    e.preventDefault();
+    const { min, max } = u.scales.x;
+    const at = u.posToVal(e.offsetX, 'x');
+    const f = e.deltaY < 0 ? 0.8 : 1.25;
+    view.user = true;
+    u.setScale('x', { min: at - (at - min) * f, max: at + (max - at) * f });
+  }, { passive: false });
+
   return {
     u,
     el: box,
     setData(d, resetScales = true) {
-      u.setData(d, resetScales);
+      if (view.user && resetScales) {
+        const { min, max } = u.scales.x;
+        u.setData(d, false);  // keeps every scale as the user left it
+        const xs = d[0];
+        const newest = xs.length ? xs[xs.length - 1] : null;
+        if (controls.follow() && Number.isFinite(newest) && newest > max) u.setScale('x', { min: newest - (max - min), max: newest });
+      } else {
+        u.setData(d, resetScales);
+      }
       box.dataset.points = String(d[0].length);
+      showView(u);
     },
     redraw() { u.redraw(false, false); },
+    // Back to the full range of the data (what a double-click does).
+    resetView() { view.user = false; u.setData(u.data, true); showView(u); },
     destroy() {
       ro.disconnect();
       u.destroy();
+      box.remove();
     },
   };
 }

@@ -83,10 +83,16 @@ export async function mountTrainRun(container, run, header) {
     figure('ETA', figs.eta), figure('elapsed', figs.elapsed), figure('stage', figs.stage),
     figure(`success (last ${windowSize || 'all'})`, figs.success), figure('return (smoothed)', figs.ret))));
 
+  // Live episodes never reset a zoomed or panned plot; "follow latest" slides its window instead.
+  const followBox = h('input', { type: 'checkbox', 'data-testid': 'follow-latest' });
+  const fullBtn = h('button', { type: 'button', class: 'small', 'data-testid': 'full-range' }, 'Full range');
+  container.append(h('div', { class: 'toolbar' },
+    h('label', { class: 'small' }, followBox, ' follow latest'), fullBtn,
+    h('span', { class: 'muted small' }, 'drag to zoom (a box zooms y too) · Shift-drag to pan · Ctrl-wheel to zoom · double-click for the full range')));
   const grid = h('div', { class: 'plots' });
   container.appendChild(grid);
   const sync = `train-${id}`;
-  const common = { xLabel: 'episode', xInteger: true, syncKey: sync, plugins: [stageMarksPlugin(stages)] };
+  const common = { xLabel: 'episode', xInteger: true, syncKey: sync, plugins: [stageMarksPlugin(stages)], follow: () => followBox.checked };
   const plots = {
     ret: makePlot(grid, { ...common, title: 'Return', testId: 'return', series: [
       { label: 'raw', stroke: 'rgba(0, 114, 178, 0.35)', width: 1 },
@@ -109,6 +115,7 @@ export async function mountTrainRun(container, run, header) {
         { label: 'collision n_obs 6', stroke: '#C0392B', width: 1.5, points: { show: true, size: 5 } },
         { label: 'collision n_obs 12', stroke: '#7f1d1d', width: 1.5, dash: [6, 3], points: { show: true, size: 5 } }] }),
   };
+  fullBtn.addEventListener('click', () => { for (const p of Object.values(plots)) p.resetView(); });
   const HELDOUT_KEYS = ['heldout_success_n6', 'heldout_success_n12', 'heldout_collision_n6', 'heldout_collision_n12'];
   const data = {};
   const redraw = rafThrottle(() => {
