@@ -173,6 +173,18 @@ step('the launch form names a bad field, from its own checks and from the API', 
   assert.match(await fromApi.textContent(), /models\/not-there\.model does not exist/);
   assert.equal((await api('/runs')).body.total, 0);
   await shot('launch-api-error');
+
+  // A nested key the API refuses is shown with its whole path beside the extra-settings box.
+  for (const [extra, key] of [['{"treads": 1}', 'config.treads'], ['{"net": {"hidden": 0}}', 'config.net.hidden']]) {
+    await goto('#/launch?kind=train');
+    await page.fill('input[name=frames]', '1000');
+    await page.fill('textarea[name=advanced]', extra);
+    await page.click('[data-testid=submit]');
+    const box = page.locator('[data-error-for="config"]');
+    await box.filter({ hasText: key }).waitFor();
+    assert.match(await box.textContent(), new RegExp(`^${key.replace(/\./g, '\\.')}: `));
+  }
+  assert.equal((await api('/runs')).body.total, 0);
   assertNoConsoleErrors([LAUNCH_REFUSED]);
 });
 

@@ -25,7 +25,8 @@ function clearErrors(form) {
   if (top) top.remove();
 }
 
-// Puts `message` next to the field the API named: the exact key, else its parent keys
+// Puts `message` next to the field the API named: the exact key, else its parent keys, with the
+// full key in the text
 // ("config.thresholds[0].min" -> "config.thresholds[0]" -> "config.thresholds"), else the
 // form's fallback field, else at the top of the form.
 function showError(form, fieldKey, message, fallback) {
@@ -33,7 +34,10 @@ function showError(form, fieldKey, message, fallback) {
   while (key) {
     const spot = form.querySelector(`[data-error-for="${CSS.escape(key)}"]`);
     if (spot) {
-      spot.textContent = spot.textContent ? `${spot.textContent}; ${message}` : message;
+      // Shown beside a parent's control (the extra-settings box for "config.net.hidden"), the
+      // message keeps the whole path the API named.
+      const text = key === fieldKey ? message : `${fieldKey}: ${message}`;
+      spot.textContent = spot.textContent ? `${spot.textContent}; ${text}` : text;
       const wrap = spot.closest('.field, .rule');
       if (wrap) wrap.classList.add('invalid');
       const input = form.querySelector(`[data-input-for="${CSS.escape(key)}"]`);
