@@ -457,6 +457,9 @@ step('a flight in the simulator streams risk live and STOP lands it', async (t) 
   assert.equal(await page.locator('.actions-table tr.chosen').count(), 1, 'the chosen action is highlighted');
   const stop = page.locator('[data-testid=stop-land]');
   assert.ok(await stop.isVisible(), 'STOP / LAND is on screen');
+  assert.equal(await page.textContent('#conn'), '● live', 'a streaming page says live');
+  const pillColour = async () => page.locator('[data-testid=flight-state]').evaluate((el) => getComputedStyle(el).backgroundColor);
+  const flyingColour = await pillColour();
   await shot('flight-live');
 
   const status = (await api(`/runs/${run}`)).body;
@@ -467,11 +470,26 @@ step('a flight in the simulator streams risk live and STOP lands it', async (t) 
   assert.ok(await stop.isDisabled(), 'the session is over');
   const final = (await api(`/runs/${run}`)).body;
   assert.equal(final.outcome, 'landed');
+  assert.notEqual(await pillColour(), flyingColour, 'an outcome is not coloured like FLYING');
+  // Every outcome pill has its own colour; a collision is never coloured like flying.
+  const colours = await page.evaluate(() => Object.fromEntries(['flying', 'collision', 'aborted', 'timeout', 'reached', 'landed'].map((s) => {
+    const el = document.createElement('span');
+    el.className = `state-pill ${s}`;
+    document.body.appendChild(el);
+    const c = getComputedStyle(el).backgroundColor;
+    el.remove();
+    return [s, c];
+  })));
+  assert.notEqual(colours.collision, colours.flying);
+  assert.notEqual(colours.aborted, colours.flying);
+  assert.notEqual(colours.timeout, colours.flying);
+  assert.equal(colours.reached, colours.landed);
   await shot('flight-landed');
 
-  // The stored flight replays like an episode.
+  // The stored flight replays like an episode; nothing streams there, and the page says so.
   await goto(`#/runs/${run}/replay?episode=1`);
   await page.waitForSelector('canvas[data-testid=arena][data-drone-x]');
+  assert.equal(await page.textContent('#conn'), '● stored data');
   assert.ok(Number(await page.getAttribute('[data-testid=slider]', 'max')) >= 3);
   await shot('flight-replay');
   assertNoConsoleErrors();

@@ -22,7 +22,10 @@ function publishState() {
   const up = subs.filter((s) => s.state === 'open').length;
   el.classList.toggle('up', subs.length > 0 && up === subs.length);
   el.classList.toggle('down', subs.length > 0 && up < subs.length);
-  el.textContent = subs.length === 0 ? '● idle' : up === subs.length ? '● live' : '● reconnecting';
+  // One wording on every page: a page that streams says whether its stream is up; a page of
+  // stored data says that nothing streams (not "idle", which read as a stalled job).
+  el.textContent = subs.length === 0 ? '● stored data' : up === subs.length ? '● live' : '● reconnecting';
+  el.title = subs.length === 0 ? 'This page shows stored data; nothing is streaming.' : `WebSocket: ${up} of ${subs.length} streams open`;
 }
 
 // subscribe('run:7', {since: 0, onMessage(m) {...}}) -> {close(), opened: Promise}
