@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 
 #include "engine/blob.h"
+#include "engine/rl/model.h"
 #include "store/migrate.h"
 
 namespace server {
@@ -169,20 +170,37 @@ engine::Status ServerApp::Submit(int64_t job_id, int64_t run_id, const json& spe
 
 engine::StatusOr<std::pair<int64_t, int64_t>> ServerApp::Launch(const JobRequest& request) {
   const std::string name = request.name.empty() ? request.kind : request.name;
-  // Models are resolved before anything is stored: a bad reference leaves no run behind.
+  // Models are resolved and read before anything is stored: a bad reference, a file that is not
+  // a model or a model of the wrong kind leaves no run behind, and the answer names the field
+  // (never a path on the server).
   if (request.kind == "eval" || request.kind == "flight") {
+    const bool art_flight = request.kind == "flight" && request.config.value("art", true);
     for (const auto& [ref, field] : {std::pair{&request.iqn, "iqn"}, std::pair{&request.dqn, "dqn"},
                                      std::pair{&request.model, "model"}}) {
-      if (ref->run_id > 0 && !store_->GetModel(ref->run_id).ok())
+      if (ref->empty()) continue;
+      const std::string key = std::string("config.") + field;
+      engine::StatusOr<std::vector<uint8_t>> bytes =
+          ref->run_id > 0 ? store_->GetModel(ref->run_id)
+                          : engine::ReadFileBytes(options_.models_dir + "/" + ref->file.substr(7));
+      if (!bytes.ok()) {
         return engine::Status::InvalidArgument(
-            std::string("config.") + field,
-            "run " + std::to_string(ref->run_id) + " has no trained model");
-      if (!ref->file.empty()) {
-        std::ifstream f(options_.models_dir + "/" + ref->file.substr(7));
-        if (!f)
-          return engine::Status::InvalidArgument(std::string("config.") + field,
-                                                 ref->file + " does not exist");
+            key, ref->run_id > 0 ? "run " + std::to_string(ref->run_id) + " has no trained model"
+                                 : ref->file + " does not exist");
       }
+      engine::StatusOr<engine::ModelInfo> info = engine::ReadModelInfo(*bytes);
+      const std::string named = ref->run_id > 0 ? "run " + std::to_string(ref->run_id) : ref->file;
+      if (!info.ok())
+        return engine::Status::InvalidArgument(key, named + " is not a model file (" +
+                                                        info.status().message() + ")");
+      const bool is_dqn = info->algo == engine::Algo::kDqn;
+      if (std::string(field) == "iqn" && is_dqn)
+        return engine::Status::InvalidArgument(key, named + " is a DQN model; this slot takes IQN");
+      if (std::string(field) == "dqn" && !is_dqn)
+        return engine::Status::InvalidArgument(key, named + " is an IQN model; this slot takes DQN");
+      if (std::string(field) == "model" && is_dqn && art_flight)
+        return engine::Status::InvalidArgument(
+            key, named + " is a DQN model: it has no return distribution, so ART (RTV) cannot fly "
+                         "it; choose an IQN model or set art to false");
     }
   }
   engine::StatusOr<std::pair<int64_t, int64_t>> ids =

@@ -1,5 +1,8 @@
 // The server end to end: a real `artiqn serve` process on ephemeral loopback ports, a real HTTP
 // client, a real SQLite file, real job child processes.
+#include <regex>
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "e2e_util.h"
@@ -90,6 +93,14 @@ TEST_F(ServerTest, BadInputGetsTheRightCodeAndChangesNothing) {
        R"({"kind": "eval", "config": {"iqn": 1, "thresholds": [{"agent": "ART-IQN"}]}})", 400,
        "config.thresholds[0].metric"},
       {"POST", "/api/v1/jobs", R"({"kind": "flight", "config": {}})", 400, "config.model"},
+      // A model of the wrong kind is refused at launch, naming the slot.
+      {"POST", "/api/v1/jobs", R"({"kind": "eval", "config": {"iqn": "models/dqn-s1.model"}})",
+       400, "config.iqn"},
+      {"POST", "/api/v1/jobs",
+       R"({"kind": "eval", "config": {"iqn": "models/iqn-s1.model", "dqn": "models/iqn-s2.model"}})",
+       400, "config.dqn"},
+      {"POST", "/api/v1/jobs", R"({"kind": "flight", "config": {"model": "models/dqn-s1.model"}})",
+       400, "config.model"},
       {"POST", "/api/v1/jobs", R"({"kind": "eval", "config": {"iqn": 1, "trace_quantiles": true}})",
        400, "config.trace_quantiles"},
       {"POST", "/api/v1/jobs", R"({"kind": "flight", "config": {"model": 1, "drone": "tcp://x"}})",
@@ -125,6 +136,17 @@ TEST_F(ServerTest, BadInputGetsTheRightCodeAndChangesNothing) {
     EXPECT_FALSE(r.body["error"]["message"].get<std::string>().empty());
     if (!bc.field.empty()) {
       EXPECT_EQ(r.body["error"]["field"], bc.field) << bc.path << " " << bc.body;
+    }
+    const std::string message = r.body["error"]["message"].get<std::string>();
+    if (bc.body.find("models/dqn-s1") != std::string::npos) {
+      EXPECT_NE(message.find("is a DQN model"), std::string::npos) << message;
+    }
+    if (bc.body.find("models/iqn-s2") != std::string::npos) {
+      EXPECT_NE(message.find("is an IQN model"), std::string::npos) << message;
+    }
+    // A refused launch never shows a path on the server.
+    if (bc.path == "/api/v1/jobs") {
+      EXPECT_FALSE(std::regex_search(message, std::regex(R"((^|[\s(:"])/[A-Za-z])"))) << message;
     }
   }
   // A 10 MB body is refused before it is parsed.
