@@ -4,6 +4,8 @@
 #include <regex>
 
 #include "engine/rl/config_json.h"
+#include "engine/rl/evaluator.h"
+#include "engine/rl/model.h"
 #include "flight/flight_config.h"
 
 namespace server {
@@ -99,6 +101,33 @@ engine::StatusOr<json> ValidateEval(const json& config, JobRequest* out) {
     return Bad("config.trace_quantiles", "needs trace");
   auto thresholds = ParseThresholds(norm);
   if (!thresholds.ok()) return thresholds.status();
+  // A rule must judge a row this evaluation will have: one on an agent or an n_obs it does not
+  // fly could never pass or fail, and a gate on it would be silently meaningless.
+  const engine::Model placeholder;  // only the names are read
+  const std::vector<engine::AgentSpec> agents =
+      engine::Table2Agents(out->iqn.empty() ? nullptr : &placeholder,
+                           out->dqn.empty() ? nullptr : &placeholder, engine::PilotConfig{});
+  for (size_t i = 0; i < thresholds->size(); ++i) {
+    const Threshold& t = (*thresholds)[i];
+    const std::string base = "config.thresholds[" + std::to_string(i) + "]";
+    bool known_agent = false;
+    std::string names;
+    for (const engine::AgentSpec& a : agents) {
+      known_agent = known_agent || a.name == t.agent;
+      names += (names.empty() ? "" : ", ") + a.name;
+    }
+    if (!known_agent)
+      return Bad(base + ".agent", "\"" + t.agent + "\" is not evaluated here (agents: " + names + ")");
+    bool known_n_obs = false;
+    std::string counts;
+    for (const json& n : norm["n_obs"]) {
+      known_n_obs = known_n_obs || n.get<int>() == t.n_obs;
+      counts += (counts.empty() ? "" : ", ") + std::to_string(n.get<int>());
+    }
+    if (!known_n_obs)
+      return Bad(base + ".n_obs", std::to_string(t.n_obs) + " is not evaluated here (n_obs: " +
+                                      counts + ")");
+  }
   out->thresholds = *thresholds;
   return norm;
 }
@@ -157,6 +186,7 @@ engine::StatusOr<std::vector<Threshold>> ParseThresholds(const json& config) {
       }
     }
     if (t.agent.empty()) return Bad(base + ".agent", "is required");
+    if (!rule.contains("n_obs")) return Bad(base + ".n_obs", "is required");
     if (t.metric.empty()) return Bad(base + ".metric", "is required");
     if (!has_bound) return Bad(base + ".min", "min or max is required");
     out.push_back(t);

@@ -261,7 +261,19 @@ step('a training launched from the form shows its curves growing live', async ()
   assertNoConsoleErrors();
 });
 
-async function launchEvalFromForm(seed, name, { quantiles = false } = {}) {
+// Fills pass rule `i` of the evaluation form (adding its row first).
+async function fillRule(i, { agent, nObs, metric, bound, value }) {
+  const page = state.page;
+  if ((await page.locator(`[data-rule="${i}"]`).count()) === 0) await page.click('[data-testid=add-threshold]');
+  const row = page.locator(`[data-rule="${i}"]`);
+  await row.locator('select[aria-label=agent]').selectOption(agent);
+  await row.locator('input[aria-label=n_obs]').fill(String(nObs));
+  await row.locator('select[aria-label=metric]').selectOption(metric);
+  await row.locator('select[aria-label=bound]').selectOption(bound);
+  await row.locator('input[aria-label=value]').fill(String(value));
+}
+
+async function launchEvalFromForm(seed, name, { quantiles = false, rules = false } = {}) {
   const page = state.page;
   await goto('#/launch?kind=eval');
   await page.waitForSelector(`select[name="config.iqn-run"] option[value="${state.trainRun}"]`, { state: 'attached' });
@@ -271,12 +283,32 @@ async function launchEvalFromForm(seed, name, { quantiles = false } = {}) {
   await page.fill('input[name=episodes]', '4');
   await page.fill('input[name=seed]', String(seed));
   if (quantiles) await page.check('input[name=trace_quantiles]');
+  if (rules) {
+    // A rule on an n_obs the evaluation does not fly is refused at launch, beside that rule.
+    await fillRule(0, { agent: 'ART-IQN', nObs: 12, metric: 'collision_rate', bound: 'max', value: 1 });
+    await page.click('[data-testid=submit]');
+    await page.locator('[data-error-for="config.thresholds[0].n_obs"]', { hasText: '12 is not evaluated here' }).waitFor();
+    await fillRule(0, { agent: 'ART-IQN', nObs: 6, metric: 'collision_rate', bound: 'max', value: 1 });
+    // 4 of 4 would still leave the interval's lower end near 0.5: this one cannot pass.
+    await fillRule(1, { agent: 'ART-IQN', nObs: 2, metric: 'success_rate', bound: 'min', value: 0.99 });
+  }
   await page.click('[data-testid=submit]');
   await page.waitForURL(/#\/runs\/\d+$/);
   const run = Number(page.url().match(/#\/runs\/(\d+)$/)[1]);
   await page.locator('[data-testid=run-status] [data-status=succeeded]').waitFor({ timeout: 90000 });
   // 8 agents (IQN at 5 alphas, ART-IQN, Oracle and Reactive) x 2 n_obs.
   await waitUntil('Table II on the eval page', async () => (await page.locator('[data-testid=table2] tbody tr').count()) === 8, 20000);
+  if (rules) {
+    // The verdict: a FAIL banner and each rule with its status, as the report judged them.
+    const verdict = page.locator('[data-testid=verdict]');
+    await verdict.locator('strong', { hasText: 'FAIL: 1 of 2 rules fails' }).waitFor();
+    assert.deepEqual(await verdict.locator('li').evaluateAll((lis) => lis.map((li) => li.dataset.rulePass)), ['true', 'false']);
+    const report = (await api(`/runs/${run}/report`)).body;
+    assert.equal(report.pass, false);
+    assert.deepEqual(report.thresholds.map((r) => r.pass), [true, false]);
+  } else {
+    assert.ok(await page.locator('[data-testid=verdict]').evaluate((el) => el.classList.contains('hidden')), 'no rules, no verdict');
+  }
   // Every live row redrew the success plot: it is still one card.
   assert.equal(await page.locator('[data-plot=success-vs-nobs]').count(), 1, 'one success-vs-n_obs card');
   // The run was opened while queued: its episodes were drawn as they finished, the last one stays.
@@ -304,7 +336,7 @@ async function launchEvalFromForm(seed, name, { quantiles = false } = {}) {
 step('two evaluations of the trained model compare in Table II, with a CSV', async () => {
   assert.ok(state.trainRun, 'needs the training run of the previous test');
   const page = state.page;
-  const a = await launchEvalFromForm(11, 'web-eval-a');
+  const a = await launchEvalFromForm(11, 'web-eval-a', { rules: true });
   await waitUntil('the episode list', async () => /^64 \/ 64 episodes/.test(await page.textContent('[data-testid=episode-count]')), 20000);
   await shot('eval-run');
   const b = await launchEvalFromForm(12, 'web-eval-b', { quantiles: true });
@@ -355,7 +387,7 @@ step('two evaluations of the trained model compare in Table II, with a CSV', asy
   assert.equal(csv.length, 1 + 32, 'a header and 2 runs x 8 agents x 2 n_obs rows');
   assert.match(csv[0], /,detour_share,unseen_collisions,line_blocked_episodes,/);
   await shot('compare');
-  assertNoConsoleErrors();
+  assertNoConsoleErrors([LAUNCH_REFUSED]);  // the rule on n_obs 12, refused on purpose
 });
 
 step('a replay scrubs the arena, lasers and plots in step', async () => {

@@ -29,6 +29,41 @@ TEST(JobSpec, EvalNamesModelsByRunOrFile) {
   EXPECT_EQ(worker["n_obs"], nlohmann::json::array({6}));
 }
 
+// A pass rule must judge a row the evaluation will have.
+TEST(JobSpec, RulesOnRowsTheEvaluationLacksAreRefused) {
+  struct Case {
+    const char* rule;
+    const char* field;
+    const char* says;
+  };
+  const Case cases[] = {
+      {R"({"agent": "ART-IQN", "n_obs": 6, "metric": "success_rate", "min": 0.5})",
+       "config.thresholds[0].n_obs", "6 is not evaluated here (n_obs: 2)"},
+      {R"({"agent": "DQN", "n_obs": 2, "metric": "success_rate", "min": 0.5})",
+       "config.thresholds[0].agent", "\"DQN\" is not evaluated here"},
+      {R"j({"agent": "IQN(0.3)", "n_obs": 2, "metric": "success_rate", "min": 0.5})j",
+       "config.thresholds[0].agent", "IQN(0.1), IQN(0.25)"},
+      {R"({"agent": "ART-IQN", "metric": "success_rate", "min": 0.5})",
+       "config.thresholds[0].n_obs", "is required"},
+  };
+  for (const Case& c : cases) {
+    const std::string body = std::string(R"({"kind": "eval", "config": {"iqn": 4, "n_obs": [2], "thresholds": [)") +
+                             c.rule + "]}}";
+    engine::StatusOr<JobRequest> r = ParseJobRequest(body);
+    ASSERT_FALSE(r.ok()) << c.rule;
+    EXPECT_EQ(r.status().field(), c.field) << c.rule;
+    EXPECT_NE(r.status().message().find(c.says), std::string::npos) << r.status().message();
+  }
+  // The same rules on rows that exist are accepted (Oracle and Reactive are always flown).
+  engine::StatusOr<JobRequest> ok = ParseJobRequest(
+      R"({"kind": "eval", "config": {"iqn": 4, "dqn": 5, "n_obs": [2, 6], "thresholds": [
+          {"agent": "ART-IQN", "n_obs": 6, "metric": "success_rate", "min": 0.5},
+          {"agent": "DQN", "n_obs": 2, "metric": "collision_rate", "max": 0.5},
+          {"agent": "Reactive", "n_obs": 2, "metric": "success_rate", "min": 0.1}]}})");
+  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  EXPECT_EQ(ok->thresholds.size(), 3u);
+}
+
 TEST(Report, ThresholdsAreJudgedOnTheConfidenceBound) {
   const std::vector<nlohmann::json> rows = {{{"agent", "ART-IQN"},
                                              {"n_obs", 6},

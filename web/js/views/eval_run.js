@@ -18,6 +18,29 @@ export async function mountEvalRun(container, run, header) {
   const agents = (cfg.iqn !== undefined ? 6 : 0) + (cfg.dqn !== undefined ? 1 : 0) + 2;
   const expected = agents * (cfg.n_obs || []).length * (cfg.episodes || 0);
 
+  // The pass rules (CI thresholds), judged by the report on the 95% bound: a banner and a line
+  // per rule, so a red gate says which rule failed and by how much.
+  const verdictBox = h('div', { class: 'verdict hidden', 'data-testid': 'verdict', role: 'status' });
+  const renderVerdict = (report) => {
+    const rules = report.thresholds || [];
+    if (!rules.length) { verdictBox.classList.add('hidden'); return; }
+    const failed = rules.filter((r) => !r.pass).length;
+    const finished = TERMINAL.has(run.status);
+    const state = !finished ? 'pending' : report.pass ? 'pass' : 'fail';
+    verdictBox.className = `verdict ${state}`;
+    verdictBox.dataset.state = state;
+    const headline = state === 'pending' ? `${rules.length} pass rule${rules.length > 1 ? 's' : ''}, judged when the run ends`
+      : state === 'pass' ? `PASS: all ${rules.length} rule${rules.length > 1 ? 's' : ''} hold`
+        : `FAIL: ${failed} of ${rules.length} rule${rules.length > 1 ? 's' : ''} ${failed === 1 ? 'fails' : 'fail'}${run.status !== 'succeeded' ? ` (the run ${run.status})` : ''}`;
+    verdictBox.replaceChildren(h('strong', {}, headline), h('ul', {}, rules.map((r) => {
+      const bound = r.min !== undefined ? `≥ ${r.min}` : `≤ ${r.max}`;
+      const side = r.min !== undefined ? 'lower' : 'upper';
+      const seen = r.observed === null || r.observed === undefined ? (r.reason || 'no value')
+        : `observed ${sig(r.observed, 3)}, judged on ${sig(r.judged_on, 3)}${r.metric === 'return_mean' ? '' : ` (${side} end of the 95% interval)`}`;
+      return h('li', { 'data-rule-pass': String(Boolean(r.pass)) }, h('span', { class: `badge ${r.pass ? 'succeeded' : 'failed'}` }, r.pass ? 'pass' : 'fail'),
+        ` ${r.agent} at n_obs ${r.n_obs}: ${r.metric} ${bound}; ${seen}`);
+    })));
+  };
   const tableBox = h('div', { 'data-testid': 'table2-box' });
   const curvesBox = h('div', { class: 'plots' });
   const csvBtn = h('button', { type: 'button', 'data-testid': 'csv' }, 'Download CSV');
@@ -30,6 +53,7 @@ export async function mountEvalRun(container, run, header) {
   const more = h('button', { type: 'button', class: 'small' }, 'Show more');
   const tbody = h('tbody');
   container.append(
+    verdictBox,
     h('h2', {}, 'Table II'), h('div', { class: 'toolbar' }, csvBtn, h('span', { class: 'muted small' },
       `${cfg.episodes} episodes per agent and n_obs, seed ${cfg.seed}; 95% Wilson intervals for rates, mean ± 1.96 SE for return.`)),
     tableBox, curvesBox,
@@ -143,6 +167,7 @@ export async function mountEvalRun(container, run, header) {
   async function reload() {
     const [report, eps] = await Promise.all([api.report(id).catch(() => ({ eval: [] })), api.episodes(id, 10000, 0).catch(() => ({ episodes: [] }))]);
     rows = report.eval || [];
+    renderVerdict(report);
     for (const e of eps.episodes) {
       const key = `${e.agent}|${e.n_obs}|${e.episode}`;
       if (seen.has(key)) {
