@@ -1,6 +1,12 @@
 #include "api/report.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <sstream>
+
+#include "engine/rl/evaluator.h"
+#include "engine/rl/model.h"
 
 namespace server {
 namespace {
@@ -22,6 +28,26 @@ std::string CsvCell(const json& v) {
     return out + "\"";
   }
   if (v.is_array() || v.is_object()) return CsvCell(json(v.dump()));
+  if (v.is_number_float()) {
+    // As JavaScript's String(number) writes it, so the API's CSV and the dashboard's are the
+    // same bytes: integral values without ".0", exponents without leading zeros (1e-7).
+    const double d = v.get<double>();
+    if (std::isfinite(d) && d == std::floor(d) && std::fabs(d) < 1e21) {
+      char buf[32];
+      std::snprintf(buf, sizeof(buf), "%.0f", d);
+      return std::string(buf) == "-0" ? "0" : buf;
+    }
+    std::string text = v.dump();
+    const size_t e = text.find('e');
+    if (e != std::string::npos) {
+      size_t digits = e + 1;
+      if (digits < text.size() && (text[digits] == '-' || text[digits] == '+')) ++digits;
+      size_t zeros = digits;
+      while (zeros + 1 < text.size() && text[zeros] == '0') ++zeros;
+      text.erase(digits, zeros - digits);
+    }
+    return text;
+  }
   return v.dump();
 }
 
@@ -45,6 +71,64 @@ std::vector<json> Rows(const std::vector<std::string>& texts) {
   std::vector<json> out;
   for (const std::string& t : texts) out.push_back(ParseOr(t, json::object()));
   return out;
+}
+
+// Table II as flat CSV: one column per number, intervals as _lo / _hi, the blocked / free splits
+// flattened. The dashboard's "Download CSV" writes the same layout (web/js/table2.js).
+std::string EvalTableCsv(const RunRecord& run, std::vector<json> rows) {
+  const engine::Model placeholder;  // only the agents' names and order are read
+  std::vector<std::string> order;
+  for (const engine::AgentSpec& a :
+       engine::Table2Agents(&placeholder, &placeholder, engine::PilotConfig{}))
+    order.push_back(a.name);
+  const auto rank = [&](const json& r) {
+    const auto it = std::find(order.begin(), order.end(), r.value("agent", ""));
+    return std::make_pair(it - order.begin(), r.value("n_obs", 0));
+  };
+  std::stable_sort(rows.begin(), rows.end(),
+                   [&](const json& a, const json& b) { return rank(a) < rank(b); });
+  std::ostringstream out;
+  out << "run_id,run_name,agent,n_obs,episodes,return_mean,return_sd,return_ci_lo,return_ci_hi,"
+         "success_rate,success_ci_lo,success_ci_hi,collision_rate,collision_ci_lo,"
+         "collision_ci_hi,timeout_rate,timeout_ci_lo,timeout_ci_hi,nav_time_s,successes,detours,"
+         "detour_share,unseen_collisions,line_blocked_episodes,line_blocked_successes,"
+         "line_blocked_success_rate,line_blocked_collision_rate,line_free_episodes,"
+         "line_free_successes,line_free_success_rate,line_free_collision_rate\n";
+  const auto field = [](const json& r, const char* key) { return r.contains(key) ? r[key] : json(); };
+  const auto pair = [](const json& r, const char* key, int i) {
+    return r.contains(key) && r[key].is_array() && r[key].size() == 2 ? r[key][i] : json();
+  };
+  for (const json& r : rows) {
+    std::vector<json> cells = {run.id, run.name, field(r, "agent"), field(r, "n_obs"),
+                               field(r, "episodes"), field(r, "return_mean"),
+                               field(r, "return_sd")};
+    // mean +- 1.96 SE, as the dashboard shows it.
+    const json mean = field(r, "return_mean"), sd = field(r, "return_sd"), n = field(r, "episodes");
+    if (mean.is_number() && sd.is_number() && n.is_number() && n.get<double>() > 0) {
+      const double half = 1.96 * sd.get<double>() / std::sqrt(n.get<double>());
+      cells.push_back(mean.get<double>() - half);
+      cells.push_back(mean.get<double>() + half);
+    } else {
+      cells.push_back(json());
+      cells.push_back(json());
+    }
+    for (const char* rate : {"success", "collision", "timeout"}) {
+      const std::string ci = std::string(rate) + "_ci";
+      cells.push_back(field(r, (std::string(rate) + "_rate").c_str()));
+      cells.push_back(pair(r, ci.c_str(), 0));
+      cells.push_back(pair(r, ci.c_str(), 1));
+    }
+    for (const char* key : {"nav_time_s", "successes", "detours", "detour_share", "unseen_collisions"})
+      cells.push_back(field(r, key));
+    for (const char* split : {"line_blocked", "line_free"}) {
+      const json b = field(r, split);
+      for (const char* key : {"episodes", "successes", "success_rate", "collision_rate"})
+        cells.push_back(b.is_object() ? field(b, key) : json());
+    }
+    for (size_t i = 0; i < cells.size(); ++i) out << (i ? "," : "") << CsvCell(cells[i]);
+    out << "\n";
+  }
+  return out.str();
 }
 
 }  // namespace
@@ -148,7 +232,7 @@ engine::StatusOr<std::string> ExportCsv(RunStore* store, int64_t run_id) {
   if (run->kind == "eval") {
     engine::StatusOr<std::vector<std::string>> rows = store->EvalRows(run_id);
     if (!rows.ok()) return rows.status();
-    return ToCsv(Rows(*rows));
+    return EvalTableCsv(*run, Rows(*rows));
   }
   engine::StatusOr<std::vector<std::string>> eps = store->Episodes(run_id, 1000000, 0);
   if (!eps.ok()) return eps.status();

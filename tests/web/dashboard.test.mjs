@@ -338,6 +338,10 @@ step('two evaluations of the trained model compare in Table II, with a CSV', asy
   const page = state.page;
   const a = await launchEvalFromForm(11, 'web-eval-a', { rules: true });
   await waitUntil('the episode list', async () => /^64 \/ 64 episodes/.test(await page.textContent('[data-testid=episode-count]')), 20000);
+  // The page's CSV and the API's export are the same table, byte for byte.
+  const [pageCsv] = await Promise.all([page.waitForEvent('download'), page.click('[data-testid=csv]')]);
+  const apiCsv = await (await fetch(`${state.base}/api/v1/runs/${a}/export?format=csv`)).text();
+  assert.equal(fs.readFileSync(await pageCsv.path(), 'utf8'), apiCsv);
   await shot('eval-run');
   const b = await launchEvalFromForm(12, 'web-eval-b', { quantiles: true });
   state.evalRuns = [a, b];

@@ -1,7 +1,9 @@
 // The server end to end: a real `artiqn serve` process on ephemeral loopback ports, a real HTTP
 // client, a real SQLite file, real job child processes.
 #include <regex>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -281,7 +283,23 @@ TEST_F(ServerTest, TrainThenEvaluateThenReport) {
       client_->Get(("/api/v1/runs/" + std::to_string(eval_run) + "/export?format=csv").c_str());
   ASSERT_TRUE(csv);
   EXPECT_EQ(csv->status, 200);
-  EXPECT_EQ(csv->body.rfind("agent", 0), 0u) << csv->body.substr(0, 80);
+  // Flat: intervals as _lo / _hi columns, one row per agent and n_obs, in Table II's order.
+  EXPECT_EQ(csv->body.rfind("run_id,run_name,agent,n_obs,episodes,return_mean,return_sd,"
+                            "return_ci_lo,return_ci_hi,success_rate,success_ci_lo,",
+                            0),
+            0u)
+      << csv->body.substr(0, 120);
+  EXPECT_EQ(csv->body.find('['), std::string::npos) << "no JSON arrays in cells";
+  std::istringstream lines(csv->body);
+  std::string line;
+  std::vector<std::string> agents;
+  std::getline(lines, line);
+  while (std::getline(lines, line)) {
+    const size_t a = line.find(',', line.find(',') + 1);  // after run_id and run_name
+    agents.push_back(line.substr(a + 1, line.find(',', a + 1) - a - 1));
+  }
+  EXPECT_EQ(agents, (std::vector<std::string>{"IQN(0.1)", "IQN(0.25)", "IQN(0.5)", "IQN(0.75)",
+                                              "IQN(1.0)", "ART-IQN", "Oracle", "Reactive"}));
   Reply cmp = Call(*client_, "GET",
                    "/api/v1/compare?runs=" + std::to_string(run) + "," + std::to_string(eval_run));
   ASSERT_EQ(cmp.status, 200);
