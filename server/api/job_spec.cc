@@ -186,8 +186,8 @@ engine::StatusOr<std::vector<Threshold>> ParseThresholds(const json& config) {
       }
     }
     if (t.agent.empty()) return Bad(base + ".agent", "is required");
-    if (!rule.contains("n_obs")) return Bad(base + ".n_obs", "is required");
     if (t.metric.empty()) return Bad(base + ".metric", "is required");
+    if (!rule.contains("n_obs")) return Bad(base + ".n_obs", "is required");
     if (!has_bound) return Bad(base + ".min", "min or max is required");
     out.push_back(t);
   }
