@@ -494,6 +494,8 @@ step('a flight in the simulator streams risk live and STOP lands it', async (t) 
   const stop = page.locator('[data-testid=stop-land]');
   assert.ok(await stop.isVisible(), 'STOP / LAND is on screen');
   assert.equal(await page.textContent('#conn'), '● live', 'a streaming page says live');
+  // A running flight's progress follows its steps (it used to sit at 0 % until the end).
+  await waitUntil('the flight progress above 0 %', async () => !/^0(\.0)?\s?%$/.test((await page.textContent('[data-testid=run-progress]')).trim()), 10000, 100);
   const pillColour = async () => page.locator('[data-testid=flight-state]').evaluate((el) => getComputedStyle(el).backgroundColor);
   const flyingColour = await pillColour();
   await shot('flight-live');

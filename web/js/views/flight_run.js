@@ -76,6 +76,9 @@ export async function mountFlightRun(container, run, header) {
     alpha.push(Number.isFinite(f.alpha) ? f.alpha : null);
     trail.push({ x: f.x, y: f.y, rtv: f.rtv, alpha: f.alpha });
     lastFrame = f;
+    // The step budget is the flight's progress (the server's own rule), live between status reads.
+    const budget = (run.config && Number.isInteger(run.config.max_steps)) ? run.config.max_steps : 600;
+    if (!ended && header && Number.isFinite(f.step)) header.setProgress(Math.min(1, f.step / budget));
     draw();
   }
 
