@@ -58,6 +58,11 @@ foreach(t server_e2e_test flight_e2e_test)
 endforeach()
 target_link_libraries(flight_e2e_test PRIVATE hw)  # the CRTP emulator runs in the test
 
+# The README's headless-CI blocks, verbatim, against a real server on the port they name.
+add_test(NAME readme_ci COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme/readme_ci_test.sh
+                                $<TARGET_FILE:artiqn> ${CMAKE_SOURCE_DIR})
+set_tests_properties(readme_ci PROPERTIES LABELS readme TIMEOUT 600 RUN_SERIAL TRUE)
+
 # The web dashboard in a real browser (tests/web): a real server, Debian's /usr/bin/chromium and
 # the npm packages of web/ (scripts/setup installs all three). It trains, evaluates and flies a
 # simulated drone in real time, so it runs alone: a flight aborts when its 10 Hz policy step
