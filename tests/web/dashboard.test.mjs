@@ -490,7 +490,12 @@ step('a flight in the simulator streams risk live and STOP lands it', async (t) 
   }, 30000, 100);
   assert.ok(Number(await arena.getAttribute('data-obstacles')) > 0, 'the world arrived and is drawn');
   assert.equal(await points('dist'), 8, 'the return distribution at the 8 RTV taus');
-  assert.equal(await page.locator('.actions-table tr.chosen').count(), 1, 'the chosen action is highlighted');
+  // Only the chosen action's own cells (its name and its CVaR) are marked, not its row-mate.
+  const marked = await page.locator('.actions-table td.chosen-cell').evaluateAll((tds) => tds.map((td) => [td.parentElement.rowIndex, td.cellIndex]));
+  assert.equal(marked.length, 2, 'the chosen action and its CVaR value');
+  assert.equal(marked[0][0], marked[1][0], 'in one row');
+  assert.equal(marked[1][1] - marked[0][1], 1, 'side by side');
+  assert.match(await page.textContent('[data-plot=dist] h3'), /τ = i\/16, i = 1…8/, 'the τ levels drawn are named');
   const stop = page.locator('[data-testid=stop-land]');
   assert.ok(await stop.isVisible(), 'STOP / LAND is on screen');
   assert.equal(await page.textContent('#conn'), '● live', 'a streaming page says live');

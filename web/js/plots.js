@@ -247,7 +247,10 @@ export function cvarShadePlugin(alpha) {
         ctx.font = `${11 * dpr}px system-ui, sans-serif`;
         ctx.textAlign = 'left';  // uPlot leaves the y axis' right alignment behind
         ctx.textBaseline = 'alphabetic';
-        ctx.fillText(`CVaR α = ${a.toFixed(2)}`, Math.max(bbox.left, x0) + 4 * dpr, bbox.top + 12 * dpr);
+        // Say which levels the shade stands for, also when alpha lies past the drawn range.
+        const beyond = a > u.scales.x.max;
+        ctx.fillText(beyond ? `CVaR α = ${a.toFixed(2)}: τ ≤ ${a.toFixed(2)}, beyond the plot` : `CVaR α = ${a.toFixed(2)}: τ ≤ α`,
+          Math.max(bbox.left, x0) + 4 * dpr, bbox.top + 12 * dpr);
         ctx.restore();
       }],
     },

@@ -88,7 +88,8 @@ export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeL
     });
   }
   const distPlot = makePlot(side, {
-    title: 'Return distribution: quantiles per action', height: 170, xLabel: 'τ', testId: 'dist',
+    title: 'Return distribution per action at the RTV levels τ = i/16, i = 1…8 (its lower half)', height: 170,
+    xLabel: 'τ (quantile level, 0 to 0.5 drawn)', testId: 'dist',
     legend: false, series: distSeries, plugins: [cvarShadePlugin(() => alphaNow)],
     scales: { x: { time: false, range: (u, min, max) => [0, Math.max(0.05, max * 1.04)] } },
   });
@@ -100,7 +101,7 @@ export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeL
       h('thead', {}, h('tr', {}, h('th', {}, 'action'), h('th', {}, 'CVaR'), h('th', {}, 'action'), h('th', {}, 'CVaR'))),
       actionsBody),
     h('div', { class: 'small muted', style: { maxWidth: '16rem' } },
-      'Orange: the chosen action (highest CVaR). Shaded: τ ≤ α, the part of the distribution CVaR-α averages.')));
+      'Orange: the chosen action (highest CVaR). Shaded: τ ≤ α, the part of the distribution CVaR-α averages; with α above 0.5 it also averages levels beyond the plot.')));
   function showDistribution(frame) {
     const rows = quantileRows(frame);
     distBox.classList.toggle('hidden', !rows);
@@ -115,9 +116,11 @@ export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeL
     const cells = [];
     for (let a = 0; a < 6; a++) {
       const b = a + 6;
-      cells.push(h('tr', { class: a === chosen || b === chosen ? 'chosen' : '' },
-        h('td', { class: a === chosen ? 'chosen-cell' : '' }, actionLabel(a)), h('td', {}, num(q[a], 3)),
-        h('td', { class: b === chosen ? 'chosen-cell' : '' }, actionLabel(b)), h('td', {}, num(q[b], 3))));
+      // Only the chosen action's two cells are marked, not the other action sharing its row.
+      const mark = (x) => (x === chosen ? 'chosen-cell' : '');
+      cells.push(h('tr', {},
+        h('td', { class: mark(a) }, actionLabel(a)), h('td', { class: `num ${mark(a)}` }, num(q[a], 3)),
+        h('td', { class: mark(b) }, actionLabel(b)), h('td', { class: `num ${mark(b)}` }, num(q[b], 3))));
     }
     actionsBody.replaceChildren(...cells);
   }
