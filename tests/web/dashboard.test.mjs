@@ -22,7 +22,7 @@ const sourceDir = path.resolve(process.argv[3] || process.env.ARTIQN_SOURCE_DIR 
 const outDir = path.resolve(process.argv[4] || process.env.ARTIQN_WEB_OUT || path.join(os.tmpdir(), 'artiqn-web-test'));
 const chromiumPath = process.env.ARTIQN_CHROMIUM || '/usr/bin/chromium';
 
-const state = { ok: 0, steps: 0, server: null, dataDir: null, base: null, browser: null, context: null, page: null, errors: [], trainRun: null, evalRuns: [] };
+const state = { ok: 0, steps: 0, server: null, dataDir: null, base: null, browser: null, context: null, page: null, errors: [], trainRun: null, evalRuns: [], flightRun: null };
 
 function fail(message) {
   throw new Error(message);
@@ -468,6 +468,7 @@ step('a flight in the simulator streams risk live and STOP lands it', async (t) 
     fail(`the flight form was refused: ${text}`);
   }
   const run = Number(page.url().match(/#\/runs\/(\d+)$/)[1]);
+  state.flightRun = run;
   const arena = page.locator('canvas[data-testid=arena]');
   // The first frames, or the server's reason why the flight ended without any.
   await waitUntil('the first flight frames', async () => {
@@ -535,6 +536,44 @@ step('a flight in the simulator streams risk live and STOP lands it', async (t) 
   assert.equal(await page.textContent('#conn'), '● stored data');
   assert.ok(Number(await page.getAttribute('[data-testid=slider]', 'max')) >= 3);
   await shot('flight-replay');
+  assertNoConsoleErrors();
+});
+
+// Every page at a laptop and a phone size: no sideways scroll, and the fixed STOP / LAND button
+// covers no other control.
+step('every page fits 1366x768 and 390x844 without sideways scroll or covered controls', async () => {
+  assert.ok(state.trainRun && state.evalRuns.length && state.flightRun, 'needs the runs of the previous tests');
+  const page = state.page;
+  const pages = ['#/runs', '#/launch?kind=train', '#/launch?kind=eval', '#/launch?kind=flight',
+    `#/runs/${state.trainRun}`, `#/runs/${state.evalRuns[0]}`, `#/compare?runs=${state.evalRuns.join(',')}`,
+    `#/runs/${state.flightRun}`, `#/runs/${state.evalRuns[0]}/replay?episode=1`];
+  const problems = [];
+  for (const [width, height] of [[1366, 768], [390, 844]]) {
+    await page.setViewportSize({ width, height });
+    for (const hash of pages) {
+      await goto(hash);
+      await page.waitForSelector('main#view > :not(p.muted)');
+      await sleep(400);  // plots size themselves to their cards
+      const m = await page.evaluate(() => {
+        const over = (a, b) => a.left < b.right - 1 && b.left < a.right - 1 && a.top < b.bottom - 1 && b.top < a.bottom - 1;
+        const stop = document.querySelector('.stop-button');
+        const covered = [];
+        if (stop && stop.offsetParent) {
+          const r = stop.getBoundingClientRect();
+          for (const el of document.querySelectorAll('a, button, input, select, textarea, .u-legend, canvas')) {
+            if (el === stop || stop.contains(el) || !el.offsetParent) continue;
+            if (over(r, el.getBoundingClientRect())) covered.push(el.outerHTML.slice(0, 60));
+          }
+        }
+        return { scroll: document.documentElement.scrollWidth, inner: window.innerWidth, covered };
+      });
+      if (m.scroll > m.inner) problems.push(`${width}x${height} ${hash}: scrollWidth ${m.scroll} > ${m.inner}`);
+      for (const c of m.covered) problems.push(`${width}x${height} ${hash}: STOP covers ${c}`);
+    }
+    await shot(`layout-${width}x${height}-flight`);
+  }
+  await page.setViewportSize({ width: 1280, height: 800 });
+  assert.deepEqual(problems, []);
   assertNoConsoleErrors();
 });
 
