@@ -117,7 +117,8 @@ engine::StatusOr<json> ValidateEval(const json& config, JobRequest* out) {
       names += (names.empty() ? "" : ", ") + a.name;
     }
     if (!known_agent)
-      return Bad(base + ".agent", "\"" + t.agent + "\" is not evaluated here (agents: " + names + ")");
+      return Bad(base + ".agent",
+                 "\"" + t.agent + "\" is not evaluated here (agents: " + names + ")");
     bool known_n_obs = false;
     std::string counts;
     for (const json& n : norm["n_obs"]) {
@@ -125,8 +126,8 @@ engine::StatusOr<json> ValidateEval(const json& config, JobRequest* out) {
       counts += (counts.empty() ? "" : ", ") + std::to_string(n.get<int>());
     }
     if (!known_n_obs)
-      return Bad(base + ".n_obs", std::to_string(t.n_obs) + " is not evaluated here (n_obs: " +
-                                      counts + ")");
+      return Bad(base + ".n_obs",
+                 std::to_string(t.n_obs) + " is not evaluated here (n_obs: " + counts + ")");
   }
   out->thresholds = *thresholds;
   return norm;

@@ -94,13 +94,19 @@ std::string EvalTableCsv(const RunRecord& run, std::vector<json> rows) {
          "detour_share,unseen_collisions,line_blocked_episodes,line_blocked_successes,"
          "line_blocked_success_rate,line_blocked_collision_rate,line_free_episodes,"
          "line_free_successes,line_free_success_rate,line_free_collision_rate\n";
-  const auto field = [](const json& r, const char* key) { return r.contains(key) ? r[key] : json(); };
+  const auto field = [](const json& r, const char* key) {
+    return r.contains(key) ? r[key] : json();
+  };
   const auto pair = [](const json& r, const char* key, int i) {
     return r.contains(key) && r[key].is_array() && r[key].size() == 2 ? r[key][i] : json();
   };
   for (const json& r : rows) {
-    std::vector<json> cells = {run.id, run.name, field(r, "agent"), field(r, "n_obs"),
-                               field(r, "episodes"), field(r, "return_mean"),
+    std::vector<json> cells = {run.id,
+                               run.name,
+                               field(r, "agent"),
+                               field(r, "n_obs"),
+                               field(r, "episodes"),
+                               field(r, "return_mean"),
                                field(r, "return_sd")};
     // mean +- 1.96 SE, as the dashboard shows it.
     const json mean = field(r, "return_mean"), sd = field(r, "return_sd"), n = field(r, "episodes");
@@ -118,7 +124,8 @@ std::string EvalTableCsv(const RunRecord& run, std::vector<json> rows) {
       cells.push_back(pair(r, ci.c_str(), 0));
       cells.push_back(pair(r, ci.c_str(), 1));
     }
-    for (const char* key : {"nav_time_s", "successes", "detours", "detour_share", "unseen_collisions"})
+    for (const char* key :
+         {"nav_time_s", "successes", "detours", "detour_share", "unseen_collisions"})
       cells.push_back(field(r, key));
     for (const char* split : {"line_blocked", "line_free"}) {
       const json b = field(r, split);

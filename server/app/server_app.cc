@@ -190,17 +190,19 @@ engine::StatusOr<std::pair<int64_t, int64_t>> ServerApp::Launch(const JobRequest
       engine::StatusOr<engine::ModelInfo> info = engine::ReadModelInfo(*bytes);
       const std::string named = ref->run_id > 0 ? "run " + std::to_string(ref->run_id) : ref->file;
       if (!info.ok())
-        return engine::Status::InvalidArgument(key, named + " is not a model file (" +
-                                                        info.status().message() + ")");
+        return engine::Status::InvalidArgument(
+            key, named + " is not a model file (" + info.status().message() + ")");
       const bool is_dqn = info->algo == engine::Algo::kDqn;
       if (std::string(field) == "iqn" && is_dqn)
         return engine::Status::InvalidArgument(key, named + " is a DQN model; this slot takes IQN");
       if (std::string(field) == "dqn" && !is_dqn)
-        return engine::Status::InvalidArgument(key, named + " is an IQN model; this slot takes DQN");
+        return engine::Status::InvalidArgument(key,
+                                               named + " is an IQN model; this slot takes DQN");
       if (std::string(field) == "model" && is_dqn && art_flight)
         return engine::Status::InvalidArgument(
-            key, named + " is a DQN model: it has no return distribution, so ART (RTV) cannot fly "
-                         "it; choose an IQN model or set art to false");
+            key, named +
+                     " is a DQN model: it has no return distribution, so ART (RTV) cannot fly "
+                     "it; choose an IQN model or set art to false");
     }
   }
   engine::StatusOr<std::pair<int64_t, int64_t>> ids =

@@ -120,8 +120,7 @@ TEST(Cli, BestOutKeepsTheNetworkOfTheBestHeldoutCheck) {
     const json e = json::parse(line);
     if (e["type"] != "heldout") continue;
     ++checks;
-    const double score =
-        (e["success_n6"].get<double>() + e["success_n12"].get<double>()) / 2.0;
+    const double score = (e["success_n6"].get<double>() + e["success_n12"].get<double>()) / 2.0;
     if (score >= best_score) {
       best_score = score;
       best_frames = e["frames"].get<int64_t>();

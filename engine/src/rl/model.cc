@@ -1,8 +1,8 @@
 #include "engine/rl/model.h"
 
 #include <cstring>
-#include <string>
 #include <ctime>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -99,10 +99,9 @@ StatusOr<ModelInfo> InfoFromJson(const std::string& text) {
     if (j.contains("train_config")) info.train_config_json = j["train_config"].dump();
     if (j.contains("selection")) {
       const json& sel = j["selection"];
-      info.selection = ModelSelection{sel.at("heldout_success").get<double>(),
-                                      sel.at("heldout_seed").get<uint64_t>(),
-                                      sel.at("heldout_episodes").get<int>(),
-                                      sel.value("final_frames", int64_t{0})};
+      info.selection = ModelSelection{
+          sel.at("heldout_success").get<double>(), sel.at("heldout_seed").get<uint64_t>(),
+          sel.at("heldout_episodes").get<int>(), sel.value("final_frames", int64_t{0})};
     }
     if (j.contains("tuned_ewaf")) {
       const json& t = j["tuned_ewaf"];

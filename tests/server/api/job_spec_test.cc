@@ -47,8 +47,9 @@ TEST(JobSpec, RulesOnRowsTheEvaluationLacksAreRefused) {
        "config.thresholds[0].n_obs", "is required"},
   };
   for (const Case& c : cases) {
-    const std::string body = std::string(R"({"kind": "eval", "config": {"iqn": 4, "n_obs": [2], "thresholds": [)") +
-                             c.rule + "]}}";
+    const std::string body =
+        std::string(R"({"kind": "eval", "config": {"iqn": 4, "n_obs": [2], "thresholds": [)") +
+        c.rule + "]}}";
     engine::StatusOr<JobRequest> r = ParseJobRequest(body);
     ASSERT_FALSE(r.ok()) << c.rule;
     EXPECT_EQ(r.status().field(), c.field) << c.rule;

@@ -96,8 +96,8 @@ TEST_F(ServerTest, BadInputGetsTheRightCodeAndChangesNothing) {
        "config.thresholds[0].metric"},
       {"POST", "/api/v1/jobs", R"({"kind": "flight", "config": {}})", 400, "config.model"},
       // A model of the wrong kind is refused at launch, naming the slot.
-      {"POST", "/api/v1/jobs", R"({"kind": "eval", "config": {"iqn": "models/dqn-s1.model"}})",
-       400, "config.iqn"},
+      {"POST", "/api/v1/jobs", R"({"kind": "eval", "config": {"iqn": "models/dqn-s1.model"}})", 400,
+       "config.iqn"},
       {"POST", "/api/v1/jobs",
        R"({"kind": "eval", "config": {"iqn": "models/iqn-s1.model", "dqn": "models/iqn-s2.model"}})",
        400, "config.dqn"},

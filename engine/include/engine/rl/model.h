@@ -55,7 +55,7 @@ struct ModelInfo {
   // Decision defaults the model was trained with (the pilot may override them).
   int k_policy = 64;
   int rtv_levels = 16;
-  std::optional<TunedEwaf> tuned_ewaf;  // absent: the EWAF variant's published eta and b
+  std::optional<TunedEwaf> tuned_ewaf;      // absent: the EWAF variant's published eta and b
   std::optional<ModelSelection> selection;  // absent: the run's last network
 };
 
