@@ -587,6 +587,9 @@ step('the runs list filters, searches and deletes', async () => {
     return kinds.length === state.evalRuns.length && kinds.every((k) => k === 'eval');
   }, 10000);
   assert.match(page.url(), /#\/runs\?kind=eval$/, 'the filter is in the address');
+  // The evaluation with pass rules shows its verdict in the list; the one without shows none.
+  await page.locator(`[data-testid=verdict-${state.evalRuns[0]}]`, { hasText: 'FAIL 1/2' }).waitFor();
+  assert.equal(await page.locator(`[data-testid=verdict-${state.evalRuns[1]}]`).count(), 0);
   await page.selectOption('[data-testid=filter-kind]', '');
   await page.fill('[data-testid=search]', 'web-train');
   await waitUntil('the search result', async () => {

@@ -58,7 +58,14 @@ export async function mountRuns(container, { query }) {
       return `ep ${int(s.episode)} · ${int(s.frames)} frames · return ${num(s.return, 2)} · success ${pct(s.success_rate)} · stage ${s.stage ?? '–'}`;
     }
     if (run.kind === 'eval') {
-      if (evalFigures.has(run.id)) return evalFigures.get(run.id);
+      if (evalFigures.has(run.id)) {
+        const f = evalFigures.get(run.id);
+        if (!f.verdict) return f.text;
+        // The pass rules' verdict, as on the run's page.
+        const v = f.verdict;
+        return [h('span', { class: `badge ${v.pass ? 'succeeded' : 'failed'}`, 'data-testid': `verdict-${run.id}`, title: v.title },
+          v.pass ? `PASS ${v.total}/${v.total}` : `FAIL ${v.failed}/${v.total}`), ' ', f.text];
+      }
       if (s.agent) return `last: ${s.agent}, n_obs ${s.n_obs}, ${s.outcome}`;
       return '–';
     }
@@ -78,10 +85,18 @@ export async function mountRuns(container, { query }) {
         const rows = rep.eval || [];
         const art = rows.filter((x) => x.agent === 'ART-IQN');
         const pick = (art.length ? art : rows).reduce((a, b) => (b.n_obs > (a ? a.n_obs : -1) ? b : a), null);
-        evalFigures.set(r.id, pick
-          ? `${rows.length} rows · ${pick.agent} @ n_obs ${pick.n_obs}: success ${pct(pick.success_rate)}, collision ${pct(pick.collision_rate)}`
-          : 'no table');
-      } catch { evalFigures.set(r.id, '–'); }
+        const rules = rep.thresholds || [];
+        const failed = rules.filter((x) => !x.pass);
+        evalFigures.set(r.id, {
+          text: pick
+            ? `${rows.length} rows · ${pick.agent} @ n_obs ${pick.n_obs}: success ${pct(pick.success_rate)}, collision ${pct(pick.collision_rate)}`
+            : 'no table',
+          verdict: rules.length ? {
+            pass: rep.pass === true, failed: failed.length, total: rules.length,
+            title: failed.length ? `failed: ${failed.map((x) => `${x.agent} n_obs ${x.n_obs} ${x.metric}`).join('; ')}` : 'every pass rule holds',
+          } : null,
+        });
+      } catch { evalFigures.set(r.id, { text: '–', verdict: null }); }
     }));
     if (!destroyed) render();
   }
