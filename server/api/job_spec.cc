@@ -5,7 +5,6 @@
 
 #include "engine/rl/config_json.h"
 #include "engine/rl/evaluator.h"
-#include "engine/rl/model.h"
 #include "flight/flight_config.h"
 
 namespace server {
@@ -103,18 +102,16 @@ engine::StatusOr<json> ValidateEval(const json& config, JobRequest* out) {
   if (!thresholds.ok()) return thresholds.status();
   // A rule must judge a row this evaluation will have: one on an agent or an n_obs it does not
   // fly could never pass or fail, and a gate on it would be silently meaningless.
-  const engine::Model placeholder;  // only the names are read
-  const std::vector<engine::AgentSpec> agents =
-      engine::Table2Agents(out->iqn.empty() ? nullptr : &placeholder,
-                           out->dqn.empty() ? nullptr : &placeholder, engine::PilotConfig{});
+  const std::vector<std::string> agents =
+      engine::Table2AgentNames(!out->iqn.empty(), !out->dqn.empty());
   for (size_t i = 0; i < thresholds->size(); ++i) {
     const Threshold& t = (*thresholds)[i];
     const std::string base = "config.thresholds[" + std::to_string(i) + "]";
     bool known_agent = false;
     std::string names;
-    for (const engine::AgentSpec& a : agents) {
-      known_agent = known_agent || a.name == t.agent;
-      names += (names.empty() ? "" : ", ") + a.name;
+    for (const std::string& a : agents) {
+      known_agent = known_agent || a == t.agent;
+      names += (names.empty() ? "" : ", ") + a;
     }
     if (!known_agent)
       return Bad(base + ".agent",

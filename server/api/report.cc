@@ -6,7 +6,6 @@
 #include <sstream>
 
 #include "engine/rl/evaluator.h"
-#include "engine/rl/model.h"
 
 namespace server {
 namespace {
@@ -76,11 +75,7 @@ std::vector<json> Rows(const std::vector<std::string>& texts) {
 // Table II as flat CSV: one column per number, intervals as _lo / _hi, the blocked / free splits
 // flattened. The dashboard's "Download CSV" writes the same layout (web/js/table2.js).
 std::string EvalTableCsv(const RunRecord& run, std::vector<json> rows) {
-  const engine::Model placeholder;  // only the agents' names and order are read
-  std::vector<std::string> order;
-  for (const engine::AgentSpec& a :
-       engine::Table2Agents(&placeholder, &placeholder, engine::PilotConfig{}))
-    order.push_back(a.name);
+  const std::vector<std::string> order = engine::Table2AgentNames(true, true);
   const auto rank = [&](const json& r) {
     const auto it = std::find(order.begin(), order.end(), r.value("agent", ""));
     return std::make_pair(it - order.begin(), r.value("n_obs", 0));

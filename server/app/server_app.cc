@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 
 #include <sys/stat.h>
@@ -178,7 +177,8 @@ engine::StatusOr<std::pair<int64_t, int64_t>> ServerApp::Launch(const JobRequest
     for (const auto& [ref, field] : {std::pair{&request.iqn, "iqn"}, std::pair{&request.dqn, "dqn"},
                                      std::pair{&request.model, "model"}}) {
       if (ref->empty()) continue;
-      const std::string key = std::string("config.") + field;
+      const std::string slot = field;
+      const std::string key = "config." + slot;
       engine::StatusOr<std::vector<uint8_t>> bytes =
           ref->run_id > 0 ? store_->GetModel(ref->run_id)
                           : engine::ReadFileBytes(options_.models_dir + "/" + ref->file.substr(7));
@@ -193,12 +193,12 @@ engine::StatusOr<std::pair<int64_t, int64_t>> ServerApp::Launch(const JobRequest
         return engine::Status::InvalidArgument(
             key, named + " is not a model file (" + info.status().message() + ")");
       const bool is_dqn = info->algo == engine::Algo::kDqn;
-      if (std::string(field) == "iqn" && is_dqn)
+      if (slot == "iqn" && is_dqn)
         return engine::Status::InvalidArgument(key, named + " is a DQN model; this slot takes IQN");
-      if (std::string(field) == "dqn" && !is_dqn)
+      if (slot == "dqn" && !is_dqn)
         return engine::Status::InvalidArgument(key,
                                                named + " is an IQN model; this slot takes DQN");
-      if (std::string(field) == "model" && is_dqn && art_flight)
+      if (slot == "model" && is_dqn && art_flight)
         return engine::Status::InvalidArgument(
             key, named +
                      " is a DQN model: it has no return distribution, so ART (RTV) cannot fly "

@@ -150,20 +150,36 @@ Interval WilsonInterval(int k, int n) {
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
-std::vector<AgentSpec> Table2Agents(const Model* iqn, const Model* dqn, const PilotConfig& base) {
+namespace {
+// The agents in Table II's order; their models are left null for the caller to fill.
+std::vector<AgentSpec> Table2Specs(bool with_iqn, bool with_dqn, const PilotConfig& base) {
   std::vector<AgentSpec> agents;
-  if (dqn != nullptr) agents.push_back({"DQN", AgentKind::kDqn, dqn, base});
-  if (iqn != nullptr) {
+  if (with_dqn) agents.push_back({"DQN", AgentKind::kDqn, nullptr, base});
+  if (with_iqn) {
     for (float alpha : {0.1f, 0.25f, 0.5f, 0.75f, 1.0f}) {
-      AgentSpec a{"IQN(" + AlphaLabel(alpha) + ")", AgentKind::kIqnFixed, iqn, base};
+      AgentSpec a{"IQN(" + AlphaLabel(alpha) + ")", AgentKind::kIqnFixed, nullptr, base};
       a.pilot.alpha = alpha;
       agents.push_back(a);
     }
-    agents.push_back({"ART-IQN", AgentKind::kArt, iqn, base});
+    agents.push_back({"ART-IQN", AgentKind::kArt, nullptr, base});
   }
   agents.push_back({"Oracle", AgentKind::kOracle, nullptr, base});
   agents.push_back({"Reactive", AgentKind::kReactive, nullptr, base});
   return agents;
+}
+}  // namespace
+
+std::vector<AgentSpec> Table2Agents(const Model* iqn, const Model* dqn, const PilotConfig& base) {
+  std::vector<AgentSpec> agents = Table2Specs(iqn != nullptr, dqn != nullptr, base);
+  for (AgentSpec& a : agents)
+    if (!IsScripted(a.kind)) a.model = a.kind == AgentKind::kDqn ? dqn : iqn;
+  return agents;
+}
+
+std::vector<std::string> Table2AgentNames(bool with_iqn, bool with_dqn) {
+  std::vector<std::string> names;
+  for (const AgentSpec& a : Table2Specs(with_iqn, with_dqn, PilotConfig{})) names.push_back(a.name);
+  return names;
 }
 
 bool IsScripted(AgentKind kind) {

@@ -8,6 +8,7 @@
 
 #include "engine/blob.h"
 #include "engine/rl/config_json.h"
+#include "engine/rl/obs_history.h"
 
 namespace engine {
 namespace {

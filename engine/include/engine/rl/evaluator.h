@@ -35,6 +35,8 @@ struct AgentSpec {
 // The paper's Table II agents: DQN (when dqn is not null), IQN at 0.1/0.25/0.5/0.75/1.0, ART-IQN,
 // then the two reference agents that do not learn, Oracle and Reactive.
 std::vector<AgentSpec> Table2Agents(const Model* iqn, const Model* dqn, const PilotConfig& base);
+// Their names in the same order (what rules and tables key on), without any model.
+std::vector<std::string> Table2AgentNames(bool with_iqn, bool with_dqn);
 bool IsScripted(AgentKind kind);  // Oracle and Reactive: no model, no risk
 
 // Diagnostics of one episode's world and path (Table II's navigation columns).

@@ -13,7 +13,6 @@
 
 #include "engine/nn/dqn_net.h"
 #include "engine/nn/iqn_net.h"
-#include "engine/rl/obs_history.h"
 #include "engine/rl/pilot.h"
 #include "engine/rl/train_config.h"
 #include "engine/status.h"
