@@ -259,8 +259,8 @@ int RunTrain(const TrainOptions& o) {
 void AddTrainCommand(CLI::App* app, int* exit_code) {
   auto o = std::make_shared<TrainOptions>();
   CLI::App* cmd = app->add_subcommand("train", "Train an IQN (or DQN) policy headless");
-  cmd->add_option("--preset", o->preset, "paper (default) or reference")
-      ->check(CLI::IsMember({"paper", "reference"}));
+  cmd->add_option("--preset", o->preset, "paper (default), reference or lab")
+      ->check(CLI::IsMember({"paper", "reference", "lab"}));
   cmd->add_option("--algo", o->algo, "iqn (default) or dqn")->check(CLI::IsMember({"iqn", "dqn"}));
   cmd->add_option("--config", o->config_file, "JSON file with TrainConfig keys")
       ->check(CLI::ExistingFile);

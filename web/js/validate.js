@@ -88,7 +88,7 @@ export function validateTrain(v) {
   const config = {};
   const extra = parseExtra(errors, v.advanced, ['preset', 'algo', 'frames', 'seed']);
   Object.assign(config, extra);
-  if (!['paper', 'reference'].includes(v.preset)) errors.push({ field: 'config.preset', message: 'must be "paper" or "reference"' });
+  if (!['paper', 'reference', 'lab'].includes(v.preset)) errors.push({ field: 'config.preset', message: 'must be "paper", "reference" or "lab"' });
   if (!['iqn', 'dqn'].includes(v.algo)) errors.push({ field: 'config.algo', message: 'must be iqn or dqn' });
   config.preset = v.preset;
   config.algo = v.algo;

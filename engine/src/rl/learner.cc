@@ -75,6 +75,8 @@ class IqnLearner final : public NetLearner<IqnNet, IqnWorkspace> {
     FillUniformTaus(rng, &taus_);
     FillUniformTaus(rng, &target_taus_);
 
+    if (config_.target_rule == TargetRule::kCvarAlpha) SelectCvarActions(batch, rng);
+
     // Each product uses Eigen's threads. Running the two forwards side by side on one thread
     // each was measured slower (14.9 vs 10.3 ms per step), so they run one after the other.
     target_.Forward(batch.next_states, target_taus_, &target_ws_);
@@ -84,7 +86,10 @@ class IqnLearner final : public NetLearner<IqnNet, IqnWorkspace> {
     for (int b = 0; b < b_size; ++b) {
       const float scale = batch.discount[b] * batch.not_done[b];
       const auto rows = zt.middleRows(static_cast<Eigen::Index>(b) * n_target, n_target);
-      if (config_.target_rule == TargetRule::kArgmaxMean) {
+      if (config_.target_rule == TargetRule::kCvarAlpha) {
+        for (int j = 0; j < n_target; ++j)
+          target_values_(b, j) = batch.rewards[b] + scale * rows(j, cvar_actions_[b]);
+      } else if (config_.target_rule == TargetRule::kArgmaxMean) {
         Eigen::Index best = 0;
         rows.colwise().sum().maxCoeff(&best);
         for (int j = 0; j < n_target; ++j)
@@ -119,7 +124,28 @@ class IqnLearner final : public NetLearner<IqnNet, IqnWorkspace> {
   }
 
  private:
-  Matrix taus_, target_taus_, pred_, target_values_, d_pred_, d_quantiles_;
+  // a*_b = argmax_a of the CVaR_alpha_b mean of the target net at s'_b, from N' taus alpha_b u.
+  // One more target forward per step; its own tau draw, so the value taus stay plain.
+  void SelectCvarActions(const ReplayBatch& batch, Rng* rng) {
+    const int b_size = static_cast<int>(batch.states.rows());
+    const int n_target = config_.n_target_taus;
+    EnsureShape(&select_taus_, b_size, n_target);
+    cvar_actions_.resize(b_size);
+    for (int b = 0; b < b_size; ++b)
+      for (int j = 0; j < n_target; ++j) select_taus_(b, j) = batch.alpha[b] * rng->Uniform01f();
+    target_.Forward(batch.next_states, select_taus_, &target_ws_);
+    for (int b = 0; b < b_size; ++b) {
+      Eigen::Index best = 0;
+      target_ws_.quantiles.middleRows(static_cast<Eigen::Index>(b) * n_target, n_target)
+          .colwise()
+          .sum()
+          .maxCoeff(&best);
+      cvar_actions_[b] = static_cast<int>(best);
+    }
+  }
+
+  Matrix taus_, target_taus_, select_taus_, pred_, target_values_, d_pred_, d_quantiles_;
+  std::vector<int> cvar_actions_;
 };
 
 class DqnLearner final : public NetLearner<DqnNet, DqnWorkspace> {
@@ -166,7 +192,9 @@ std::unique_ptr<Learner> MakeLearner(const TrainConfig& config, Rng* init_rng) {
 
 double IqnLearnStepFlops(const TrainConfig& config) {
   const double fwd = IqnForwardFlops(config.net, config.batch_size, config.n_taus);
-  const double target = IqnForwardFlops(config.net, config.batch_size, config.n_target_taus);
+  // The CVaR-alpha rule runs the target net twice: once to choose a*, once for the values.
+  const double target = IqnForwardFlops(config.net, config.batch_size, config.n_target_taus) *
+                        (config.target_rule == TargetRule::kCvarAlpha ? 2.0 : 1.0);
   // Backward: two products per hidden/output layer (dW and dX), one (dW) for the two heads.
   const double rows = static_cast<double>(config.batch_size) * config.n_taus;
   const double h = config.net.hidden;

@@ -225,7 +225,8 @@ PilotConfig DefaultPilotConfig(const ModelInfo& info) {
   PilotConfig pc;
   pc.k_policy = info.k_policy;
   pc.rtv_levels = info.rtv_levels;
-  if (info.preset == "reference") {
+  // The lab preset trains on the reference's environment with its formulas.
+  if (info.preset == "reference" || info.preset == "lab") {
     pc.rtv_formula = RtvFormula::kReference;
     pc.ewaf.variant = EwafVariant::kReference;
     pc.ewaf.eta = 2.0f;

@@ -12,10 +12,11 @@ ReplayBuffer::ReplayBuffer(int capacity, int obs_dim)
       rewards_(capacity),
       not_done_(capacity),
       discount_(capacity),
+      alpha_(capacity),
       actions_(capacity) {}
 
 void ReplayBuffer::Add(const float* obs, int action, float reward, const float* next_obs, bool done,
-                       float discount) {
+                       float discount, float alpha) {
   const size_t base = static_cast<size_t>(next_) * obs_dim_;
   std::copy(obs, obs + obs_dim_, obs_.begin() + static_cast<std::ptrdiff_t>(base));
   std::copy(next_obs, next_obs + obs_dim_, next_obs_.begin() + static_cast<std::ptrdiff_t>(base));
@@ -23,6 +24,7 @@ void ReplayBuffer::Add(const float* obs, int action, float reward, const float* 
   rewards_[next_] = reward;
   not_done_[next_] = done ? 0.0f : 1.0f;
   discount_[next_] = discount;
+  alpha_[next_] = alpha;
   next_ = (next_ + 1) % capacity_;
   size_ = std::min(size_ + 1, capacity_);
 }
@@ -34,6 +36,7 @@ void ReplayBuffer::Sample(int batch_size, Rng* rng, ReplayBatch* batch) const {
   batch->rewards.resize(batch_size);
   batch->not_done.resize(batch_size);
   batch->discount.resize(batch_size);
+  batch->alpha.resize(batch_size);
   for (int b = 0; b < batch_size; ++b) {
     const int i = static_cast<int>(rng->UniformInt(0, size_ - 1));
     const size_t base = static_cast<size_t>(i) * obs_dim_;
@@ -45,6 +48,7 @@ void ReplayBuffer::Sample(int batch_size, Rng* rng, ReplayBatch* batch) const {
     batch->rewards[b] = rewards_[i];
     batch->not_done[b] = not_done_[i];
     batch->discount[b] = discount_[i];
+    batch->alpha[b] = alpha_[i];
   }
 }
 
@@ -60,6 +64,7 @@ void ReplayBuffer::Serialize(ByteWriter* out) const {
   out->Floats(rewards_.data(), n);
   out->Floats(not_done_.data(), n);
   out->Floats(discount_.data(), n);
+  out->Floats(alpha_.data(), n);
   out->U64(n);
   out->Raw(actions_.data(), n * sizeof(int32_t));
 }
@@ -75,11 +80,12 @@ bool ReplayBuffer::Deserialize(ByteReader* in) {
   const size_t n = static_cast<size_t>(size);
   if (!in->Floats(obs_.data(), n * obs_dim_) || !in->Floats(next_obs_.data(), n * obs_dim_) ||
       !in->Floats(rewards_.data(), n) || !in->Floats(not_done_.data(), n) ||
-      !in->Floats(discount_.data(), n))
+      !in->Floats(discount_.data(), n) || !in->Floats(alpha_.data(), n))
     return false;
   if (in->U64() != n || !in->Raw(actions_.data(), n * sizeof(int32_t))) return false;
   for (size_t i = 0; i < n; ++i)
-    if (actions_[i] < 0 || actions_[i] >= 1 << 16) return false;
+    if (actions_[i] < 0 || actions_[i] >= 1 << 16 || !(alpha_[i] > 0.0f && alpha_[i] <= 1.0f))
+      return false;
   size_ = size;
   next_ = next;
   return true;

@@ -23,20 +23,20 @@ NStepAccumulator::NStepAccumulator(int n, float gamma, int obs_dim)
   for (int k = 1; k <= n; ++k) gamma_pow_[k] = k == 1 ? gamma : gamma_pow_[k - 1] * gamma;
 }
 
-void NStepAccumulator::Emit(int span, const float* last_next_obs, bool terminal,
+void NStepAccumulator::Emit(int span, const float* last_next_obs, bool terminal, float alpha,
                             ReplayBuffer* replay) {
   // The oldest pending step and the span - 1 after it; summed forward so a one-step return is
   // the step's reward exactly.
   float ret = rewards_[head_];
   for (int k = 1; k < span; ++k) ret += gamma_pow_[k] * rewards_[(head_ + k) % n_];
   replay->Add(&obs_[static_cast<size_t>(head_) * obs_dim_], actions_[head_], ret, last_next_obs,
-              terminal, gamma_pow_[span]);
+              terminal, gamma_pow_[span], alpha);
   head_ = (head_ + 1) % n_;
   --pending_;
 }
 
 void NStepAccumulator::Add(const float* obs, int action, float reward, const float* next_obs,
-                           bool terminal, bool episode_end, ReplayBuffer* replay) {
+                           bool terminal, bool episode_end, ReplayBuffer* replay, float alpha) {
   const int slot = (head_ + pending_) % n_;
   std::copy(obs, obs + obs_dim_, obs_.begin() + static_cast<std::ptrdiff_t>(slot) * obs_dim_);
   actions_[slot] = action;
@@ -44,11 +44,11 @@ void NStepAccumulator::Add(const float* obs, int action, float reward, const flo
   ++pending_;
   if (episode_end) {
     // Every pending step bootstraps from this episode's last state, with what is left of n.
-    while (pending_ > 0) Emit(pending_, next_obs, terminal, replay);
+    while (pending_ > 0) Emit(pending_, next_obs, terminal, alpha, replay);
     head_ = 0;
     return;
   }
-  if (pending_ == n_) Emit(n_, next_obs, false, replay);
+  if (pending_ == n_) Emit(n_, next_obs, false, alpha, replay);
 }
 
 }  // namespace engine

@@ -87,11 +87,26 @@ TrainConfig TrainPresetReference() {
   return c;
 }
 
+TrainConfig TrainPresetLab() {
+  // The reference protocol on the reference environment, with the levers the ablation kept
+  // (docs/reproduction.md, "The lab preset"): one learning step per 5 frames (the paper's D),
+  // 3-step returns, the last two observations as input, no episode cap.
+  TrainConfig c = TrainPresetReference();
+  c.preset = "lab";
+  c.frames = 200000;
+  c.max_episodes = 0;
+  c.learn_every_steps = 5;
+  c.n_step = 3;
+  c.obs_history = 2;
+  return c;
+}
+
 StatusOr<TrainConfig> TrainPreset(const std::string& name) {
   if (name == "paper") return TrainPresetPaper();
   if (name == "reference") return TrainPresetReference();
-  return Status::InvalidArgument("preset",
-                                 "must be \"paper\" or \"reference\", got \"" + name + "\"");
+  if (name == "lab") return TrainPresetLab();
+  return Status::InvalidArgument(
+      "preset", "must be \"paper\", \"reference\" or \"lab\", got \"" + name + "\"");
 }
 
 }  // namespace engine

@@ -129,7 +129,7 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
                            terminal)
             : step.reward;
     n_step_.Add(input_.data(), action, stored_reward, history_.data(), terminal, step.done(),
-                &replay_);
+                &replay_, alpha);
     ++frames_;
     ++steps;
     episode_return += step.reward;

@@ -42,6 +42,36 @@ TEST(TrainConfigJson, RoundTripIsExact) {
   EXPECT_EQ(b->heldout_seed, 77u);
 }
 
+TEST(TrainConfigJson, LabPresetTrainsTheReferenceTaskDifferently) {
+  StatusOr<TrainConfig> lab = TrainConfigFromJson(R"({"preset": "lab", "seed": 2})");
+  ASSERT_TRUE(lab.ok()) << lab.status().ToString();
+  const TrainConfig ref = TrainPresetReference();
+  // The same task: every environment key (arena, goal radius, time limit, evaluation start) as
+  // the reference's, so the two Table IIs compare row by row.
+  EXPECT_EQ(EnvConfigToJson(lab->env), EnvConfigToJson(ref.env));
+  EXPECT_EQ(lab->preset, "lab");
+  EXPECT_EQ(lab->learn_every_steps, 5);
+  EXPECT_EQ(lab->n_step, 3);
+  EXPECT_EQ(lab->obs_history, 2);
+  EXPECT_EQ(lab->max_episodes, 0);
+  EXPECT_EQ(lab->n_taus, ref.n_taus);
+  EXPECT_EQ(lab->target_rule, ref.target_rule);
+  StatusOr<TrainConfig> again = TrainConfigFromJson(TrainConfigToJson(*lab));
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(TrainConfigToJson(*again), TrainConfigToJson(*lab));
+  StatusOr<TrainConfig> bad = TrainConfigFromJson(R"({"preset": "labs"})");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().field(), "preset");
+}
+
+TEST(TrainConfigJson, CvarAlphaTargetRuleRoundTrips) {
+  StatusOr<TrainConfig> c =
+      TrainConfigFromJson(R"({"preset": "lab", "target_rule": "cvar_alpha"})");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->target_rule, TargetRule::kCvarAlpha);
+  EXPECT_NE(TrainConfigToJson(*c).find("\"cvar_alpha\""), std::string::npos);
+}
+
 struct BadCase {
   const char* json;
   const char* field;

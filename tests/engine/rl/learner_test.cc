@@ -106,6 +106,51 @@ TEST(Learner, BootstrapsThroughNonTerminalTransitions) {
   }
 }
 
+// s0 --(a = 2, r = 0)--> s1, where action 0 ends with 0.5 for sure and action 1 with +2 or -0.8
+// (p = 1/2: mean 0.6, CVaR_0.1 -0.8). With the best-mean target, Z(s0, 2) is 0.9 x the gamble; a
+// transition whose episode acted at alpha = 0.1 bootstraps with the safe action instead, so
+// Z(s0, 2) is 0.45 at every tau. Its lower quantile tells the two apart.
+float LowQuantileOfS0(TargetRule rule, float s0_alpha) {
+  TrainConfig c = TinyTrainConfig(7);
+  c.batch_size = 32;
+  c.gamma = 0.9f;
+  c.adam.lr = 1e-3f;
+  c.target_update_tau = 0.05f;
+  c.target_rule = rule;
+  Rng rng(11);
+  std::unique_ptr<Learner> learner = MakeLearner(c, &rng);
+  ReplayBuffer replay(256);
+  float s0[7] = {0, -2, 4, 1, 1, 1, 1}, s1[7] = {0, 2, 1, 1, 1, 1, 1};
+  for (int i = 0; i < 64; ++i) {
+    replay.Add(s1, 0, 0.5f, s1, true, c.gamma);
+    replay.Add(s1, 1, i % 2 == 0 ? 2.0f : -0.8f, s1, true, c.gamma);
+    replay.Add(s0, 2, 0.0f, s1, false, c.gamma, s0_alpha);
+  }
+  ReplayBatch batch;
+  for (int step = 0; step < 5000; ++step) {
+    replay.Sample(c.batch_size, &rng, &batch);
+    learner->Learn(batch, &rng);
+  }
+  Model m;
+  learner->ExportWeights(&m);
+  Matrix state(1, 7), taus(1, 1);
+  state << 0, -2, 4, 1, 1, 1, 1;
+  taus << 0.1f;
+  IqnWorkspace ws;
+  m.iqn.Forward(state, taus, &ws);
+  return ws.quantiles(0, 2);
+}
+
+TEST(Learner, CvarAlphaTargetBootstrapsWithTheEpisodesOwnRiskLevel) {
+  const float mean_rule = LowQuantileOfS0(TargetRule::kArgmaxMean, 0.1f);
+  const float cvar_low = LowQuantileOfS0(TargetRule::kCvarAlpha, 0.1f);
+  const float cvar_neutral = LowQuantileOfS0(TargetRule::kCvarAlpha, 1.0f);
+  // The gamble's tau = 0.1 quantile is 0.9 x -0.8 = -0.72 (the Huber fit pulls it in a little).
+  EXPECT_LT(mean_rule, 0.0f);
+  EXPECT_LT(cvar_neutral, 0.0f);  // alpha = 1: the same action as the best mean
+  EXPECT_NEAR(cvar_low, 0.45f, 0.1f);
+}
+
 // Linear splits every product by output rows, each block a one-thread Eigen product whose depth
 // blocking depends only on the depth, so a learning step on two threads sums in the same order as
 // on one: the same seed trains the same IQN whatever the thread count.

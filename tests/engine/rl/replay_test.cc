@@ -1,5 +1,6 @@
 #include "engine/rl/replay.h"
 
+#include <limits>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -13,7 +14,8 @@ void AddNumbered(ReplayBuffer* rb, int i) {
     obs[d] = static_cast<float>(i);
     next[d] = static_cast<float>(i) + 0.5f;
   }
-  rb->Add(obs, i % 12, static_cast<float>(-i), next, i % 3 == 0, 1.0f / static_cast<float>(i + 2));
+  rb->Add(obs, i % 12, static_cast<float>(-i), next, i % 3 == 0, 1.0f / static_cast<float>(i + 2),
+          1.0f / static_cast<float>(i % 5 + 1));
 }
 
 TEST(ReplayBuffer, RingOverwritesTheOldest) {
@@ -34,6 +36,7 @@ TEST(ReplayBuffer, RingOverwritesTheOldest) {
       EXPECT_FLOAT_EQ(batch.rewards[b], static_cast<float>(-i));
       EXPECT_FLOAT_EQ(batch.not_done[b], i % 3 == 0 ? 0.0f : 1.0f);
       EXPECT_FLOAT_EQ(batch.discount[b], 1.0f / static_cast<float>(i + 2));
+      EXPECT_FLOAT_EQ(batch.alpha[b], 1.0f / static_cast<float>(i % 5 + 1));
     }
   }
   EXPECT_EQ(seen, (std::set<int>{2, 3, 4, 5}));  // 0 and 1 were overwritten
@@ -55,6 +58,7 @@ TEST(ReplayBuffer, SerializeRoundTripSamplesIdentically) {
   EXPECT_EQ(x.states, y.states);
   EXPECT_EQ(x.actions, y.actions);
   EXPECT_EQ(x.discount, y.discount);
+  EXPECT_EQ(x.alpha, y.alpha);
   // New additions overwrite the same slot in both.
   AddNumbered(&a, 99);
   AddNumbered(&b, 99);
@@ -74,6 +78,20 @@ TEST(ReplayBuffer, DeserializeRefusesAnotherShape) {
   ReplayBuffer same(16);
   ByteReader truncated(w.bytes().data(), w.bytes().size() - 3);
   EXPECT_FALSE(same.Deserialize(&truncated));
+}
+
+TEST(ReplayBuffer, DeserializeRefusesAnAlphaOutsideItsRange) {
+  // alpha scales the taus of a CVaR target: 0 or above 1 in a checkpoint is corruption.
+  for (float bad : {0.0f, 1.5f, std::numeric_limits<float>::quiet_NaN()}) {
+    ReplayBuffer a(4);
+    float obs[7] = {0}, next[7] = {1};
+    a.Add(obs, 0, 0.0f, next, false, 0.99f, bad);
+    ByteWriter w;
+    a.Serialize(&w);
+    ReplayBuffer b(4);
+    ByteReader r(w.bytes().data(), w.bytes().size());
+    EXPECT_FALSE(b.Deserialize(&r)) << bad;
+  }
 }
 
 }  // namespace

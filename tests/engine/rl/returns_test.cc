@@ -110,6 +110,28 @@ TEST(NStep, NeverCrossesIntoTheNextEpisode) {
   EXPECT_EQ(replay.size(), 3);
 }
 
+TEST(NStep, EveryTransitionKeepsItsEpisodesAlpha) {
+  NStepAccumulator acc(3, 0.9f, 7);
+  ReplayBuffer replay(16);
+  float obs[7] = {0}, next[7] = {1};
+  for (int t = 0; t < 4; ++t) acc.Add(obs, 0, 1.0f, next, t == 3, t == 3, &replay, 0.25f);
+  acc.Add(obs, 0, 1.0f, next, true, true, &replay, 0.75f);  // the next episode, one step
+  ASSERT_EQ(replay.size(), 5);
+  ReplayBatch b;
+  Rng rng(3);
+  int low = 0, high = 0;
+  for (int k = 0; k < 20; ++k) {
+    replay.Sample(5, &rng, &b);
+    for (int i = 0; i < 5; ++i) {
+      ASSERT_TRUE(b.alpha[i] == 0.25f || b.alpha[i] == 0.75f) << b.alpha[i];
+      (b.alpha[i] == 0.25f ? low : high) += 1;
+      // The second episode's only transition is its 1-step one (discount 0.9, reward 1).
+      if (b.alpha[i] == 0.75f) EXPECT_FLOAT_EQ(b.discount[i], 0.9f);
+    }
+  }
+  EXPECT_GT(low, high);  // four transitions against one
+}
+
 TEST(NStep, OneStepStoresTheStepExactly) {
   NStepAccumulator acc(1, 0.99f, 7);
   ReplayBuffer replay(8);

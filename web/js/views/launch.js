@@ -102,7 +102,8 @@ function modelControl(key, models, { allowNone = true, want = null, initial = ''
 function trainForm(prefill) {
   const name = h('input', { type: 'text', name: 'name', maxlength: String(LIMITS.name + 50), value: prefill.get('name') || '' });
   const preset = h('select', { name: 'preset', 'data-input-for': 'config.preset' },
-    h('option', { value: 'paper' }, 'paper'), h('option', { value: 'reference' }, 'reference (authors\' code)'));
+    h('option', { value: 'paper' }, 'paper'), h('option', { value: 'reference' }, 'reference (authors\' code)'),
+    h('option', { value: 'lab' }, 'lab (reference + the ablation\'s levers)'));
   const algo = h('select', { name: 'algo', 'data-input-for': 'config.algo' }, h('option', { value: 'iqn' }, 'IQN (ART-IQN at test time)'), h('option', { value: 'dqn' }, 'DQN'));
   const frames = h('input', { type: 'text', inputmode: 'numeric', name: 'frames', value: '100000', 'data-input-for': 'config.frames' });
   const seed = h('input', { type: 'text', inputmode: 'numeric', name: 'seed', value: '1', 'data-input-for': 'config.seed' });

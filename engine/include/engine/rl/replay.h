@@ -19,14 +19,16 @@ struct ReplayBatch {
   std::vector<float> rewards;
   std::vector<float> not_done;  // 0 for terminal transitions: the bootstrap is masked
   std::vector<float> discount;  // gamma^m of an m-step transition (gamma for one step)
+  std::vector<float> alpha;     // the CVaR alpha the transition's episode acted with
 };
 
 class ReplayBuffer {
  public:
   explicit ReplayBuffer(int capacity, int obs_dim = kObsDim);
   // `discount` multiplies the bootstrap of a transition that is not `done`: gamma^m for m steps.
+  // `alpha` is the CVaR alpha its episode acted with (TargetRule::kCvarAlpha bootstraps with it).
   void Add(const float* obs, int action, float reward, const float* next_obs, bool done,
-           float discount);
+           float discount, float alpha = 1.0f);
   // REQUIRES: size() > 0. Fills `batch` (resized on first use only).
   void Sample(int batch_size, Rng* rng, ReplayBatch* batch) const;
 
@@ -40,7 +42,7 @@ class ReplayBuffer {
   int obs_dim_;
   int size_ = 0;
   int next_ = 0;
-  std::vector<float> obs_, next_obs_, rewards_, not_done_, discount_;
+  std::vector<float> obs_, next_obs_, rewards_, not_done_, discount_, alpha_;
   std::vector<int32_t> actions_;
 };
 

@@ -23,16 +23,17 @@ class NStepAccumulator {
   NStepAccumulator(int n, float gamma, int obs_dim);
 
   // One step of the current episode. Completed transitions go to `replay`; at `episode_end` all
-  // pending ones are flushed and the accumulator is empty again.
+  // pending ones are flushed and the accumulator is empty again. `alpha` is the episode's CVaR
+  // alpha, stored with every transition.
   void Add(const float* obs, int action, float reward, const float* next_obs, bool terminal,
-           bool episode_end, ReplayBuffer* replay);
+           bool episode_end, ReplayBuffer* replay, float alpha = 1.0f);
   // Drops pending steps (an episode cut off by the frame budget).
   void Clear() { pending_ = 0; }
   int pending() const { return pending_; }
 
  private:
   // Stores the transition of the oldest pending step over `span` steps and drops that step.
-  void Emit(int span, const float* last_next_obs, bool terminal, ReplayBuffer* replay);
+  void Emit(int span, const float* last_next_obs, bool terminal, float alpha, ReplayBuffer* replay);
 
   int n_;
   int obs_dim_;

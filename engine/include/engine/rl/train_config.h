@@ -21,6 +21,10 @@ const char* AlgoName(Algo algo);
 enum class TargetRule {
   kArgmaxMean = 0,  // standard IQN: a* = argmax_a mean_j Z'(s', a; tau'_j), then Z'(s', a*; tau'_j)
   kPerTauMax = 1,   // the reference: max over actions taken separately for every tau'_j
+  // The action the transition's own policy takes: a* = argmax_a mean_j Z'(s', a; alpha u_j),
+  // u_j ~ U[0,1), with the alpha its episode acted with; then Z'(s', a*; tau'_j) at plain taus.
+  // The distribution learnt is then the return of acting risk-averse where alpha was low.
+  kCvarAlpha = 2,
 };
 
 struct TrainConfig {
@@ -100,6 +104,8 @@ TrainConfig WithInputDim(TrainConfig config);
 
 TrainConfig TrainPresetPaper();
 TrainConfig TrainPresetReference();
+// The reference preset plus the training levers the ablation kept; same environment and task.
+TrainConfig TrainPresetLab();
 // "paper", "reference" or "lab"; InvalidArgument(field "preset") otherwise.
 StatusOr<TrainConfig> TrainPreset(const std::string& name);
 
