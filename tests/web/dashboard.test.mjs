@@ -261,6 +261,93 @@ step('a training launched from the form shows its curves growing live', async ()
   assertNoConsoleErrors();
 });
 
+// What a plot draws: uPlot's own data columns and scales.
+async function drawn(testId) {
+  return state.page.locator(`[data-plot="${testId}"]`).evaluate((el) => ({
+    data: el.uplot.data.map((c) => Array.from(c)),
+    xLabel: el.uplot.axes[0].label,
+    yDistr: el.uplot.scales.y.distr,
+    title: el.querySelector('h3') ? el.querySelector('h3').textContent : '',
+  }));
+}
+
+async function setSmoothing(weight) {
+  await state.page.locator('[data-testid=smoothing]').evaluate((el, w) => {
+    el.value = String(w);
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+  }, weight);
+}
+
+step('a training page smooths, rescales and re-bases its x axis as the reader chooses', async () => {
+  const page = state.page;
+  await goto(`#/runs/${state.trainRun}`);
+  await page.locator('[data-testid=run-status] [data-status=succeeded]').waitFor();
+  await waitUntil('the stored curve', async () => points('return'), 15000);
+  const { body } = await api(`/runs/${state.trainRun}/episodes?limit=100000`);
+  const episodes = body.episodes;
+  assert.ok(episodes.length >= 3, `${episodes.length} episodes`);
+  const returnOf = new Map(episodes.map((e) => [e.episode, e.return]));
+
+  // Smoothing 0: the smoothed line is every episode's own return.
+  await setSmoothing(0);
+  let d = await drawn('return');
+  const pairs = d.data[0].map((x, i) => [x, d.data[2][i]]).filter(([, y]) => y !== null);
+  assert.equal(pairs.length, episodes.length);
+  for (const [x, y] of pairs) assert.ok(Math.abs(y - returnOf.get(x)) < 1e-9, `episode ${x}: ${y} vs ${returnOf.get(x)}`);
+
+  // 0.6: TensorBoard's debiased EMA, computed here from the API's returns.
+  await setSmoothing(0.6);
+  assert.equal(await page.textContent('[data-testid=smoothing-value]'), '0.60');
+  d = await drawn('return');
+  let last = 0;
+  episodes.forEach((e, n) => {
+    last = 0.6 * last + 0.4 * e.return;
+    const want = last / (1 - 0.6 ** (n + 1));
+    const got = d.data[2][d.data[0].indexOf(e.episode)];
+    assert.ok(Math.abs(got - want) < 1e-6 * Math.max(1, Math.abs(want)), `episode ${e.episode}: ${got} vs ${want}`);
+  });
+
+  // x by frames, then by wall time: each episode's own frames and elapsed minutes.
+  await page.selectOption('[data-testid=x-axis]', 'frames');
+  await waitUntil('the frames axis', async () => (await drawn('return')).xLabel === 'frames', 10000);
+  d = await drawn('return');
+  const framesOf = new Set(episodes.map((e) => e.frames));
+  for (const x of d.data[0]) assert.ok(framesOf.has(x), `x ${x} is no episode's frames`);
+  assert.equal(Math.max(...d.data[0]), episodes[episodes.length - 1].frames);
+  const heldout = await drawn('heldout');
+  assert.ok(heldout.data[0].length >= 1 && heldout.data[0].every((x) => framesOf.has(x)), JSON.stringify(heldout.data[0]));
+  await page.selectOption('[data-testid=x-axis]', 'wall');
+  await waitUntil('the wall-time axis', async () => (await drawn('return')).xLabel === 'wall time (min)', 10000);
+  d = await drawn('rates');
+  const wall = episodes.map((e) => e.elapsed_s / 60);
+  assert.deepEqual(d.data[0].map((x) => x.toFixed(9)), wall.map((x) => x.toFixed(9)));
+  assert.equal(await page.locator('.plot').count(), 5, 'a new axis replaces the cards, it does not add any');
+
+  // Log scale on the loss: a log-distributed y, zero losses (no learning step yet) left out.
+  await page.check('[data-testid=log-y]');
+  await waitUntil('the log loss', async () => (await drawn('loss')).yDistr === 3, 10000);
+  d = await drawn('loss');
+  assert.match(d.title, /log scale/);
+  assert.ok(d.data[1].every((v) => v === null || v > 0), 'only positive losses on a log scale');
+  await shot('train-prefs');
+
+  // The choice is the reader's: it holds across a reload and in the compare view.
+  await page.reload();
+  await page.locator('[data-testid=run-status] [data-status=succeeded]').waitFor();
+  assert.equal(await page.inputValue('[data-testid=x-axis]'), 'wall');
+  assert.ok(await page.isChecked('[data-testid=log-y]'));
+  await goto(`#/compare?runs=${state.trainRun}`);
+  await page.locator('[data-plot="compare-return"]').waitFor();
+  assert.equal(await page.textContent('[data-testid=smoothing-value]'), '0.60');
+  const before = (await drawn('compare-return')).data[1];
+  await setSmoothing(0);
+  const raw = await drawn('compare-return');
+  assert.deepEqual(raw.data[1], raw.data[2], 'smoothing 0 draws the raw curve');
+  assert.notDeepEqual(before, raw.data[1]);
+  await page.evaluate(() => localStorage.removeItem('artiqn.plots'));
+  assertNoConsoleErrors();
+});
+
 // Fills pass rule `i` of the evaluation form (adding its row first).
 async function fillRule(i, { agent, nObs, metric, bound, value }) {
   const page = state.page;

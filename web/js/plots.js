@@ -97,6 +97,7 @@ export function makePlot(parent, {
   };
   const initial = data || [[], ...series.map(() => [])];
   const u = new uPlot(opts, initial, box);
+  box.uplot = u;  // for the browser tests: what is drawn, not what was meant to be
   box.dataset.points = String(initial[0].length);
 
   // Follow the card's width (window resizes, sidebars) without redrawing every pixel change.
@@ -255,24 +256,4 @@ export function cvarShadePlugin(alpha) {
       }],
     },
   };
-}
-
-// Trailing moving average over `window` points (nulls skipped), for the smoothed return: the
-// same value a live update computes when the point arrives.
-export function movingAverage(values, window) {
-  const out = new Array(values.length).fill(null);
-  let sum = 0;
-  let count = 0;
-  const q = [];
-  for (let i = 0; i < values.length; i++) {
-    const v = values[i];
-    q.push(v);
-    if (v !== null && Number.isFinite(v)) { sum += v; count++; }
-    if (q.length > window) {
-      const old = q.shift();
-      if (old !== null && Number.isFinite(old)) { sum -= old; count--; }
-    }
-    out[i] = count ? sum / count : null;
-  }
-  return out;
 }

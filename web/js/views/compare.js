@@ -3,7 +3,8 @@
 // (best value per column marked), success against n_obs overlaid, and a CSV download.
 import { h } from '../dom.js';
 import { api } from '../api.js';
-import { uPlot, makePlot, movingAverage } from '../plots.js';
+import { uPlot, makePlot } from '../plots.js';
+import { plotPrefs, onPlotPrefs, prefsToolbar, emaSmooth } from '../plot_prefs.js';
 import { statusBadge, color, when } from '../format.js';
 import { renderTable2, table2Csv, downloadText, successCurves } from '../table2.js';
 
@@ -58,26 +59,22 @@ export async function mountCompare(container, { query }) {
 
   const trained = runs.filter((r) => r.return_curve && r.return_curve.length);
   if (trained.length) {
-    container.appendChild(h('h2', {}, 'Training return'));
+    container.append(h('h2', {}, 'Training return'), h('div', { class: 'toolbar' }, prefsToolbar({ axes: false, log: false })));
     const grid = h('div', { class: 'plots', style: { gridTemplateColumns: 'minmax(0, 1fr)' } });
     container.appendChild(grid);
-    // Curves are decimated by the server (at most 500 points each); smoothing over a tenth of
-    // them shows the trend, the raw lines can be switched on in the legend.
-    const tables = [];
+    // Curves are decimated by the server (at most 500 points each); the smoothing is the same
+    // control as on a training's page, the raw lines can be switched on in the legend.
     const series = [];
-    trained.forEach((r, i) => {
-      const x = r.return_curve.map((p) => p[0]);
-      const y = r.return_curve.map((p) => p[1]);
-      tables.push([x, movingAverage(y, Math.max(3, Math.round(y.length / 10)))]);
-      series.push({ label: `${r.id} ${r.name}`, stroke: color(i), width: 2.2 });
-    });
-    trained.forEach((r, i) => {
-      tables.push([r.return_curve.map((p) => p[0]), r.return_curve.map((p) => p[1])]);
-      series.push({ label: `${r.id} raw`, stroke: color(i), width: 1, alpha: 0.35, show: false });
-    });
-    const data = uPlot.join(tables).map((c) => Array.from(c));
-    const plot = makePlot(grid, { title: 'Return per episode (smoothed)', testId: 'compare-return', height: 280, xLabel: 'episode', xInteger: true, series, data });
-    cleanups.push(() => plot.destroy());
+    trained.forEach((r, i) => series.push({ label: `${r.id} ${r.name}`, stroke: color(i), width: 2.2 }));
+    trained.forEach((r, i) => series.push({ label: `${r.id} raw`, stroke: color(i), width: 1, alpha: 0.35, show: false }));
+    const columns = (weight) => {
+      const tables = trained.map((r) => [r.return_curve.map((p) => p[0]), emaSmooth(r.return_curve.map((p) => p[1]), weight)]);
+      trained.forEach((r) => tables.push([r.return_curve.map((p) => p[0]), r.return_curve.map((p) => p[1])]));
+      return uPlot.join(tables).map((c) => Array.from(c));
+    };
+    const plot = makePlot(grid, { title: 'Return per episode (smoothed)', testId: 'compare-return', height: 280, xLabel: 'episode', xInteger: true, series, data: columns(plotPrefs().smoothing) });
+    const stop = onPlotPrefs((p) => plot.setData(columns(p.smoothing), false));
+    cleanups.push(() => { stop(); plot.destroy(); });
   }
 
   const evals = runs.filter((r) => r.eval && r.eval.length);

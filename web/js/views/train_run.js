@@ -5,15 +5,17 @@
 // GET /episodes for the rates. Live: `episode` events on the run's WebSocket topic, drawn at most
 // once per animation frame. The held-out check (greedy policy on a fixed-start suite at n_obs 6
 // and 12, every 20k frames) comes as `heldout` events, stored as heldout_* metrics.
+// The reader's plot settings (plot_prefs.js) choose the smoothing of the return and the loss, the
+// x axis (episode, frames or wall time, mapped from each episode's own record) and a log loss.
 import { h, rafThrottle, figure } from '../dom.js';
 import { api, allEpisodes } from '../api.js';
 import { subscribe, openedOrTimeout } from '../ws.js';
 import { uPlot, makePlot, stageMarksPlugin } from '../plots.js';
+import { plotPrefs, onPlotPrefs, prefsToolbar, emaSmooth, X_LABELS } from '../plot_prefs.js';
 import { num, pct, int, duration, TERMINAL } from '../format.js';
 
 const MAX_POINTS = 1500;      // per series from the server
 const MAX_LIVE_POINTS = 6000; // past this, older points are thinned in the browser
-const SMOOTH = 50;            // episodes in the smoothed return
 
 // Rolling outcome rates over the curriculum window (0: cumulative, as the reference counts).
 class Rates {
@@ -37,23 +39,20 @@ class Rates {
   }
 }
 
-class Mean {
-  constructor(window) { this.window = window; this.queue = []; this.sum = 0; }
-  push(v) {
-    if (!Number.isFinite(v)) return this.queue.length ? this.sum / this.queue.length : null;
-    this.queue.push(v);
-    this.sum += v;
-    if (this.queue.length > this.window) this.sum -= this.queue.shift();
-    return this.sum / this.queue.length;
-  }
-}
-
 // Keeps the newest `tail` points whole and every other point before them.
 function compact(data, tail = 1000) {
   const n = data[0].length;
   if (n <= MAX_LIVE_POINTS) return data;
   const cut = n - tail;
   return data.map((col) => col.filter((_, i) => i >= cut || i % 2 === 0));
+}
+
+// At most MAX_POINTS rows, keeping the last.
+function thinTo(cols) {
+  const n = cols[0].length;
+  if (n <= MAX_POINTS) return cols;
+  const k = Math.ceil(n / MAX_POINTS);
+  return cols.map((c) => c.filter((_, i) => i % k === 0 || i === n - 1));
 }
 
 function series(metrics, key) {
@@ -66,7 +65,16 @@ export async function mountTrainRun(container, run, header) {
   const totalFrames = (run.config && run.config.frames) || 0;
   const windowSize = run.config && Number.isInteger(run.config.curriculum_window) ? run.config.curriculum_window : 100;
   const stageMarks = [];
-  const stages = () => stageMarks;
+  // Each episode's frames and wall time, for the x axes other than the episode.
+  const frameOf = new Map();
+  const wallOf = new Map();
+  const noteEpisode = (ep, frames, elapsed) => {
+    if (Number.isFinite(frames)) frameOf.set(ep, frames);
+    if (Number.isFinite(elapsed)) wallOf.set(ep, elapsed / 60);
+  };
+  let prefs = plotPrefs();
+  const xOf = (ep) => (prefs.xAxis === 'frames' ? frameOf.get(ep) : prefs.xAxis === 'wall' ? wallOf.get(ep) : ep);
+  const stages = () => stageMarks.map((m) => ({ ...m, x: xOf(m.x) })).filter((m) => Number.isFinite(m.x));
 
   const figs = {
     episodes: h('span', { class: 'value', 'data-testid': 'fig-episodes' }, '–'),
@@ -87,50 +95,85 @@ export async function mountTrainRun(container, run, header) {
   const followBox = h('input', { type: 'checkbox', 'data-testid': 'follow-latest' });
   const fullBtn = h('button', { type: 'button', class: 'small', 'data-testid': 'full-range' }, 'Full range');
   container.append(h('div', { class: 'toolbar' },
-    h('label', { class: 'small' }, followBox, ' follow latest'), fullBtn,
-    h('span', { class: 'muted small' }, 'drag to zoom (a box zooms y too) · Shift-drag to pan · Ctrl-wheel to zoom · double-click for the full range')));
+    h('label', { class: 'small' }, followBox, ' follow latest'), fullBtn, prefsToolbar()),
+    h('p', { class: 'muted small' }, 'drag to zoom (a box zooms y too) · Shift-drag to pan · Ctrl-wheel to zoom · double-click for the full range'));
   const grid = h('div', { class: 'plots' });
   container.appendChild(grid);
   const sync = `train-${id}`;
-  const common = { xLabel: 'episode', xInteger: true, syncKey: sync, plugins: [stageMarksPlugin(stages)], follow: () => followBox.checked };
-  const plots = {
-    ret: makePlot(grid, { ...common, title: 'Return', testId: 'return', series: [
-      { label: 'raw', stroke: 'rgba(0, 114, 178, 0.35)', width: 1 },
-      { label: `mean of ${SMOOTH}`, stroke: '#0b4f8a', width: 2.2 }] }),
-    rates: makePlot(grid, { ...common, title: `Outcome rates (last ${windowSize || 'all'} episodes)`, testId: 'rates',
-      scales: { y: { range: [0, 1] } }, series: [
-        { label: 'success', stroke: '#009E73', width: 2 },
-        { label: 'collision', stroke: '#C0392B', width: 2 },
-        { label: 'timeout', stroke: '#E69F00', width: 2 }] }),
-    loss: makePlot(grid, { ...common, title: 'Loss (quantile Huber, episode mean)', testId: 'loss', series: [
-      { label: 'loss', stroke: '#7a5195', width: 1.4 }] }),
-    explore: makePlot(grid, { ...common, title: 'Exploration and risk', testId: 'explore',
-      scales: { y: { range: [0, 1.05] } }, series: [
-        { label: 'epsilon', stroke: '#444444', width: 2 },
-        { label: 'alpha (per episode)', stroke: '#CC79A7', width: 0, points: { show: true, size: 4, fill: '#CC79A7' } }] }),
-    heldout: makePlot(grid, { ...common, title: 'Held-out check (fixed start, greedy)', testId: 'heldout',
-      scales: { y: { range: [0, 1] } }, series: [
-        { label: 'success n_obs 6', stroke: '#009E73', width: 2, points: { show: true, size: 6 } },
-        { label: 'success n_obs 12', stroke: '#0b6e4f', width: 2, dash: [6, 3], points: { show: true, size: 6 } },
-        { label: 'collision n_obs 6', stroke: '#C0392B', width: 1.5, points: { show: true, size: 5 } },
-        { label: 'collision n_obs 12', stroke: '#7f1d1d', width: 1.5, dash: [6, 3], points: { show: true, size: 5 } }] }),
-  };
+  const plots = {};
+  // The cards, made again when the x axis or the loss scale changes (their axes change).
+  function buildPlots() {
+    for (const p of Object.values(plots)) p.destroy();
+    const common = { xLabel: X_LABELS[prefs.xAxis], xInteger: prefs.xAxis !== 'wall', syncKey: sync, plugins: [stageMarksPlugin(stages)], follow: () => followBox.checked };
+    Object.assign(plots, {
+      ret: makePlot(grid, { ...common, title: 'Return', testId: 'return', series: [
+        { label: 'raw', stroke: 'rgba(0, 114, 178, 0.35)', width: 1 },
+        { label: 'smoothed', stroke: '#0b4f8a', width: 2.2 }] }),
+      rates: makePlot(grid, { ...common, title: `Outcome rates (last ${windowSize || 'all'} episodes)`, testId: 'rates',
+        scales: { y: { range: [0, 1] } }, series: [
+          { label: 'success', stroke: '#009E73', width: 2 },
+          { label: 'collision', stroke: '#C0392B', width: 2 },
+          { label: 'timeout', stroke: '#E69F00', width: 2 }] }),
+      loss: makePlot(grid, { ...common, title: `Loss (quantile Huber, episode mean${prefs.logY ? ', log scale' : ''})`, testId: 'loss',
+        scales: prefs.logY ? { y: { distr: 3 } } : {}, series: [
+          { label: 'loss', stroke: 'rgba(122, 81, 149, 0.35)', width: 1 },
+          { label: 'smoothed', stroke: '#7a5195', width: 2 }] }),
+      explore: makePlot(grid, { ...common, title: 'Exploration and risk', testId: 'explore',
+        scales: { y: { range: [0, 1.05] } }, series: [
+          { label: 'epsilon', stroke: '#444444', width: 2 },
+          { label: 'alpha (per episode)', stroke: '#CC79A7', width: 0, points: { show: true, size: 4, fill: '#CC79A7' } }] }),
+      heldout: makePlot(grid, { ...common, title: 'Held-out check (fixed start, greedy)', testId: 'heldout',
+        scales: { y: { range: [0, 1] } }, series: [
+          { label: 'success n_obs 6', stroke: '#009E73', width: 2, points: { show: true, size: 6 } },
+          { label: 'success n_obs 12', stroke: '#0b6e4f', width: 2, dash: [6, 3], points: { show: true, size: 6 } },
+          { label: 'collision n_obs 6', stroke: '#C0392B', width: 1.5, points: { show: true, size: 5 } },
+          { label: 'collision n_obs 12', stroke: '#7f1d1d', width: 1.5, dash: [6, 3], points: { show: true, size: 5 } }] }),
+    });
+    grid.dataset.xAxis = prefs.xAxis;
+    grid.dataset.logY = String(prefs.logY);
+  }
+  buildPlots();
   fullBtn.addEventListener('click', () => { for (const p of Object.values(plots)) p.resetView(); });
   const HELDOUT_KEYS = ['heldout_success_n6', 'heldout_success_n12', 'heldout_collision_n6', 'heldout_collision_n12'];
+  // Per episode, as stored: data[k][0] holds episodes; the smoothed columns are made at draw time.
   const data = {};
+  const returns = [[], []];  // every episode's return (complete, unlike the decimated metrics)
+  // The columns a plot shows: x mapped to the chosen axis (rows without a mapping dropped), the
+  // smoothed series computed over what is drawn, non-positive losses left out of a log scale.
+  function view(k) {
+    let cols = data[k];
+    if (k === 'ret') {
+      const smooth = emaSmooth(returns[1], prefs.smoothing);
+      cols = uPlot.join([[cols[0], cols[1]], thinTo([returns[0], smooth])]).map((c) => Array.from(c));
+    } else if (k === 'loss') {
+      const y = prefs.logY ? cols[1].map((v) => (v > 0 ? v : null)) : cols[1];
+      cols = [cols[0], y, emaSmooth(y, prefs.smoothing)];
+    }
+    if (prefs.xAxis === 'episode') return cols;
+    const x = cols[0].map(xOf);
+    return cols.map((c, j) => (j === 0 ? x : c).filter((_, i) => Number.isFinite(x[i])));
+  }
   const redraw = rafThrottle(() => {
     for (const k of Object.keys(plots)) {
+      if (!data[k]) continue;  // history not loaded yet
       data[k] = compact(data[k]);
-      plots[k].setData(data[k]);
+      plots[k].setData(view(k));
     }
+  });
+  const stopPrefs = onPlotPrefs((next, change) => {
+    prefs = next;
+    if ('xAxis' in change || 'logY' in change) buildPlots();
+    redraw();
   });
 
   let last = run.summary && run.summary.episode !== undefined ? run.summary : null;
   let etaAt = null;
   let lastEp = 0;
   let rates = new Rates(windowSize);
-  let mean = new Mean(SMOOTH);
-  let smoothNow = null;
+  const smoothNow = () => {
+    const s = emaSmooth(returns[1].slice(-2000), prefs.smoothing);
+    return s.length ? s[s.length - 1] : null;
+  };
 
   function showFigures() {
     if (!last) return;
@@ -140,7 +183,7 @@ export async function mountTrainRun(container, run, header) {
     figs.elapsed.textContent = duration(last.elapsed_s);
     figs.stage.textContent = String(last.stage ?? '–');
     figs.success.textContent = pct(last.success_rate);
-    figs.ret.textContent = num(smoothNow, 2);
+    figs.ret.textContent = num(smoothNow(), 2);
     const live = !TERMINAL.has(run.status);
     figs.eta.textContent = live && etaAt ? duration(Math.max(0, (etaAt - Date.now()) / 1000)) : live ? '–' : 'done';
   }
@@ -155,6 +198,7 @@ export async function mountTrainRun(container, run, header) {
     if (!Number.isInteger(e.episode) || !data.heldout) return;
     const cols = data.heldout;
     if (cols[0].length && cols[0][cols[0].length - 1] >= e.episode) return;
+    noteEpisode(e.episode, e.frames, undefined);
     cols[0].push(e.episode);
     HELDOUT_KEYS.forEach((k, i) => cols[i + 1].push(e[k.slice('heldout_'.length)] ?? null));
     redraw();
@@ -165,9 +209,11 @@ export async function mountTrainRun(container, run, header) {
     if (!Number.isInteger(e.episode) || e.episode <= lastEp) return;
     lastEp = e.episode;
     const [s, c, t] = rates.push(e.outcome);
-    smoothNow = mean.push(e.return);
+    returns[0].push(e.episode);
+    returns[1].push(Number.isFinite(e.return) ? e.return : null);
+    noteEpisode(e.episode, e.frames, e.elapsed_s);
     const push = (k, ...vals) => { data[k][0].push(e.episode); vals.forEach((v, i) => data[k][i + 1].push(v ?? null)); };
-    push('ret', e.return, smoothNow);
+    push('ret', e.return);
     push('rates', s, c, t);
     push('loss', e.loss);
     push('explore', e.epsilon, e.alpha);
@@ -199,25 +245,19 @@ export async function mountTrainRun(container, run, header) {
     allEpisodes(id, last ? last.episode : null).catch(() => []),
   ]);
 
-  // Rates, smoothed return and stage starts from the episodes' own records.
+  // Rates, returns, frames, wall times and stage starts from the episodes' own records.
   const rateCols = [[], [], [], []];
-  const smoothCols = [[], []];
   for (const e of episodes) {
     const ep = e.episode ?? e.idx;
     const [s, c, t] = rates.push(e.outcome);
-    smoothNow = mean.push(e.return);
     rateCols[0].push(ep); rateCols[1].push(s); rateCols[2].push(c); rateCols[3].push(t);
-    smoothCols[0].push(ep); smoothCols[1].push(smoothNow);
+    returns[0].push(ep);
+    returns[1].push(Number.isFinite(e.return) ? e.return : null);
+    noteEpisode(ep, e.frames, e.elapsed_s);
     noteStage(ep, e.stage);
     lastEp = Math.max(lastEp, ep);
   }
-  const thinTo = (cols) => {
-    const n = cols[0].length;
-    if (n <= MAX_POINTS) return cols;
-    const k = Math.ceil(n / MAX_POINTS);
-    return cols.map((c) => c.filter((_, i) => i % k === 0 || i === n - 1));
-  };
-  data.ret = uPlot.join([series(metrics, 'return'), thinTo(smoothCols)]);
+  data.ret = series(metrics, 'return');
   data.rates = thinTo(rateCols);
   data.loss = series(metrics, 'loss').map((c) => c.slice());
   data.explore = uPlot.join([series(metrics, 'epsilon'), series(metrics, 'alpha')]);
@@ -239,6 +279,7 @@ export async function mountTrainRun(container, run, header) {
     },
     destroy() {
       clearInterval(ticker);
+      stopPrefs();
       if (sub) sub.close();
       for (const p of Object.values(plots)) p.destroy();
     },
