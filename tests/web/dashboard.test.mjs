@@ -379,12 +379,50 @@ async function launchEvalFromForm(seed, name, { quantiles = false, rules = false
     // 4 of 4 would still leave the interval's lower end near 0.5: this one cannot pass.
     await fillRule(1, { agent: 'ART-IQN', nObs: 2, metric: 'success_rate', bound: 'min', value: 0.99 });
   }
+  // Counts the running (live, provisional) Table II cells the page shows while the run goes on.
+  await page.evaluate(() => {
+    window.__runningSeen = 0;
+    if (window.__runningObserver) window.__runningObserver.disconnect();
+    window.__runningObserver = new MutationObserver(() => {
+      window.__runningSeen = Math.max(window.__runningSeen, document.querySelectorAll('[data-testid=table2] td.running').length);
+    });
+    window.__runningObserver.observe(document.body, { subtree: true, childList: true });
+  });
   await page.click('[data-testid=submit]');
   await page.waitForURL(/#\/runs\/\d+$/);
   const run = Number(page.url().match(/#\/runs\/(\d+)$/)[1]);
   await page.locator('[data-testid=run-status] [data-status=succeeded]').waitFor({ timeout: 90000 });
   // 8 agents (IQN at 5 alphas, ART-IQN, Oracle and Reactive) x 2 n_obs.
   await waitUntil('Table II on the eval page', async () => (await page.locator('[data-testid=table2] tbody tr').count()) === 8, 20000);
+  // The table filled in live, cell by cell, before the evaluator's rows replaced every cell.
+  await waitUntil('the evaluator\'s rows in every cell', async () => (await page.locator('[data-testid=table2] td.running').count()) === 0, 20000);
+  assert.ok(await page.evaluate(() => window.__runningSeen) > 0, 'running cells were shown while episodes arrived');
+  if (rules) {
+    // A running cell, once complete, is what the evaluator reports: the same rates, Wilson
+    // intervals, return mean and sd, navigation time and splits, from the stored episodes.
+    const report = (await api(`/runs/${run}/report`)).body;
+    const { body: eps } = await api(`/runs/${run}/episodes?limit=1000`);
+    const mine = await page.evaluate(async ({ rows, episodes }) => {
+      const { runningRow } = await import('/js/table2.js');
+      return rows.map((r) => runningRow(r.agent, r.n_obs, episodes, r.episodes));
+    }, { rows: report.eval, episodes: eps.episodes });
+    const close = (a, b, what) => assert.ok(Math.abs(a - b) <= 1e-6 * Math.max(1, Math.abs(b)), `${what}: ${a} vs ${b}`);
+    report.eval.forEach((r, i) => {
+      const m = mine[i];
+      const what = `${r.agent} n_obs ${r.n_obs}`;
+      for (const k of ['episodes', 'successes', 'detours', 'unseen_collisions']) assert.equal(m[k], r[k], `${what} ${k}`);
+      for (const k of ['success', 'collision', 'timeout']) {
+        close(m[`${k}_rate`], r[`${k}_rate`], `${what} ${k}_rate`);
+        close(m[`${k}_ci`][0], r[`${k}_ci`][0], `${what} ${k}_ci lo`);
+        close(m[`${k}_ci`][1], r[`${k}_ci`][1], `${what} ${k}_ci hi`);
+      }
+      close(m.return_mean, r.return_mean, `${what} return_mean`);
+      close(m.return_sd, r.return_sd, `${what} return_sd`);
+      if (r.successes > 0) close(m.nav_time_s, r.nav_time_s, `${what} nav_time_s`);
+      assert.equal(m.line_blocked.successes, r.line_blocked.successes, `${what} blocked successes`);
+      assert.equal(m.line_blocked.episodes, r.line_blocked.episodes, `${what} blocked episodes`);
+    });
+  }
   if (rules) {
     // The verdict: a FAIL banner and each rule with its status, as the report judged them.
     const verdict = page.locator('[data-testid=verdict]');

@@ -2,8 +2,9 @@
 // navigation time; 95% intervals (Wilson for rates, from the server; mean ± 1.96 SE for the
 // return); the best value of every column marked. Navigation diagnostics beside them: the share
 // of successes that detoured (left the straight start-goal line by more than 0.5 m) and the
-// success rate on maps whose straight line is blocked, with its count and interval. Also its CSV
-// and a success-vs-n_obs plot.
+// success rate on maps whose straight line is blocked, with its count and interval. Also its CSV,
+// a success-vs-n_obs plot, and runningRow(): a cell's figures from the episodes seen so far, the
+// same definitions as the evaluator's (engine/src/rl/evaluator.cc), for a live table.
 import { h } from './dom.js';
 import { AGENTS } from './validate.js';
 import { makePlot } from './plots.js';
@@ -20,6 +21,53 @@ const COLUMNS = [
   { key: 'blocked', label: 'Success, line blocked', better: 'max', value: (r) => (r.line_blocked ? r.line_blocked.success_rate : null),
     title: 'success rate on the maps whose straight start-goal corridor is blocked (count of such maps)' },
 ];
+
+const Z95 = 1.959963984540054;
+const DETOUR_MIN_M = 0.5;  // engine::kDetourMin_m
+
+// The Wilson score interval of k successes in n (z = 1.96), as the evaluator's WilsonInterval.
+export function wilson(k, n) {
+  if (!(n > 0)) return [0, 1];
+  const p = k / n;
+  const z2n = (Z95 * Z95) / n;
+  const centre = (p + z2n / 2) / (1 + z2n);
+  const half = (Z95 * Math.sqrt((p * (1 - p)) / n + z2n / (4 * n))) / (1 + z2n);
+  return [Math.max(0, centre - half), Math.min(1, centre + half)];
+}
+
+function split(list) {
+  const n = list.length;
+  const count = (o) => list.filter((e) => e.outcome === o).length;
+  const [k, c, t] = [count('goal'), count('collision'), count('timeout')];
+  return { episodes: n, successes: k, collisions: c, timeouts: t,
+    success_rate: n ? k / n : NaN, collision_rate: n ? c / n : NaN, timeout_rate: n ? t / n : NaN,
+    success_ci: wilson(k, n), collision_ci: wilson(c, n), timeout_ci: wilson(t, n) };
+}
+
+// One Table II cell from its episodes so far (eval_episode events or stored episodes): rates
+// with Wilson intervals, the return's mean and population sd, the mean navigation time of the
+// successes, detours, and the blocked / free-line split. `of` is the cell's planned episodes.
+export function runningRow(agent, nObs, episodes, of) {
+  const list = episodes.filter((e) => e.agent === agent && e.n_obs === nObs);
+  const n = list.length;
+  const all = split(list);
+  const returns = list.map((e) => e.return).filter(Number.isFinite);
+  const mean = returns.length ? returns.reduce((a, b) => a + b, 0) / returns.length : NaN;
+  const sumSq = returns.reduce((a, b) => a + b * b, 0);
+  const wins = list.filter((e) => e.outcome === 'goal');
+  const nav = wins.map((e) => e.nav_time_s).filter(Number.isFinite);
+  const detours = wins.filter((e) => e.max_deviation_m > DETOUR_MIN_M).length;
+  return {
+    agent, n_obs: nObs, episodes: n, running: { done: n, of },
+    return_mean: mean, return_sd: returns.length ? Math.sqrt(Math.max(0, sumSq / returns.length - mean * mean)) : NaN,
+    success_rate: all.success_rate, collision_rate: all.collision_rate, timeout_rate: all.timeout_rate,
+    success_ci: all.success_ci, collision_ci: all.collision_ci, timeout_ci: all.timeout_ci,
+    nav_time_s: nav.length ? nav.reduce((a, b) => a + b, 0) / nav.length : NaN,
+    successes: wins.length, detours, detour_share: wins.length ? detours / wins.length : NaN,
+    unseen_collisions: list.filter((e) => e.unseen_collision).length,
+    line_blocked: split(list.filter((e) => e.line_blocked)), line_free: split(list.filter((e) => !e.line_blocked)),
+  };
+}
 
 export function returnCi(r) {
   if (!Number.isFinite(r.return_mean) || !Number.isFinite(r.return_sd) || !(r.episodes > 0)) return null;
@@ -48,7 +96,8 @@ function layout(entries) {
   for (const n of nObs) {
     for (const col of COLUMNS) {
       if (!col.better) continue;  // a diagnostic, not a score
-      const values = lines.map((l) => l.cells.get(n)).filter(Boolean).map(col.value).filter(Number.isFinite);
+      // A running cell is not a result yet: it is never marked best, nor counted against others.
+      const values = lines.map((l) => l.cells.get(n)).filter((r) => r && !r.running).map(col.value).filter(Number.isFinite);
       if (values.length < 2) continue;  // one agent is not a comparison
       const top = col.better === 'max' ? Math.max(...values) : Math.min(...values);
       if (values.every((v) => Math.abs(v - top) < 1e-12)) continue;  // all equal: nobody is best
@@ -90,8 +139,10 @@ export function renderTable2(entries) {
       const r = l.cells.get(n);
       const [text, ci] = cell(c, r);
       const b = best.get(`${n}|${c.key}`);
-      const isBest = r && b !== undefined && Number.isFinite(c.value(r)) && Math.abs(c.value(r) - b) < 1e-12;
-      return h('td', { class: [i === 0 ? 'group-start' : '', isBest ? 'best' : ''].join(' ').trim(), 'data-col': `${n}:${c.key}`, title: isBest ? 'best in this column' : null },
+      const isBest = r && !r.running && b !== undefined && Number.isFinite(c.value(r)) && Math.abs(c.value(r) - b) < 1e-12;
+      const running = r && r.running ? `running: ${r.running.done}${r.running.of ? ` of ${r.running.of}` : ''} episodes` : null;
+      return h('td', { class: [i === 0 ? 'group-start' : '', isBest ? 'best' : '', running ? 'running' : ''].join(' ').trim(), 'data-col': `${n}:${c.key}`,
+        'data-running': running ? String(r.running.done) : null, title: isBest ? 'best in this column' : running },
         text, ci ? h('span', { class: 'ci' }, ci) : null);
     }))));
   return h('div', { class: 'table-wrap' }, h('table', { class: 'grid table2', 'data-testid': 'table2' }, h('thead', {}, head1, head2), h('tbody', {}, body)));

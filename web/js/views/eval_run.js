@@ -1,12 +1,13 @@
 // An evaluation run: the paper's Table II for its rows, success against n_obs per agent, and
-// the list of episodes with a replay link each. Live: `eval_episode` events fill the list and
-// the progress, `eval_row` events the table, and each `trajectory` (sent as its episode ends)
+// the list of episodes with a replay link each. Live: `eval_episode` events fill the list, the
+// progress and the table's running cells (figures of the episodes so far, in grey, never marked
+// best), `eval_row` events replace a cell with the evaluator's own; each `trajectory` (sent as its episode ends)
 // is drawn in the arena with its RTV and alpha: the latest finished episode, at most once a frame.
 import { h, rafThrottle } from '../dom.js';
 import { api } from '../api.js';
 import { subscribe, openedOrTimeout } from '../ws.js';
 import { num, sig, TERMINAL } from '../format.js';
-import { renderTable2, table2Csv, downloadText, successCurves } from '../table2.js';
+import { renderTable2, table2Csv, downloadText, successCurves, runningRow } from '../table2.js';
 import { createRiskPanel } from '../riskpanel.js';
 
 const PAGE = 100;
@@ -95,11 +96,22 @@ export async function mountEvalRun(container, run, header) {
   let shown = PAGE;
   let curves = null;
 
-  const renderRows = () => {
-    tableBox.replaceChildren(renderTable2([{ run, rows }]));
-    if (curves) curves.destroy();
-    curves = rows.length ? successCurves(curvesBox, [{ run, rows }]) : null;
+  // The evaluator's rows, and a running row for every cell with episodes but no row yet.
+  const shownRows = () => {
+    const have = new Set(rows.map((r) => `${r.agent}|${r.n_obs}`));
+    const cells = new Map();
+    for (const e of episodes) {
+      const key = `${e.agent}|${e.n_obs}`;
+      if (!have.has(key) && !cells.has(key)) cells.set(key, [e.agent, e.n_obs]);
+    }
+    return [...rows, ...[...cells.values()].map(([agent, n]) => runningRow(agent, n, episodes, cfg.episodes))];
   };
+  const renderRows = rafThrottle(() => {
+    const all = shownRows();
+    tableBox.replaceChildren(renderTable2([{ run, rows: all }]));
+    if (curves) curves.destroy();
+    curves = all.length ? successCurves(curvesBox, [{ run, rows: all }]) : null;
+  });
   const matches = (e) => (!filters.agent.value || e.agent === filters.agent.value) &&
     (!filters.nObs.value || String(e.n_obs) === filters.nObs.value) &&
     (!filters.outcome.value || e.outcome === filters.outcome.value);
@@ -152,6 +164,7 @@ export async function mountEvalRun(container, run, header) {
     if (m.type === 'eval_episode') {
       addEpisode(m.data);
       renderEpisodes();
+      renderRows();
     } else if (m.type === 'eval_row') {
       const i = rows.findIndex((r) => r.agent === m.data.agent && r.n_obs === m.data.n_obs);
       if (i >= 0) rows[i] = m.data; else rows.push(m.data);
