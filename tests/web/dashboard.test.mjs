@@ -348,6 +348,24 @@ step('a training page smooths, rescales and re-bases its x axis as the reader ch
   assertNoConsoleErrors();
 });
 
+step('a training stopped by its episode cap says so beside its frames', async () => {
+  const page = state.page;
+  const { status, body } = await api('/jobs', { method: 'POST', body: { kind: 'train', name: 'web-capped',
+    config: { preset: 'paper', frames: 5000, max_episodes: 2, threads: 1, heldout_every_frames: 0 } } });
+  assert.equal(status, 201, JSON.stringify(body));
+  await waitUntil('the capped run to end', async () => (await api(`/runs/${body.run_id}`)).body.status === 'succeeded', 90000);
+  await goto(`#/runs/${body.run_id}`);
+  await page.locator('[data-testid=fig-capped]', { hasText: 'ended at max_episodes (2)' }).waitFor();
+  const frames = Number((await page.textContent('[data-testid=fig-frames]')).split('/')[0].replace(/,/g, ''));
+  assert.ok(frames > 0 && frames < 5000, `frames ${frames}`);
+  // A run that spent its whole budget says nothing of the kind.
+  await goto(`#/runs/${state.trainRun}`);
+  await page.locator('[data-testid=run-status] [data-status=succeeded]').waitFor();
+  await waitUntil('the figures', async () => /\d/.test(await page.textContent('[data-testid=fig-frames]')), 10000);
+  assert.equal(await page.textContent('[data-testid=fig-capped]'), '');
+  assertNoConsoleErrors();
+});
+
 // Fills pass rule `i` of the evaluation form (adding its row first).
 async function fillRule(i, { agent, nObs, metric, bound, value }) {
   const page = state.page;

@@ -78,7 +78,8 @@ export async function mountTrainRun(container, run, header) {
 
   const figs = {
     episodes: h('span', { class: 'value', 'data-testid': 'fig-episodes' }, '–'),
-    frames: h('span', { class: 'value' }, '–'),
+    frames: h('span', { class: 'value', 'data-testid': 'fig-frames' }, '–'),
+    capped: h('span', { class: 'muted small', 'data-testid': 'fig-capped' }),
     fps: h('span', { class: 'value', 'data-testid': 'fig-fps' }, '–'),
     eta: h('span', { class: 'value', 'data-testid': 'fig-eta' }, '–'),
     elapsed: h('span', { class: 'value' }, '–'),
@@ -87,7 +88,7 @@ export async function mountTrainRun(container, run, header) {
     ret: h('span', { class: 'value' }, '–'),
   };
   container.append(h('div', { class: 'panel', style: { marginTop: '.8rem' } }, h('div', { class: 'figures' },
-    figure('episodes', figs.episodes), figure('frames', figs.frames), figure('frames/s', figs.fps),
+    figure('episodes', figs.episodes), figure('frames', h('span', {}, figs.frames, ' ', figs.capped)), figure('frames/s', figs.fps),
     figure('ETA', figs.eta), figure('elapsed', figs.elapsed), figure('stage', figs.stage),
     figure(`success (last ${windowSize || 'all'})`, figs.success), figure('return (smoothed)', figs.ret))));
 
@@ -179,6 +180,11 @@ export async function mountTrainRun(container, run, header) {
     if (!last) return;
     figs.episodes.textContent = int(last.episode);
     figs.frames.textContent = `${int(last.frames)}${totalFrames ? ' / ' + int(totalFrames) : ''}`;
+    // A run stopped by its episode cap is complete short of its frame budget: say which limit.
+    const maxEpisodes = (run.config && run.config.max_episodes) || 0;
+    const capped = TERMINAL.has(run.status) && maxEpisodes > 0 && last.episode >= maxEpisodes && last.frames < totalFrames;
+    figs.frames.title = capped ? `ended at max_episodes = ${int(maxEpisodes)}, before the frame budget` : '';
+    figs.capped.textContent = capped ? `ended at max_episodes (${int(maxEpisodes)})` : '';
     figs.fps.textContent = num(last.frames_per_s, 1);
     figs.elapsed.textContent = duration(last.elapsed_s);
     figs.stage.textContent = String(last.stage ?? '–');
