@@ -499,25 +499,40 @@ step('two evaluations of the trained model compare in Table II, with a CSV', asy
   assert.equal(await table.locator('tbody tr').count(), 16, '8 agents x 2 runs');
   const labels = await table.locator('tbody td.agent').allTextContents();
   assert.ok(labels.includes(`run ${a} · ART-IQN`) && labels.includes(`run ${b} · IQN(0.1)`), labels.join(', '));
-  // The marked cells are exactly the best of their column (highest return and success, lowest
-  // collision, timeout and navigation time), computed here from the API's rows; a column whose
-  // values are all equal has no best.
+  // The marked cells are exactly the separated bests of their column, computed here from the
+  // API's rows: the one top value (highest return, success, blocked-line success; lowest
+  // collision, timeout, navigation time) whose 95% interval is clear of every other cell's.
   const { body: cmp } = await api(`/compare?runs=${a},${b}`);
   const expected = [];
+  const se = (mean, sd, n) => (Number.isFinite(mean) && Number.isFinite(sd) && n > 0 ? [mean - 1.96 * sd / Math.sqrt(n), mean + 1.96 * sd / Math.sqrt(n)] : null);
   // The detour share is a diagnostic: never marked.
-  const metrics = { return: ['return_mean', 1], success: ['success_rate', 1], collision: ['collision_rate', -1], timeout: ['timeout_rate', -1], nav: ['nav_time_s', -1], blocked: ['line_blocked.success_rate', 1] };
-  const field = (x, key) => key.split('.').reduce((o, k) => (o == null ? o : o[k]), x);
+  const metrics = {
+    return: [(x) => x.return_mean, 1, (x) => se(x.return_mean, x.return_sd, x.episodes)],
+    success: [(x) => x.success_rate, 1, (x) => x.success_ci],
+    collision: [(x) => x.collision_rate, -1, (x) => x.collision_ci],
+    timeout: [(x) => x.timeout_rate, -1, (x) => x.timeout_ci],
+    nav: [(x) => x.nav_time_s, -1, (x) => (x.successes > 1 ? se(x.nav_time_s, x.nav_time_sd, x.successes) : null)],
+    blocked: [(x) => (x.line_blocked ? x.line_blocked.success_rate : null), 1, (x) => (x.line_blocked ? x.line_blocked.success_ci : null)],
+  };
+  let separated = 0;
   for (const n of [2, 6]) {
-    for (const [col, [key, sign]] of Object.entries(metrics)) {
-      const cells = cmp.runs.flatMap((r) => r.eval.filter((x) => x.n_obs === n && Number.isFinite(field(x, key))).map((x) => ({ label: `run ${r.id} · ${x.agent}`, v: field(x, key) })));
+    for (const [col, [value, sign, ci]] of Object.entries(metrics)) {
+      const cells = cmp.runs.flatMap((r) => r.eval.filter((x) => x.n_obs === n && Number.isFinite(value(x)))
+        .map((x) => ({ label: `run ${r.id} · ${x.agent}`, v: sign * value(x), ci: ci(x) })));
       if (cells.length < 2) continue;
-      const top = Math.max(...cells.map((c) => sign * c.v));
-      if (cells.every((c) => Math.abs(sign * c.v - top) < 1e-12)) continue;
-      for (const c of cells) if (Math.abs(sign * c.v - top) < 1e-12) expected.push(`${c.label}|${n}:${col}`);
+      const top = Math.max(...cells.map((c) => c.v));
+      const tops = cells.filter((c) => Math.abs(c.v - top) < 1e-12);
+      if (tops.length !== 1 || !tops[0].ci) continue;
+      const w = tops[0];
+      const clear = cells.every((c) => c === w || (c.ci && (sign > 0 ? w.ci[0] > c.ci[1] : w.ci[1] < c.ci[0])));
+      if (clear) { expected.push(`${w.label}|${n}:${col}`); separated++; }
     }
   }
   const marked = await table.locator('td.best').evaluateAll((tds) => tds.map((td) => `${td.closest('tr').querySelector('td.agent').textContent}|${td.dataset.col}`));
   assert.deepEqual(marked.sort(), expected.sort(), 'best-in-column marks');
+  // 16 lines of 4 episodes: most tops are inside the others' noise and go unmarked.
+  const tops = 2 * Object.keys(metrics).length;
+  assert.ok(separated < tops, `${separated} of ${tops} columns have a separated best`);
   // Each rate cell carries its confidence interval.
   assert.match(await table.locator('tbody tr').first().locator('td[data-col="2:success"]').textContent(), /\d+%\[\d+%, \d+%\]/);
   // The Oracle knows the map: it solves every environment; its detour cell counts successes, and
@@ -535,6 +550,50 @@ step('two evaluations of the trained model compare in Table II, with a CSV', asy
   assert.match(csv[0], /,detour_share,unseen_collisions,line_blocked_episodes,/);
   await shot('compare');
   assertNoConsoleErrors([LAUNCH_REFUSED]);  // the rule on n_obs 12, refused on purpose
+
+  // The configs side by side: the two differ in seed, pass rules and traced distributions, not
+  // in their model or their episodes.
+  const config = page.locator('[data-testid=config-table]');
+  const differs = await config.locator('thead th.differs').evaluateAll((ths) => ths.map((th) => th.dataset.key));
+  assert.ok(differs.includes('seed') && differs.includes('trace_quantiles'), differs.join(', '));
+  assert.ok(!differs.includes('episodes') && !differs.includes('iqn.run'), differs.join(', '));
+  assert.equal(await config.locator(`tbody tr[data-run="${b}"] td[data-key=seed]`).textContent(), '12');
+  // The model is shown though it is the same, and a rule list reads as its JSON.
+  assert.ok(await config.locator('thead th[data-key=iqn]').count() === 1, 'the model column');
+  assert.match(await config.locator(`tbody tr[data-run="${a}"] td[data-key=thresholds]`).textContent(), /^\[\{"agent":"ART-IQN"/);
+  assert.equal(await page.locator('[data-testid=seed-group]').count(), 0, 'different settings are not seeds of one evaluation');
+});
+
+step('evaluations of the same models on different seeds are grouped with t intervals', async () => {
+  const page = state.page;
+  const [a, b] = state.evalRuns;
+  // b again on suite seed 13, through the API with b's own stored config.
+  const { body: run } = await api(`/runs/${b}`);
+  const config = { ...run.config, seed: 13 };
+  const { status, body } = await api('/jobs', { method: 'POST', body: { kind: 'eval', name: 'web-eval-c', config } });
+  assert.equal(status, 201, JSON.stringify(body));
+  const c = body.run_id;
+  await waitUntil('the third evaluation', async () => (await api(`/runs/${c}`)).body.status === 'succeeded', 90000);
+  await goto(`#/compare?runs=${a},${b},${c}`);
+  const group = page.locator('[data-testid=seed-group]');
+  await group.waitFor();
+  assert.equal(await page.locator('[data-testid=seed-group]').count(), 1);
+  assert.equal(await group.getAttribute('data-runs'), `${b},${c}`, 'a (with pass rules) is not part of it');
+  // Each figure is the mean of the two runs' rows with the t interval (t = 12.706, 1 degree of freedom).
+  const { body: cmp } = await api(`/compare?runs=${b},${c}`);
+  for (const [agent, n, key] of [['ART-IQN', 6, 'success_rate'], ['IQN(1.0)', 2, 'collision_rate'], ['Oracle', 6, 'return_mean']]) {
+    const v = cmp.runs.map((r) => r.eval.find((x) => x.agent === agent && x.n_obs === n)[key]);
+    const mean = (v[0] + v[1]) / 2;
+    const half = 12.706 * Math.abs(v[0] - v[1]) / Math.sqrt(2) / Math.sqrt(2);
+    const td = group.locator(`tr[data-agent="${agent}"] td[data-col="${n}:${key}"]`);
+    assert.ok(Math.abs(Number(await td.getAttribute('data-mean')) - mean) < 1e-9, `${agent} ${n} ${key} mean`);
+    assert.ok(Math.abs(Number(await td.getAttribute('data-half')) - half) < 1e-6 * Math.max(1, half), `${agent} ${n} ${key} half`);
+    assert.match(await td.textContent(), /\(2 seeds\)$/);
+  }
+  await shot('compare-seeds');
+  // The runs list test counts evaluations: this one goes again.
+  assert.equal((await api(`/runs/${c}`, { method: 'DELETE' })).status, 200);
+  assertNoConsoleErrors();
 });
 
 step('a replay scrubs the arena, lasers and plots in step', async () => {

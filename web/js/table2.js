@@ -1,6 +1,8 @@
 // The paper's Table II: agents x n_obs, with return, success, collision and timeout rates and
 // navigation time; 95% intervals (Wilson for rates, from the server; mean ± 1.96 SE for the
-// return); the best value of every column marked. Navigation diagnostics beside them: the share
+// return); a column's best is marked only where it is separated: its 95% interval clear of
+// every other cell's in that column (a top value inside the others' noise is no winner).
+// Navigation diagnostics beside them: the share
 // of successes that detoured (left the straight start-goal line by more than 0.5 m) and the
 // success rate on maps whose straight line is blocked, with its count and interval. Also its CSV,
 // a success-vs-n_obs plot, and runningRow(): a cell's figures from the episodes seen so far, the
@@ -11,14 +13,15 @@ import { makePlot } from './plots.js';
 import { num, pct, color } from './format.js';
 
 const COLUMNS = [
-  { key: 'return', label: 'Return', better: 'max', value: (r) => r.return_mean },
-  { key: 'success', label: 'Success', better: 'max', value: (r) => r.success_rate },
-  { key: 'collision', label: 'Collision', better: 'min', value: (r) => r.collision_rate },
-  { key: 'timeout', label: 'Timeout', better: 'min', value: (r) => r.timeout_rate },
-  { key: 'nav', label: 'Nav. time (s)', better: 'min', value: (r) => r.nav_time_s },
+  { key: 'return', label: 'Return', better: 'max', value: (r) => r.return_mean, ci: (r) => returnCi(r) },
+  { key: 'success', label: 'Success', better: 'max', value: (r) => r.success_rate, ci: (r) => r.success_ci },
+  { key: 'collision', label: 'Collision', better: 'min', value: (r) => r.collision_rate, ci: (r) => r.collision_ci },
+  { key: 'timeout', label: 'Timeout', better: 'min', value: (r) => r.timeout_rate, ci: (r) => r.timeout_ci },
+  { key: 'nav', label: 'Nav. time (s)', better: 'min', value: (r) => r.nav_time_s, ci: (r) => navCi(r) },
   { key: 'detour', label: 'Detour', better: null, value: (r) => r.detour_share,
     title: 'share of successes whose path left the straight start-goal line by more than 0.5 m' },
   { key: 'blocked', label: 'Success, line blocked', better: 'max', value: (r) => (r.line_blocked ? r.line_blocked.success_rate : null),
+    ci: (r) => (r.line_blocked ? r.line_blocked.success_ci : null),
     title: 'success rate on the maps whose straight start-goal corridor is blocked (count of such maps)' },
 ];
 
@@ -75,6 +78,34 @@ export function returnCi(r) {
   return [r.return_mean - half, r.return_mean + half];
 }
 
+// Mean navigation time of the successes ± 1.96 SE (needs two successes and their sd).
+export function navCi(r) {
+  if (!Number.isFinite(r.nav_time_s) || !Number.isFinite(r.nav_time_sd) || !(r.successes > 1)) return null;
+  const half = 1.96 * r.nav_time_sd / Math.sqrt(r.successes);
+  return [r.nav_time_s - half, r.nav_time_s + half];
+}
+
+// The separated best of one column: the single top cell whose interval lies wholly above (for
+// 'max') or below (for 'min') every other cell's interval. Cells are [{key, value, ci}]; returns
+// the winner's key or null (a tie at the top, a missing interval or any overlap).
+export function separatedBest(cells, better) {
+  const valid = cells.filter((c) => Number.isFinite(c.value));
+  if (valid.length < 2) return null;  // one cell is not a comparison
+  const sign = better === 'max' ? 1 : -1;
+  const top = Math.max(...valid.map((c) => sign * c.value));
+  const tops = valid.filter((c) => Math.abs(sign * c.value - top) < 1e-12);
+  if (tops.length !== 1) return null;
+  const w = tops[0];
+  if (!Array.isArray(w.ci)) return null;
+  for (const c of valid) {
+    if (c === w) continue;
+    if (!Array.isArray(c.ci)) return null;
+    const clear = better === 'max' ? w.ci[0] > c.ci[1] : w.ci[1] < c.ci[0];
+    if (!clear) return null;
+  }
+  return w.key;
+}
+
 const agentOrder = (a) => {
   const i = AGENTS.indexOf(a);
   return i < 0 ? AGENTS.length : i;
@@ -91,17 +122,16 @@ function layout(entries) {
       lines.push({ run, agent, cells, label: entries.length > 1 ? `run ${run.id} · ${agent}` : agent });
     }
   }
-  // Best per (n_obs, column), across every line; ties are all marked.
+  // The separated best per (n_obs, column), across every line.
   const best = new Map();
   for (const n of nObs) {
     for (const col of COLUMNS) {
       if (!col.better) continue;  // a diagnostic, not a score
       // A running cell is not a result yet: it is never marked best, nor counted against others.
-      const values = lines.map((l) => l.cells.get(n)).filter((r) => r && !r.running).map(col.value).filter(Number.isFinite);
-      if (values.length < 2) continue;  // one agent is not a comparison
-      const top = col.better === 'max' ? Math.max(...values) : Math.min(...values);
-      if (values.every((v) => Math.abs(v - top) < 1e-12)) continue;  // all equal: nobody is best
-      best.set(`${n}|${col.key}`, top);
+      const cells = lines.map((l, i) => ({ key: i, r: l.cells.get(n) })).filter((c) => c.r && !c.r.running)
+        .map((c) => ({ key: c.key, value: col.value(c.r), ci: col.ci(c.r) }));
+      const winner = separatedBest(cells, col.better);
+      if (winner !== null) best.set(`${n}|${col.key}`, winner);
     }
   }
   return { nObs, lines, best };
@@ -133,16 +163,15 @@ export function renderTable2(entries) {
   const head1 = h('tr', {}, h('th', { class: 'agent', rowspan: 2 }, 'Agent'),
     nObs.map((n) => h('th', { class: 'group group-start', colspan: COLUMNS.length }, `n_obs = ${n}`)));
   const head2 = h('tr', {}, nObs.flatMap((n) => COLUMNS.map((c, i) => h('th', { class: i === 0 ? 'group-start' : '', title: c.title || null }, c.label))));
-  const body = lines.map((l) => h('tr', { 'data-agent': l.agent, 'data-run': l.run.id },
+  const body = lines.map((l, li) => h('tr', { 'data-agent': l.agent, 'data-run': l.run.id },
     h('td', { class: 'agent' }, l.label),
     nObs.flatMap((n) => COLUMNS.map((c, i) => {
       const r = l.cells.get(n);
       const [text, ci] = cell(c, r);
-      const b = best.get(`${n}|${c.key}`);
-      const isBest = r && !r.running && b !== undefined && Number.isFinite(c.value(r)) && Math.abs(c.value(r) - b) < 1e-12;
+      const isBest = r && !r.running && best.get(`${n}|${c.key}`) === li;
       const running = r && r.running ? `running: ${r.running.done}${r.running.of ? ` of ${r.running.of}` : ''} episodes` : null;
       return h('td', { class: [i === 0 ? 'group-start' : '', isBest ? 'best' : '', running ? 'running' : ''].join(' ').trim(), 'data-col': `${n}:${c.key}`,
-        'data-running': running ? String(r.running.done) : null, title: isBest ? 'best in this column' : running },
+        'data-running': running ? String(r.running.done) : null, title: isBest ? 'best in this column, its 95% interval clear of every other' : running },
         text, ci ? h('span', { class: 'ci' }, ci) : null);
     }))));
   return h('div', { class: 'table-wrap' }, h('table', { class: 'grid table2', 'data-testid': 'table2' }, h('thead', {}, head1, head2), h('tbody', {}, body)));

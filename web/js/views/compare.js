@@ -1,12 +1,14 @@
-// #/compare?runs=1,2 : several runs side by side from GET /api/v1/compare. Training runs get
-// their return curves overlaid; evaluation runs get one Table II with every agent of every run
-// (best value per column marked), success against n_obs overlaid, and a CSV download.
+// #/compare?runs=1,2 : several runs side by side from GET /api/v1/compare: every run's config with
+// the differing keys highlighted; training runs get their return curves overlaid; evaluation runs
+// get one Table II with every agent of every run (separated bests marked), the runs of the same
+// models on different seeds grouped with t intervals, success against n_obs, and a CSV download.
 import { h } from '../dom.js';
 import { api } from '../api.js';
 import { uPlot, makePlot } from '../plots.js';
 import { plotPrefs, onPlotPrefs, prefsToolbar, emaSmooth } from '../plot_prefs.js';
 import { statusBadge, color, when } from '../format.js';
 import { renderTable2, table2Csv, downloadText, successCurves } from '../table2.js';
+import { renderConfigTable, seedGroups, renderSeedGroup } from '../run_config.js';
 
 function parseIds(text) {
   const ids = String(text || '').split(',').map((s) => s.trim()).filter((s) => /^[1-9]\d{0,17}$/.test(s)).map(Number);
@@ -57,6 +59,9 @@ export async function mountCompare(container, { query }) {
       h('td', {}, h('a', { href: `#/runs/${r.id}` }, String(r.id))), h('td', {}, h('span', { class: 'kind' }, r.kind)),
       h('td', {}, r.name), h('td', {}, statusBadge(r.status)), h('td', { class: 'small muted' }, when(r.created_at))))))));
 
+  container.append(h('h2', {}, 'Configs'), h('p', { class: 'muted small' }, 'What each run was made of; the keys whose values differ between the runs are highlighted.'),
+    renderConfigTable(runs));
+
   const trained = runs.filter((r) => r.return_curve && r.return_curve.length);
   if (trained.length) {
     container.append(h('h2', {}, 'Training return'), h('div', { class: 'toolbar' }, prefsToolbar({ axes: false, log: false })));
@@ -84,8 +89,13 @@ export async function mountCompare(container, { query }) {
     csv.addEventListener('click', () => downloadText(`compare-${ids.join('-')}-table2.csv`, table2Csv(entries), 'text/csv'));
     container.append(h('h2', {}, 'Table II'),
       h('div', { class: 'toolbar' }, csv, h('span', { class: 'muted small' },
-        'Mean over episodes; 95% Wilson intervals for the rates, mean ± 1.96 SE for the return. ★ best in its column.')),
+        'Mean over episodes; 95% Wilson intervals for the rates, mean ± 1.96 SE for the return. ★ best in its column: its interval clear of every other cell’s (overlapping cells are not told apart).')),
       renderTable2(entries));
+    for (const group of seedGroups(evals)) {
+      container.append(h('h2', {}, `Across seeds: runs ${group.map((r) => r.id).join(', ')}`),
+        h('p', { class: 'muted small' }, 'The same models and settings evaluated on different suite seeds: each figure is the mean over the seeds with a Student-t 95% interval.'),
+        renderSeedGroup(group));
+    }
     const grid = h('div', { class: 'plots' });
     container.appendChild(grid);
     const curves = successCurves(grid, entries);
