@@ -323,6 +323,16 @@ step('a training page smooths, rescales and re-bases its x axis as the reader ch
   assert.deepEqual(d.data[0].map((x) => x.toFixed(9)), wall.map((x) => x.toFixed(9)));
   assert.equal(await page.locator('.plot').count(), 5, 'a new axis replaces the cards, it does not add any');
 
+  // A legend's series toggles by keyboard: Tab reaches it, Enter and Space toggle it.
+  const legendRow = page.locator('[data-plot="return"] .u-legend .u-series').nth(1);
+  assert.equal(await legendRow.getAttribute('tabindex'), '0');
+  await legendRow.focus();
+  await page.keyboard.press('Enter');
+  await waitUntil('the raw return hidden', async () => legendRow.evaluate((el) => el.classList.contains('u-off')), 5000);
+  assert.equal(await legendRow.getAttribute('aria-pressed'), 'false');
+  await page.keyboard.press(' ');
+  await waitUntil('the raw return shown', async () => legendRow.evaluate((el) => !el.classList.contains('u-off')), 5000);
+
   // Log scale on the loss: a log-distributed y, zero losses (no learning step yet) left out.
   await page.check('[data-testid=log-y]');
   await waitUntil('the log loss', async () => (await drawn('loss')).yDistr === 3, 10000);
@@ -710,7 +720,14 @@ step('a flight in the simulator streams risk live and STOP lands it', async (t) 
 
   const status = (await api(`/runs/${run}`)).body;
   if (status.status !== 'running') fail(`the flight ended before STOP was pressed: ${status.status} ${status.outcome} ${status.error}`);
-  await stop.click();
+  // At take-off STOP / LAND took the focus, and it is the page's first flight control in tab
+  // order: Enter lands.
+  assert.equal(await page.evaluate(() => document.activeElement && document.activeElement.dataset.testid), 'stop-land');
+  assert.ok(await page.evaluate(() => {
+    const s = document.querySelector('[data-testid=stop-land]');
+    return ['alpha-input', 'set-alpha', 'estop'].every((id) => s.compareDocumentPosition(document.querySelector(`[data-testid=${id}]`)) & Node.DOCUMENT_POSITION_FOLLOWING);
+  }), 'STOP / LAND comes before the other flight controls');
+  await page.keyboard.press('Enter');
   await page.locator('[data-testid=run-outcome]', { hasText: 'outcome: landed' }).waitFor({ timeout: 45000 });
   await page.locator('[data-testid=flight-state]', { hasText: 'landed' }).waitFor();
   assert.ok(await stop.isDisabled(), 'the session is over');
@@ -799,6 +816,14 @@ step('the runs list filters, searches and deletes', async () => {
     return ids.length === 1 && ids[0] === state.trainRun;
   }, 10000);
   await page.fill('[data-testid=search]', '');
+  // Ticking a row redraws the list; the keyboard's focus stays on the ticked box.
+  const tick = page.locator(`[data-testid=select-${state.trainRun}]`);
+  await tick.focus();
+  await page.keyboard.press(' ');
+  await waitUntil('the redrawn, ticked row', async () => page.locator(`[data-testid=select-${state.trainRun}]`).isChecked(), 5000);
+  assert.equal(await page.evaluate(() => document.activeElement && document.activeElement.dataset.testid), `select-${state.trainRun}`);
+  await page.keyboard.press(' ');  // and off again, from the keyboard
+  await waitUntil('the row unticked', async () => !(await page.locator(`[data-testid=select-${state.trainRun}]`).isChecked()), 5000);
   const victim = state.evalRuns[1];
   await page.waitForSelector(`tr[data-run="${victim}"]`);
   await page.click(`[data-testid=delete-${victim}]`);

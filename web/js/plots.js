@@ -59,6 +59,25 @@ function viewControls(state, follow) {
   };
 }
 
+// The legend's series toggles are reachable by keyboard: Tab to one, Enter or Space toggles it
+// as a click does (uPlot listens for clicks on the row's label cell only).
+function legendKeys(u) {
+  if (!u.root.querySelector('.u-legend')) return;
+  u.root.querySelectorAll('.u-legend .u-series').forEach((row, i) => {
+    if (i === 0) return;  // the x series is not a toggle
+    row.tabIndex = 0;
+    row.setAttribute('role', 'button');
+    const sync = () => row.setAttribute('aria-pressed', String(!row.classList.contains('u-off')));
+    sync();
+    row.addEventListener('click', () => setTimeout(sync));
+    row.addEventListener('keydown', (e) => {
+      if (e.key !== 'Enter' && e.key !== ' ') return;
+      e.preventDefault();
+      (row.querySelector('th') || row).click();  // uPlot's toggle listens on the label cell
+    });
+  });
+}
+
 // A titled plot card appended to `parent`. `series` excludes the x series (added here).
 // Returns {u, el, setData(data, resetScales), redraw(), destroy()}; destroy() removes the card.
 export function makePlot(parent, {
@@ -98,6 +117,7 @@ export function makePlot(parent, {
   const initial = data || [[], ...series.map(() => [])];
   const u = new uPlot(opts, initial, box);
   box.uplot = u;  // for the browser tests: what is drawn, not what was meant to be
+  legendKeys(u);
   box.dataset.points = String(initial[0].length);
 
   // Follow the card's width (window resizes, sidebars) without redrawing every pixel change.

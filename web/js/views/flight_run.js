@@ -31,7 +31,10 @@ export async function mountFlightRun(container, run, header) {
   const controls = [setAlpha, setEta, resumeArt, estop, stop];
 
   container.classList.add('has-stop-button');
+  // STOP / LAND comes first in the page's tab order (it is fixed on screen, so where it sits in
+  // the document does not move it), and it takes the focus at take-off: Enter lands at once.
   container.append(
+    stop,
     h('div', { class: 'panel', style: { marginTop: '.8rem' } },
       h('div', { class: 'row' },
         h('div', { class: 'figures' },
@@ -39,8 +42,7 @@ export async function mountFlightRun(container, run, header) {
           figure('frames', frameCount), figure('frames dropped (slow link)', lagged)),
         h('span', { class: 'grow' }),
         h('div', { class: 'flight-controls' },
-          h('label', {}, 'α ', alphaIn), setAlpha, h('label', {}, 'η ', etaIn), setEta, resumeArt, estop))),
-    stop);
+          h('label', {}, 'α ', alphaIn), setAlpha, h('label', {}, 'η ', etaIn), setEta, resumeArt, estop))));
   const panel = createRiskPanel(container, { syncKey: `flight-${id}` });
 
   const t = [];
@@ -62,7 +64,14 @@ export async function mountFlightRun(container, run, header) {
     lagged.textContent = String(dropped);
   });
 
+  let focused = false;
   function setState(state, why) {
+    if (state === 'flying' && !focused && !stop.disabled) {
+      focused = true;
+      // Unless the user is typing into a control of the page.
+      const typing = document.activeElement && ['INPUT', 'TEXTAREA', 'SELECT'].includes(document.activeElement.tagName);
+      if (!typing) stop.focus();
+    }
     statePill.textContent = state;
     statePill.className = `state-pill ${state}`;
     reason.textContent = why ? `(${why})` : '';

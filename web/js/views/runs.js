@@ -149,6 +149,8 @@ export async function mountRuns(container, { query }) {
     empty.hidden = state.runs.length > 0;
     compareBtn.disabled = state.selected.size < 1;
     compareBtn.textContent = `Compare selected (${state.selected.size})`;
+    // A live redraw replaces every row: the focused control gets its focus back in the new row.
+    const focusedId = tbody.contains(document.activeElement) ? document.activeElement.dataset.testid || null : null;
     tbody.replaceChildren(...state.runs.map((run) => {
       const box = h('input', { type: 'checkbox', checked: state.selected.has(run.id), 'aria-label': `select run ${run.id}`, 'data-testid': `select-${run.id}` });
       box.addEventListener('change', () => {
@@ -170,6 +172,10 @@ export async function mountRuns(container, { query }) {
             ? h('a', { href: `#/runs/${run.id}/replay?episode=1`, class: 'small' }, 'replay') : null,
           live ? cancelButton(run) : deleteButton(run))));
     }));
+    if (focusedId) {
+      const again = tbody.querySelector(`[data-testid="${CSS.escape(focusedId)}"]`);
+      if (again) again.focus();
+    }
   }
 
   // One listing request at a time; a refresh asked for meanwhile (a new filter, a job event)
