@@ -784,8 +784,14 @@ step('every page fits 1366x768 and 390x844 without sideways scroll or covered co
             if (over(r, el.getBoundingClientRect())) covered.push(el.outerHTML.slice(0, 60));
           }
         }
-        return { scroll: document.documentElement.scrollWidth, inner: window.innerWidth, covered };
+        // The runs list must show every column on a laptop: its table may not hide any behind
+        // its own sideways scroll there (a phone may scroll it).
+        const runsTable = document.querySelector('[data-testid=runs-table]');
+        const wrap = runsTable ? runsTable.closest('.table-wrap') : null;
+        const hidden = wrap && window.innerWidth >= 1000 ? wrap.scrollWidth - wrap.clientWidth : 0;
+        return { scroll: document.documentElement.scrollWidth, inner: window.innerWidth, covered, hidden };
       });
+      if (m.hidden > 1) problems.push(`${width}x${height} ${hash}: the runs table hides ${m.hidden} px of its columns`);
       if (m.scroll > m.inner) problems.push(`${width}x${height} ${hash}: scrollWidth ${m.scroll} > ${m.inner}`);
       for (const c of m.covered) problems.push(`${width}x${height} ${hash}: STOP covers ${c}`);
     }
