@@ -1,6 +1,7 @@
 // The policies shipped in models/ (scripts/reproduce-table2 train): each loads, its header says
 // what it is, and on 20 evaluation environments at n_obs 6 it reaches the goal far more often
 // than a uniformly random policy does on the same environments.
+#include <algorithm>
 #include <fstream>
 #include <ostream>
 #include <string>
@@ -23,11 +24,15 @@ struct Shipped {
   const char* file;
   Algo algo;
   uint64_t seed;
+  const char* preset;
 };
 constexpr Shipped kShipped[] = {
-    {"iqn-s1.model", Algo::kIqn, 1}, {"iqn-s2.model", Algo::kIqn, 2},
-    {"iqn-s3.model", Algo::kIqn, 3}, {"dqn-s1.model", Algo::kDqn, 1},
-    {"dqn-s2.model", Algo::kDqn, 2}, {"dqn-s3.model", Algo::kDqn, 3},
+    {"iqn-s1.model", Algo::kIqn, 1, "reference"}, {"iqn-s2.model", Algo::kIqn, 2, "reference"},
+    {"iqn-s3.model", Algo::kIqn, 3, "reference"}, {"dqn-s1.model", Algo::kDqn, 1, "reference"},
+    {"dqn-s2.model", Algo::kDqn, 2, "reference"}, {"dqn-s3.model", Algo::kDqn, 3, "reference"},
+    {"lab-iqn-s1.model", Algo::kIqn, 1, "lab"},   {"lab-iqn-s2.model", Algo::kIqn, 2, "lab"},
+    {"lab-iqn-s3.model", Algo::kIqn, 3, "lab"},   {"lab-dqn-s1.model", Algo::kDqn, 1, "lab"},
+    {"lab-dqn-s2.model", Algo::kDqn, 2, "lab"},   {"lab-dqn-s3.model", Algo::kDqn, 3, "lab"},
 };
 
 void PrintTo(const Shipped& s, std::ostream* os) { *os << s.file; }
@@ -61,16 +66,24 @@ TEST_P(ShippedModel, LoadsAndBeatsARandomPolicy) {
     // Trainings take 10-35 min each on 2 cores, so they land one by one; a missing model is
     // reported, never passed.
     GTEST_SKIP() << path << " is not trained yet: scripts/reproduce-table2 train "
-                 << std::string(s.file).substr(0, 6);
+                 << std::string(s.file).substr(0, std::string(s.file).size() - 6);
   }
   StatusOr<Model> model = LoadModel(path);
   ASSERT_TRUE(model.ok()) << path << ": " << model.status().ToString();
   EXPECT_EQ(model->info.algo, s.algo);
   EXPECT_EQ(model->info.seed, s.seed);
-  EXPECT_EQ(model->info.preset, "reference");
-  // The training ran to its budget: 100k frames, or the reference's cap of 2,000 episodes.
-  EXPECT_TRUE(model->info.frames == 100000 || model->info.episodes == 2000)
-      << model->info.frames << " frames, " << model->info.episodes << " episodes";
+  EXPECT_EQ(model->info.preset, s.preset);
+  if (model->info.preset == "lab") {
+    // The network of the best held-out check of a run that spent its 200k frames.
+    ASSERT_TRUE(model->info.selection.has_value());
+    EXPECT_EQ(model->info.selection->final_frames, 200000);
+    EXPECT_LE(model->info.frames, 200000);
+    EXPECT_EQ(model->info.net.obs_dim, 2 * kObsDim);  // two observations of memory
+  } else {
+    // The training ran to its budget: 100k frames, or the reference's cap of 2,000 episodes.
+    EXPECT_TRUE(model->info.frames == 100000 || model->info.episodes == 2000)
+        << model->info.frames << " frames, " << model->info.episodes << " episodes";
+  }
   EXPECT_EQ(model->info.net.hidden, 512);
   EXPECT_GT(model->info.wall_time_s, 0.0);
   EXPECT_FALSE(model->info.train_config_json.empty());
@@ -84,7 +97,12 @@ TEST_P(ShippedModel, LoadsAndBeatsARandomPolicy) {
   base.v_max_mps = config.env.v_max_mps;
   std::vector<AgentSpec> agents = Table2Agents(s.algo == Algo::kIqn ? &*model : nullptr,
                                                s.algo == Algo::kDqn ? &*model : nullptr, base);
-  const AgentSpec agent = agents.back();  // ART-IQN for an IQN model, DQN for a DQN model
+  // ART-IQN for an IQN model, DQN for a DQN model (not the list's last: the scripted agents are).
+  const std::string name = s.algo == Algo::kIqn ? "ART-IQN" : "DQN";
+  const auto it = std::find_if(agents.begin(), agents.end(),
+                               [&](const AgentSpec& a) { return a.name == name; });
+  ASSERT_NE(it, agents.end()) << name;
+  const AgentSpec agent = *it;
   StatusOr<EvalResult> result = RunEvaluation(config, {agent});
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   const double success = result->rows.at(0).success_rate;
@@ -99,7 +117,9 @@ TEST_P(ShippedModel, LoadsAndBeatsARandomPolicy) {
 INSTANTIATE_TEST_SUITE_P(Models, ShippedModel, ::testing::ValuesIn(kShipped),
                          [](const ::testing::TestParamInfo<Shipped>& param) {
                            std::string name = param.param.file;
-                           return name.substr(0, name.find('.')).replace(3, 1, "_");
+                           name = name.substr(0, name.find('.'));
+                           std::replace(name.begin(), name.end(), '-', '_');
+                           return name;
                          });
 
 }  // namespace
