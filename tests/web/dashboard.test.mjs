@@ -333,6 +333,15 @@ step('a training page smooths, rescales and re-bases its x axis as the reader ch
   await page.keyboard.press(' ');
   await waitUntil('the raw return shown', async () => legendRow.evaluate((el) => !el.classList.contains('u-off')), 5000);
 
+  // Any plot downloads as a PNG: the drawn canvas with its title above and its legend below.
+  const [pngFile] = await Promise.all([page.waitForEvent('download'), page.click('[data-testid=png-return]')]);
+  assert.equal(pngFile.suggestedFilename(), 'Return.png');
+  const bytes = fs.readFileSync(await pngFile.path());
+  assert.deepEqual([...bytes.subarray(0, 8)], [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a], 'a PNG file');
+  const canvas = await page.locator('[data-plot="return"] canvas').evaluate((c) => ({ w: c.width, h: c.height }));
+  assert.equal(bytes.readUInt32BE(16), canvas.w, 'as wide as the drawn plot');
+  assert.ok(bytes.readUInt32BE(20) > canvas.h, 'taller than the plot: title and legend added');
+
   // Log scale on the loss: a log-distributed y, zero losses (no learning step yet) left out.
   await page.check('[data-testid=log-y]');
   await waitUntil('the log loss', async () => (await drawn('loss')).yDistr === 3, 10000);

@@ -59,6 +59,42 @@ function viewControls(state, follow) {
   };
 }
 
+// The plot as drawn (axes, series, plugins' marks) on a white card with its title and the
+// shown series' names, as a PNG file named after the title.
+function downloadPng(u, title) {
+  const src = u.ctx.canvas;
+  const dpr = devicePixelRatio || 1;
+  const shown = u.series.slice(1).filter((s) => s.show);
+  const head = Math.round(26 * dpr);
+  const foot = Math.round(22 * dpr);
+  const out = document.createElement('canvas');
+  out.width = src.width;
+  out.height = src.height + head + foot;
+  const ctx = out.getContext('2d');
+  ctx.fillStyle = '#ffffff';
+  ctx.fillRect(0, 0, out.width, out.height);
+  ctx.drawImage(src, 0, head);
+  ctx.fillStyle = '#1f2933';
+  ctx.font = `600 ${14 * dpr}px system-ui, sans-serif`;
+  ctx.textBaseline = 'middle';
+  ctx.fillText(title, 8 * dpr, head / 2);
+  ctx.font = `${11 * dpr}px system-ui, sans-serif`;
+  let x = 8 * dpr;
+  for (const s of shown) {
+    const label = String(s.label);
+    const colour = typeof s.stroke === 'function' ? s.stroke(u, u.series.indexOf(s)) : s.stroke;
+    ctx.fillStyle = colour || '#444';
+    ctx.fillRect(x, head + src.height + foot / 2 - 4 * dpr, 10 * dpr, 8 * dpr);
+    ctx.fillStyle = '#1f2933';
+    ctx.fillText(label, x + 14 * dpr, head + src.height + foot / 2);
+    x += (22 + label.length * 6.5) * dpr;
+  }
+  const a = h('a', { href: out.toDataURL('image/png'), download: `${title.replace(/[^\w.-]+/g, '-').replace(/^-+|-+$/g, '') || 'plot'}.png`, style: { display: 'none' } });
+  document.body.appendChild(a);
+  a.click();
+  a.remove();
+}
+
 // The legend's series toggles are reachable by keyboard: Tab to one, Enter or Space toggles it
 // as a click does (uPlot listens for clicks on the row's label cell only).
 function legendKeys(u) {
@@ -85,8 +121,9 @@ export function makePlot(parent, {
   plugins = [], syncKey = null, xRange = null, testId = null, legend = true, xInteger = false,
   follow = () => false,
 }) {
+  const png = h('button', { type: 'button', class: 'small plot-png', title: 'Download this plot as a PNG image', 'data-testid': `png-${testId || title}` }, 'PNG');
   const box = h('div', { class: 'plot', 'data-plot': testId || title, 'data-points': '0', 'data-view': 'full' },
-    title ? h('h3', {}, title) : null);
+    h('div', { class: 'plot-head' }, title ? h('h3', {}, title) : h('span'), png));
   parent.appendChild(box);
   const width = Math.max(240, box.clientWidth - 14);
   const view = { user: false };
@@ -118,6 +155,7 @@ export function makePlot(parent, {
   const u = new uPlot(opts, initial, box);
   box.uplot = u;  // for the browser tests: what is drawn, not what was meant to be
   legendKeys(u);
+  png.addEventListener('click', () => downloadPng(u, title || testId || 'plot'));
   box.dataset.points = String(initial[0].length);
 
   // Follow the card's width (window resizes, sidebars) without redrawing every pixel change.
