@@ -259,8 +259,9 @@ int RunTrain(const TrainOptions& o) {
 void AddTrainCommand(CLI::App* app, int* exit_code) {
   auto o = std::make_shared<TrainOptions>();
   CLI::App* cmd = app->add_subcommand("train", "Train an IQN (or DQN) policy headless");
-  cmd->add_option("--preset", o->preset, "paper (default), reference or lab")
-      ->check(CLI::IsMember({"paper", "reference", "lab"}));
+  // The engine's TrainPreset() knows the presets and refuses any other, naming the field: no
+  // second list here to drift from it (the list grew by "lab" once and this copy was missed).
+  cmd->add_option("--preset", o->preset, "paper (default), reference or lab");
   cmd->add_option("--algo", o->algo, "iqn (default) or dqn")->check(CLI::IsMember({"iqn", "dqn"}));
   cmd->add_option("--config", o->config_file, "JSON file with TrainConfig keys")
       ->check(CLI::ExistingFile);

@@ -79,6 +79,14 @@ TEST(Cli, HelpListsTheSubcommands) {
     EXPECT_NE(r.out.find(sub), std::string::npos) << sub;
 }
 
+TEST(Cli, TrainRefusesAnUnknownPresetNamingTheEngineList) {
+  // The engine owns the list of presets; the CLI must report it, the lab preset included.
+  const Result r = RunArtiqn("train --preset labs --frames 10 --quiet --out /dev/null");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("preset: must be \"paper\", \"reference\" or \"lab\""), std::string::npos)
+      << r.err;
+}
+
 TEST(Cli, TrainWritesAModelAndJsonLinesEvents) {
   TrainedModel();
   std::ifstream in(Dir() + "/events.jsonl");
