@@ -380,6 +380,10 @@ void ServerApp::OnLine(int64_t job_id, const std::string& line) {
     }
     e.erase("path");
   }
+  if (type == "error" && e.contains("message") && e["message"].is_string()) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    jobs_[job_id].reported_error = e["message"].get<std::string>();
+  }
   if (type == "done" && state.kind == "flight" && e.contains("outcome") &&
       e["outcome"].is_string()) {
     (void)store_->SetRunOutcome(run_id, e["outcome"].get<std::string>());
@@ -407,12 +411,18 @@ void ServerApp::OnLine(int64_t job_id, const std::string& line) {
 }
 
 void ServerApp::OnFinished(int64_t job_id, const std::string& status, int exit_code,
-                           const std::string& error) {
+                           const std::string& runner_error) {
   ingest_->Flush();  // every event of the job is stored before its end is
   int64_t run_id = 0;
+  std::string error = runner_error;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     run_id = jobs_[job_id].run_id;
+    // A job that exited with a code after saying why it failed is best explained by its own
+    // words; the runner's account (signals, lost heartbeats) is kept otherwise.
+    const std::string& reported = jobs_[job_id].reported_error;
+    if (status == "failed" && !reported.empty() && runner_error.rfind("exit code ", 0) == 0)
+      error = reported;
   }
   if (status == "succeeded") {
     engine::StatusOr<RunRecord> run = store_->GetRun(run_id);

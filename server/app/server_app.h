@@ -65,6 +65,7 @@ class ServerApp {
     std::string kind;
     int64_t total_frames = 0;    // train: frame budget; eval: episodes in the suite
     int64_t finished_units = 0;  // eval: episodes done
+    std::string reported_error;  // the job's own "error" event: why it failed, in its words
     bool finished = false;
   };
 

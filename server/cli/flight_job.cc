@@ -211,9 +211,16 @@ int RunFlight(const json& config, const FlightIo& io) {
   json done_event = flight::ResultJson(result);
   done_event["type"] = "done";
   done_event["status"] = status;
-  if (!ok)
-    report(engine::Status::Internal(
-        "flight " + std::string(flight::FlightOutcomeName(result.outcome)) + ": " + result.reason));
+  if (!ok && !cancelled) {
+    // A collision or an abort is how the flight ended, not a fault of the program: say so in the
+    // words a pilot would use (the server shows this message as the run's error).
+    const std::string message =
+        (result.outcome == flight::FlightOutcome::kCollision ? "the flight ended in a collision: "
+                                                             : "the flight was aborted: ") +
+        result.reason;
+    io.emit({{"type", "error"}, {"message", message}, {"field", ""}});
+    std::fprintf(stderr, "artiqn flight: %s\n", message.c_str());
+  }
   io.emit(done_event);
   return cancelled ? kExitCancelled : ok ? kExitOk : kExitFailure;
 }

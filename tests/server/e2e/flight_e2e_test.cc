@@ -109,6 +109,26 @@ TEST_F(FlightTest, AFlightStreamsFramesStoresItsTrajectoryAndEndsWithAnOutcome) 
   EXPECT_EQ(late.status, 409) << late.text;
 }
 
+TEST_F(FlightTest, ACollisionFailsTheRunInAPilotsWordsNotAsAnInternalError) {
+  // The start sits in a 0.6 m cell: every action (there is no hover) meets a wall within a few
+  // steps, so the flight ends in a collision whatever the untrained pilot picks.
+  const char* boxed = R"({"arena_half_width_m": 4, "start": [0, -3], "goal": [0, 3], "obstacles": [
+    {"type": "polyline", "closed": true, "points": [[-0.3, -3.3], [0.3, -3.3], [0.3, -2.7], [-0.3, -2.7]]}]})";
+  Reply created = Call(
+      *client_, "POST", "/api/v1/jobs",
+      R"({"kind": "flight", "name": "boxed", "config": {"model": )" + std::to_string(model_run_) +
+          R"(, "drone": "sim", "scenario": "map", "time_scale": 4, "map": )" + boxed + "}}");
+  ASSERT_EQ(created.status, 201) << created.text;
+  const json done = WaitJob(*client_, created.body["id"], 60);
+  EXPECT_EQ(done["status"], "failed") << done.dump();
+  Reply run = Call(*client_, "GET", "/api/v1/runs/" + created.body["run_id"].dump());
+  EXPECT_EQ(run.body["outcome"], "collision");
+  const std::string error = run.body["error"];
+  EXPECT_EQ(error.rfind("the flight ended in a collision: ", 0), 0u) << error;
+  for (const char* internal : {"exit code", "run-job", "internal"})
+    EXPECT_EQ(error.find(internal), std::string::npos) << internal << " in: " << error;
+}
+
 TEST_F(FlightTest, LandCommandEndsTheFlightLandedAndBadCommandsAreRefused) {
   Reply created = LaunchFlight(R"(, "max_steps": 100000)");
   ASSERT_EQ(created.status, 201) << created.text;
