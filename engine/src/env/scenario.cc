@@ -1,6 +1,7 @@
 #include "engine/env/scenario.h"
 
 #include <cmath>
+#include <cstdio>
 #include <utility>
 #include <vector>
 
@@ -222,6 +223,30 @@ StatusOr<World> MakeWorld(const EnvConfig& config, const ScenarioSpec& spec, Rng
       return MakeRoomWorld(spec.room);
   }
   return Status::InvalidArgument("kind", "unknown scenario kind");
+}
+
+Status CheckMapFlyable(const World& world, const EnvConfig& config) {
+  auto clear = [&](Vec2 p, const char* field, float clearance_m) -> Status {
+    for (size_t i = 0; i < world.obstacles.size(); ++i) {
+      if (Inside(world.obstacles[i], p))
+        return Status::InvalidArgument(field, "lies inside obstacles[" + std::to_string(i) + "]");
+    }
+    const float clearance = ClearanceAt(world, p);
+    if (clearance < clearance_m) {
+      char text[160];
+      std::snprintf(text, sizeof(text),
+                    "is %.2f m from the nearest obstacle or wall; it needs at least %.2f m",
+                    static_cast<double>(clearance), static_cast<double>(clearance_m));
+      return Status::InvalidArgument(field, text);
+    }
+    return Status::Ok();
+  };
+  ENGINE_RETURN_IF_ERROR(clear(world.start, "start", config.start_clearance_m));
+  const float goal_clearance_m = config.goal_radius_m + config.drone_radius_m;
+  ENGINE_RETURN_IF_ERROR(clear(world.goal, "goal", goal_clearance_m));
+  if (Distance(world.start, world.goal) <= goal_clearance_m)
+    return Status::InvalidArgument("goal", "is reached at the start");
+  return Status::Ok();
 }
 
 }  // namespace engine

@@ -439,5 +439,59 @@ TEST(MapJson, StrictErrorsNameTheField) {
   }
 }
 
+TEST(MapFlyable, TheEnginesOwnFixedWorldsAreFlyable) {
+  const EnvConfig c;
+  EXPECT_TRUE(CheckMapFlyable(MakeRepresentativeWorld(c), c).ok());
+  EXPECT_TRUE(CheckMapFlyable(MakeUShapeWorld(c), c).ok());
+  for (int room = 1; room <= 3; ++room) {
+    StatusOr<World> w = MakeRoomWorld(room);
+    ASSERT_TRUE(w.ok());
+    const Status s = CheckMapFlyable(*w, c);
+    EXPECT_TRUE(s.ok()) << "room " << room << ": " << s.ToString();
+  }
+}
+
+TEST(MapFlyable, AStartOrGoalThatCannotBeFlownIsRefusedNamingIt) {
+  const EnvConfig c;  // start clearance 0.5 m; goal clearance 0.1 + 0.05 m
+  struct Case {
+    const char* map;
+    const char* field;
+    const char* reason;
+  };
+  const Case cases[] = {
+      // Inside a box (its centre, far from the outline too).
+      {R"({"start": [0, -3], "goal": [0, 3], "obstacles": [
+           {"type": "rect", "center": [0, -3], "size": [2, 2]}]})",
+       "start", "inside obstacles[0]"},
+      // Outside, but 0.3 m from a box edge: 0.30 m < 0.50 m.
+      {R"({"start": [0, -3], "goal": [0, 3], "obstacles": [
+           {"type": "rect", "center": [0, -2.2], "size": [1, 1]}]})",
+       "start", "0.30 m"},
+      // 0.3 m from the left wall (x = -4).
+      {R"({"start": [-3.7, -3], "goal": [0, 3], "obstacles": []})", "start", "0.30 m"},
+      {R"({"start": [0, -3], "goal": [0, 3], "obstacles": [
+           {"type": "rotated_rect", "center": [0, 3], "size": [1, 1], "angle_deg": 45}]})",
+       "goal", "inside obstacles[0]"},
+      // An open polyline has no inside; its line 0.1 m from the goal is too close (< 0.15 m).
+      {R"({"start": [0, -3], "goal": [0, 3], "obstacles": [
+           {"type": "polyline", "points": [[-1, 3.1], [1, 3.1]]}]})",
+       "goal", "0.10 m"},
+      {R"({"start": [0, -3], "goal": [0.1, -3], "obstacles": []})", "goal", "at the start"},
+  };
+  for (const Case& k : cases) {
+    StatusOr<World> w = ParseMapJson(k.map);
+    ASSERT_TRUE(w.ok()) << k.map << " " << w.status().ToString();
+    const Status s = CheckMapFlyable(*w, c);
+    ASSERT_FALSE(s.ok()) << k.map;
+    EXPECT_EQ(s.field(), k.field) << k.map;
+    EXPECT_NE(s.message().find(k.reason), std::string::npos) << s.message();
+  }
+  // 0.6 m from the box: clear.
+  StatusOr<World> ok = ParseMapJson(R"({"start": [0, -3], "goal": [0, 3], "obstacles": [
+      {"type": "rect", "center": [0, -1.9], "size": [1, 1]}]})");
+  ASSERT_TRUE(ok.ok());
+  EXPECT_TRUE(CheckMapFlyable(*ok, c).ok());
+}
+
 }  // namespace
 }  // namespace engine

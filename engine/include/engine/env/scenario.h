@@ -58,6 +58,11 @@ StatusOr<World> MakeRoomWorld(int room);
 // arena are InvalidArgument naming the field (e.g. "obstacles[2].size"). WorldToJson writes
 // every obstacle as a polyline, so parsing its output reproduces the segments exactly.
 StatusOr<World> ParseMapJson(const std::string& json_text);
+// A drawn map is flyable: the start lies outside every obstacle and at least
+// config.start_clearance_m from any outline or wall (as the engine keeps its own fixed starts),
+// the goal outside every obstacle and at least goal_radius_m + drone_radius_m from any, and the
+// two further apart than that. InvalidArgument naming "start" or "goal" and the reason.
+Status CheckMapFlyable(const World& world, const EnvConfig& config);
 std::string WorldToJson(const World& world);
 
 }  // namespace engine
