@@ -2,7 +2,8 @@
 # ingest benchmark for `artiqn bench`.
 find_package(SQLite3 REQUIRED)  # SQLite::SQLite3
 
-add_library(artiqn_store STATIC db.cc migrate.cc run_store.cc run_store_events.cc store_bench.cc)
+add_library(artiqn_store STATIC db.cc migrate.cc run_store.cc run_store_annotations.cc
+                               run_store_events.cc scenario_store.cc store_bench.cc)
 target_include_directories(artiqn_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(artiqn_store PUBLIC engine_core SQLite::SQLite3 nlohmann_json::nlohmann_json
                                    PRIVATE artiqn_flags)

@@ -62,7 +62,8 @@ namespace {
 
 constexpr const char* kRunColumns =
     "id, kind, name, status, outcome, config_json, summary_json, error, exit_code, parent_run, "
-    "build_rev, progress, created_at, started_at, finished_at";
+    "build_rev, progress, created_at, started_at, finished_at, note, "
+    "(SELECT group_concat(tag, char(10)) FROM run_tags WHERE run_tags.run_id = runs.id)";
 constexpr const char* kJobColumns =
     "id, run_id, status, resume, pid, exit_code, error, created_at, started_at, finished_at";
 
@@ -113,6 +114,15 @@ RunRecord RunFromRow(const DbRow& r) {
   run.created_at = AsText(r[12]);
   run.started_at = AsText(r[13]);
   run.finished_at = AsText(r[14]);
+  run.note = AsText(r[15]);
+  // Tags never hold a newline (ValidateRunAnnotation), so it separates them safely.
+  const std::string tags = AsText(r[16]);
+  for (size_t start = 0; start < tags.size();) {
+    const size_t end = std::min(tags.find('\n', start), tags.size());
+    run.tags.push_back(tags.substr(start, end - start));
+    start = end + 1;
+  }
+  std::sort(run.tags.begin(), run.tags.end());
   return run;
 }
 
@@ -242,6 +252,11 @@ StatusOr<std::pair<std::vector<RunRecord>, int64_t>> RunStore::ListRuns(const Ru
   };
   if (!query.kind.empty()) add(" AND kind = ?", query.kind);
   if (!query.status.empty()) add(" AND status = ?", query.status);
+  if (!query.tag.empty()) {
+    add(" AND EXISTS (SELECT 1 FROM run_tags WHERE run_tags.run_id = runs.id AND tag = ?",
+        query.tag);
+    where += ")";
+  }
   if (!query.name.empty()) {
     add(" AND name LIKE ?", "%" + LikeLiteral(query.name) + "%");
     where += " ESCAPE '\\'";

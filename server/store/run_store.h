@@ -28,7 +28,23 @@ struct RunRecord {
   std::string build_rev;
   double progress = 0.0;
   std::string created_at, started_at, finished_at;  // ISO 8601 UTC, empty when not yet
+  std::vector<std::string> tags;                    // sorted, no repeats
+  std::string note;                                 // free text, "" when none
 };
+
+// What a researcher writes on a run; an absent field is left as it is.
+struct RunAnnotation {
+  std::optional<std::vector<std::string>> tags;  // replaces the run's tags
+  std::optional<std::string> note;               // replaces the run's note
+};
+// At most kMaxRunTags tags of 1..kMaxTagChars characters [A-Za-z0-9._:+-], starting with a
+// letter or digit (so they read the same in a URL, a shell and a CSV); a note of at most
+// kMaxNoteBytes bytes without control characters other than newline and tab.
+constexpr int kMaxRunTags = 16;
+constexpr int kMaxTagChars = 40;
+constexpr int kMaxNoteBytes = 4000;
+// OK, or InvalidArgument naming the field ("tags[2]", "note") and the reason.
+engine::Status ValidateRunAnnotation(const RunAnnotation& annotation);
 
 struct JobRecord {
   int64_t id = 0;
@@ -44,6 +60,7 @@ struct RunQuery {
   std::string kind, status;  // exact match when not empty
   std::string name;          // substring match when not empty (LIKE with escaping: the
                              // characters % _ \ match literally; ASCII case is ignored)
+  std::string tag;           // runs carrying this tag, when not empty
   int limit = 50;            // clamped to [1, 500]
   int offset = 0;            // negative counts as 0
 };
@@ -86,6 +103,11 @@ class RunStore {
   engine::StatusOr<std::vector<JobRecord>> ListJobs(int limit);  // newest first, [1, 500]
   // Deletes a run and everything it owns. NotFound for an unknown id.
   engine::Status DeleteRun(int64_t id);
+  // Sets the given fields of a run's annotation in one transaction (ValidateRunAnnotation first;
+  // repeated tags count once). Allowed in any status.
+  engine::Status AnnotateRun(int64_t run_id, const RunAnnotation& annotation);
+  // Every tag in use with the number of runs carrying it, by tag.
+  engine::StatusOr<std::vector<std::pair<std::string, int64_t>>> ListTags();
 
   // Status changes of a job and its run, in one transaction. Finished statuses set finished_at.
   // MarkJobRunning needs a queued job (sets pid, started_at; the run's started_at only the first
