@@ -289,9 +289,20 @@ StatusOr<EvalResult> RunEvaluation(const EvalConfig& config, const std::vector<A
   ENGINE_RETURN_IF_ERROR(config.env.Validate());
   if (agents.empty()) return Status::InvalidArgument("agents", "at least one agent is needed");
   if (config.episodes < 1) return Status::InvalidArgument("episodes", "must be >= 1");
-  if (config.n_obs.empty()) return Status::InvalidArgument("n_obs", "at least one value is needed");
-  for (int n : config.n_obs)
-    if (n < 0 || n > 64) return Status::InvalidArgument("n_obs", "values must be in [0, 64]");
+  // A fixed map is one set, labelled with its obstacle count.
+  std::vector<int> n_obs_sets = config.n_obs;
+  if (!config.map_json.empty()) {
+    StatusOr<World> map = ParseMapJson(config.map_json);
+    if (!map.ok())
+      return Status::InvalidArgument(
+          "map" + (map.status().field() == "map_json" ? std::string() : "." + map.status().field()),
+          map.status().message());
+    n_obs_sets = {static_cast<int>(map->obstacles.size())};
+  }
+  if (n_obs_sets.empty()) return Status::InvalidArgument("n_obs", "at least one value is needed");
+  for (int n : n_obs_sets)
+    if (n < 0 || (config.map_json.empty() && n > 64))
+      return Status::InvalidArgument("n_obs", "values must be in [0, 64]");
   for (const AgentSpec& a : agents)
     if (a.model == nullptr && !IsScripted(a.kind))
       return Status::InvalidArgument("agents", a.name + " has no model");
@@ -300,7 +311,7 @@ StatusOr<EvalResult> RunEvaluation(const EvalConfig& config, const std::vector<A
 
   Eigen::setNbThreads(1);
   const int n_agents = static_cast<int>(agents.size());
-  const int n_sets = static_cast<int>(config.n_obs.size());
+  const int n_sets = static_cast<int>(n_obs_sets.size());
   const int64_t n_tasks = static_cast<int64_t>(n_agents) * n_sets * config.episodes;
   EvalResult result;
   result.episodes.resize(static_cast<size_t>(n_tasks));
@@ -316,11 +327,12 @@ StatusOr<EvalResult> RunEvaluation(const EvalConfig& config, const std::vector<A
       const int agent = static_cast<int>(task % n_agents);
       const int episode = static_cast<int>((task / n_agents) % config.episodes);
       const int set = static_cast<int>(task / (static_cast<int64_t>(n_agents) * config.episodes));
-      const int n_obs = config.n_obs[set];
+      const int n_obs = n_obs_sets[set];
       if (!runners[agent]) runners[agent].emplace(agents[agent], config.env);
       ScenarioSpec spec;
-      spec.kind = ScenarioKind::kEval;
+      spec.kind = config.map_json.empty() ? ScenarioKind::kEval : ScenarioKind::kMap;
       spec.n_obs = n_obs;
+      spec.map_json = config.map_json;
       const uint64_t world_seed =
           DeriveSeed(config.seed, static_cast<uint64_t>(n_obs), static_cast<uint64_t>(episode));
       const uint64_t pilot_seed = DeriveSeed(world_seed, 0x9117);
@@ -348,7 +360,7 @@ StatusOr<EvalResult> RunEvaluation(const EvalConfig& config, const std::vector<A
       for (int e = 0; e < config.episodes; ++e)
         eps.push_back(
             &result.episodes[(static_cast<size_t>(a) * n_sets + s) * config.episodes + e]);
-      result.rows.push_back(Summarise(agents[a].name, config.n_obs[s], eps));
+      result.rows.push_back(Summarise(agents[a].name, n_obs_sets[s], eps));
     }
   }
   return result;

@@ -108,6 +108,42 @@ TEST(Evaluator, ArtAdaptsAlphaWhileFixedAgentsKeepIt) {
   EXPECT_TRUE(art_moved);
 }
 
+TEST(Evaluator, AFixedMapIsFlownByEveryAgentInEveryEpisode) {
+  Model iqn = TinyModel(Algo::kIqn, 1);
+  const std::vector<AgentSpec> agents = Table2Agents(&iqn, nullptr, SmallPilot());
+  EvalConfig c = SmallSuite();
+  c.n_obs = {2, 6, 12};  // not used with a map
+  c.map_json = R"({"start": [-1, -3], "goal": [1, 3], "obstacles": [
+      {"type": "rect", "center": [0, 0], "size": [2, 0.5]},
+      {"type": "polyline", "points": [[-3, 1], [-2, 2]]}]})";
+  StatusOr<EvalResult> r = RunEvaluation(c, agents);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->rows.size(), agents.size());                    // one row per agent
+  for (const EvalRow& row : r->rows) EXPECT_EQ(row.n_obs, 2);  // the map's obstacle count
+  for (const EpisodeRecord& e : r->episodes) {
+    ASSERT_FALSE(e.trace.empty());
+    EXPECT_FLOAT_EQ(e.trace[0].x, -1.0f);  // the map's start, every time
+    EXPECT_FLOAT_EQ(e.trace[0].y, -3.0f);
+    EXPECT_EQ(e.world.obstacles.size(), 2u);
+    EXPECT_FLOAT_EQ(e.world.goal.x, 1.0f);
+  }
+  // The Oracle knows this map: it reaches the goal in every episode.
+  for (const EvalRow& row : r->rows) {
+    if (row.agent == "Oracle") EXPECT_EQ(row.success_rate, 1.0);
+  }
+  // Same config, same table.
+  StatusOr<EvalResult> again = RunEvaluation(c, agents);
+  ASSERT_TRUE(again.ok());
+  for (size_t i = 0; i < r->rows.size(); ++i)
+    EXPECT_EQ(r->rows[i].return_mean, again->rows[i].return_mean);
+
+  c.map_json = R"({"start": [0, -3], "goal": [0, 3], "obstacles": [
+      {"type": "rect", "center": [0, 0], "size": [0, 1]}]})";
+  EXPECT_EQ(RunEvaluation(c, agents).status().field(), "map.obstacles[0].size");
+  c.map_json = "not json";
+  EXPECT_EQ(RunEvaluation(c, agents).status().field(), "map");
+}
+
 TEST(Evaluator, RejectsBadSuites) {
   Model iqn = TinyModel(Algo::kIqn, 1);
   const std::vector<AgentSpec> agents = Table2Agents(&iqn, nullptr, SmallPilot());

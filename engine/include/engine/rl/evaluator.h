@@ -61,6 +61,10 @@ struct EvalConfig {
   // With trace: also the return distribution of every step (12 x rtv_levels/2 floats each), for
   // replays of a few episodes; far too large for a whole Table II.
   bool trace_quantiles = false;
+  // When not empty, every episode flies this map (map JSON; engine/env/scenario.h) instead of
+  // the random worlds: one row per agent, labelled with the map's obstacle count as its n_obs
+  // (the n_obs list is not used). Episodes differ by their laser noise and the pilot's seed.
+  std::string map_json;
 };
 
 struct TraceStep {
