@@ -129,7 +129,9 @@ TEST(Evaluator, AFixedMapIsFlownByEveryAgentInEveryEpisode) {
   }
   // The Oracle knows this map: it reaches the goal in every episode.
   for (const EvalRow& row : r->rows) {
-    if (row.agent == "Oracle") EXPECT_EQ(row.success_rate, 1.0);
+    if (row.agent == "Oracle") {
+      EXPECT_EQ(row.success_rate, 1.0);
+    }
   }
   // Same config, same table.
   StatusOr<EvalResult> again = RunEvaluation(c, agents);
