@@ -3,6 +3,7 @@
 #include <cmath>
 #include <regex>
 
+#include "engine/env/scenario.h"
 #include "engine/rl/config_json.h"
 #include "engine/rl/evaluator.h"
 #include "flight/flight_config.h"
@@ -34,6 +35,18 @@ engine::StatusOr<ModelRef> ParseModelRef(const json& v, const std::string& field
     return ref;
   }
   return Bad(field, "must be a run id (integer) or \"models/NAME.model\"");
+}
+
+// A map document (engine/env/scenario.h), its errors named under `field` ("config.map.start").
+engine::StatusOr<engine::World> ParseMap(const json& v, const std::string& field) {
+  if (!v.is_object()) return Bad(field, "must be a map object (start, goal, obstacles)");
+  engine::StatusOr<engine::World> world = engine::ParseMapJson(v.dump());
+  if (!world.ok()) {
+    const std::string inner = world.status().field();
+    return Bad(inner.empty() || inner == "map_json" ? field : field + "." + inner,
+               world.status().message());
+  }
+  return world;
 }
 
 engine::StatusOr<int64_t> Integer(const json& v, const std::string& field, int64_t lo, int64_t hi) {
@@ -86,9 +99,26 @@ engine::StatusOr<json> ValidateEval(const json& config, JobRequest* out) {
       norm[key] = v;
     } else if (key == "thresholds") {
       norm[key] = v;
+    } else if (key == "map") {
+      auto world = ParseMap(v, field);
+      if (!world.ok()) return world.status();
+      norm[key] = v;
+    } else if (key == "scenario") {
+      // The library name the map came from (the launch route fills in its map): a label only.
+      if (!v.is_string() || v.get<std::string>().empty() || v.get<std::string>().size() > 64)
+        return Bad(field, "must be a scenario name");
+      norm[key] = v;
     } else {
       return Bad(field, "unknown field");
     }
+  }
+  if (norm.contains("scenario") && !norm.contains("map"))
+    return Bad("config.scenario", "needs its map (POST /api/v1/jobs fills it in from the library)");
+  if (norm.contains("map")) {
+    // A fixed map is one row per agent, labelled with its obstacle count.
+    if (config.contains("n_obs"))
+      return Bad("config.n_obs", "is not used with a map: its rows carry the map's obstacle count");
+    norm["n_obs"] = {ParseMap(norm["map"], "config.map")->obstacles.size()};
   }
   if (out->iqn.empty() && out->dqn.empty())
     return Bad("config.iqn", "an evaluation needs an iqn and/or a dqn model");
@@ -138,6 +168,13 @@ engine::StatusOr<json> ValidateFlight(const json& config, JobRequest* out) {
   out->model = *ref;
   json rest = config;
   rest.erase("model");
+  if (rest.contains("scenario_name")) {
+    // The library name the map came from (the launch route fills in its map): a label only.
+    const json& v = rest["scenario_name"];
+    if (!v.is_string() || v.get<std::string>().empty() || v.get<std::string>().size() > 64)
+      return Bad("config.scenario_name", "must be a scenario name");
+    rest.erase("scenario_name");
+  }
   engine::StatusOr<flight::FlightJobConfig> parsed = flight::ParseFlightJobConfig(rest, "config.");
   if (!parsed.ok()) return parsed.status();
   return config;
@@ -251,6 +288,7 @@ json EvalWorkerConfig(const JobRequest& request, const std::string& iqn_path,
     c["trace_quantiles"] = request.config["trace_quantiles"];
   }
   if (request.config.contains("eta")) c["eta"] = request.config["eta"];
+  if (request.config.contains("map")) c["map"] = request.config["map"];
   if (!iqn_path.empty()) c["iqn_model"] = iqn_path;
   if (!dqn_path.empty()) c["dqn_model"] = dqn_path;
   return c;
@@ -259,6 +297,7 @@ json EvalWorkerConfig(const JobRequest& request, const std::string& iqn_path,
 json FlightWorkerConfig(const JobRequest& request, const std::string& model_path) {
   json c = request.config;
   c.erase("model");
+  c.erase("scenario_name");
   c["model_path"] = model_path;
   return c;
 }

@@ -150,8 +150,30 @@ json RunJson(const RunRecord& run) {
   j["started_at"] = run.started_at.empty() ? json(nullptr) : json(run.started_at);
   j["finished_at"] = run.finished_at.empty() ? json(nullptr) : json(run.finished_at);
   j["parent_run"] = run.parent_run ? json(*run.parent_run) : json(nullptr);
+  j["tags"] = run.tags;
+  j["note"] = run.note;
   return j;
 }
+
+namespace {
+
+// What the runs list groups by: the model a run flies or evaluates ("" for a training, which
+// makes its own) and its seed, read from the stored config.
+void AddModelAndSeed(const std::string& config_json, json* item) {
+  const json config = ParseOr(config_json, json::object());
+  std::string model;
+  for (const char* key : {"model", "iqn", "dqn"}) {
+    if (!config.contains(key)) continue;
+    const json& v = config[key];
+    const std::string ref = v.is_string() ? v.get<std::string>() : "run " + v.dump();
+    model += (model.empty() ? "" : " + ") + ref;
+  }
+  (*item)["model"] = model;
+  (*item)["seed"] = config.contains("seed") && config["seed"].is_number_integer() ? config["seed"]
+                                                                                  : json(nullptr);
+}
+
+}  // namespace
 
 std::string RunListItemJson(const RunRecord& run) {
   json j = {{"id", run.id},         {"kind", run.kind},         {"name", run.name},
@@ -160,6 +182,9 @@ std::string RunListItemJson(const RunRecord& run) {
   j["error"] = run.error.empty() ? json(nullptr) : json(run.error);
   j["started_at"] = run.started_at.empty() ? json(nullptr) : json(run.started_at);
   j["finished_at"] = run.finished_at.empty() ? json(nullptr) : json(run.finished_at);
+  j["tags"] = run.tags;
+  j["note"] = run.note;
+  AddModelAndSeed(run.config_json, &j);
   std::string out = j.dump();
   out.pop_back();  // reopen the object for the summary
   out += ",\"summary\":";

@@ -10,6 +10,7 @@
 
 #include "api/openapi_doc.h"
 #include "api/report.h"
+#include "api/scenario_routes.h"
 #include "app/server_app.h"
 #include "engine/version.h"
 
@@ -119,7 +120,13 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
 
   add("POST", "/api/v1/jobs", true, "Launch a train, eval or flight job",
       [app](const HttpRequest& req, HttpResponse* res) {
-        engine::StatusOr<JobRequest> request = ParseJobRequest(req.body);
+        // A saved scenario named in the config is copied in first, so what is validated and
+        // stored is the map itself.
+        json body = json::parse(req.body, nullptr, false);
+        const Status resolved = ResolveScenarioName(app->scenarios(), &body);
+        if (!resolved.ok()) return WriteStatus(res, resolved);
+        engine::StatusOr<JobRequest> request =
+            ParseJobRequest(body.is_discarded() ? req.body : body.dump());
         if (!request.ok()) return WriteStatus(res, request.status());
         engine::StatusOr<std::pair<int64_t, int64_t>> ids = app->Launch(*request);
         if (!ids.ok()) return WriteStatus(res, ids.status());
@@ -194,6 +201,7 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
         q.kind = req.Query("kind");
         q.status = req.Query("status");
         q.name = req.Query("name");
+        q.tag = req.Query("tag");
         static const char* kKinds[] = {"", "train", "eval", "flight"};
         static const char* kStatuses[] = {"",       "queued",    "running",    "succeeded",
                                           "failed", "cancelled", "interrupted"};
@@ -204,6 +212,8 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
           return WriteError(res, 400, "invalid_argument", "unknown status", "status");
         if (q.name.size() > 200)
           return WriteError(res, 400, "invalid_argument", "name is too long", "name");
+        if (q.tag.size() > static_cast<size_t>(kMaxTagChars))
+          return WriteError(res, 400, "invalid_argument", "tag is too long", "tag");
         int64_t limit, offset;
         if (!QueryInt(req, "limit", 1, 500, 50, &limit, res)) return;
         if (!QueryInt(req, "offset", 0, 1000000000, 0, &offset, res)) return;
@@ -212,7 +222,7 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
         // Read the version before the listing: a change committed meanwhile bumps it past this
         // entry, so a cached answer is never older than the version it is served for.
         const uint64_t version = store->version();
-        const std::string key = q.kind + '\n' + q.status + '\n' + q.name + '\n' +
+        const std::string key = q.kind + '\n' + q.status + '\n' + q.name + '\n' + q.tag + '\n' +
                                 std::to_string(limit) + '\n' + std::to_string(offset);
         if (RunsListCache::Body cached = runs_cache->Get(key, version))
           return WriteJson(res, 200, *cached);
@@ -239,6 +249,49 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
         auto keys = store->MetricKeys(id);
         j["metric_keys"] = keys.ok() ? json(*keys) : json::array();
         Ok(res, j);
+      });
+  add("PATCH", "/api/v1/runs/{id}", true, "Set a run's tags and/or note (in any status)",
+      [store](const HttpRequest& req, HttpResponse* res) {
+        int64_t id;
+        if (!ParseId(req.path_params[0], "id", &id, res)) return;
+        const json body = json::parse(req.body, nullptr, false);
+        if (body.is_discarded() || !body.is_object())
+          return WriteError(res, 400, "invalid_argument",
+                            "body must be {\"tags\": [...], \"note\": \"...\"}", "body");
+        RunAnnotation annotation;
+        for (const auto& [key, v] : body.items()) {
+          if (key == "tags") {
+            if (!v.is_array())
+              return WriteError(res, 400, "invalid_argument", "must be a list of strings", key);
+            std::vector<std::string> tags;
+            for (size_t i = 0; i < v.size(); ++i) {
+              if (!v[i].is_string())
+                return WriteError(res, 400, "invalid_argument", "must be a string",
+                                  "tags[" + std::to_string(i) + "]");
+              tags.push_back(v[i].get<std::string>());
+            }
+            annotation.tags = std::move(tags);
+          } else if (key == "note") {
+            if (!v.is_string())
+              return WriteError(res, 400, "invalid_argument", "must be a string", key);
+            annotation.note = v.get<std::string>();
+          } else {
+            return WriteError(res, 400, "invalid_argument", "unknown field", key);
+          }
+        }
+        const Status s = store->AnnotateRun(id, annotation);
+        if (!s.ok()) return WriteStatus(res, s);
+        auto run = store->GetRun(id);
+        if (!run.ok()) return WriteStatus(res, run.status());
+        Ok(res, RunJson(*run));
+      });
+  add("GET", "/api/v1/tags", false, "Every tag in use, with its number of runs",
+      [store](const HttpRequest&, HttpResponse* res) {
+        auto tags = store->ListTags();
+        if (!tags.ok()) return WriteStatus(res, tags.status());
+        json out = json::array();
+        for (const auto& [tag, runs] : *tags) out.push_back({{"tag", tag}, {"runs", runs}});
+        Ok(res, {{"tags", out}});
       });
   add("DELETE", "/api/v1/runs/{id}", true, "Delete a finished run and all it owns",
       [store](const HttpRequest& req, HttpResponse* res) {
@@ -397,6 +450,7 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
         (void)app;
         WriteJson(res, 200, OpenApiDocument());
       });
+  for (Route& r : ScenarioRoutes(app)) routes.push_back(std::move(r));
   return routes;
 }
 

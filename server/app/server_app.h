@@ -20,6 +20,7 @@
 #include "jobs/job_runner.h"
 #include "store/db.h"
 #include "store/run_store.h"
+#include "store/scenario_store.h"
 #include "ws/ws_hub.h"
 #include "ws/ws_server.h"
 
@@ -44,6 +45,7 @@ class ServerApp {
   bool WaitJob(int64_t job_id, double seconds);
 
   RunStore* store() { return store_.get(); }
+  ScenarioStore* scenarios() { return scenarios_.get(); }
   WsHub* hub() { return hub_.get(); }
   const ServerOptions& options() const { return options_; }
   std::string PrometheusText();
@@ -72,6 +74,7 @@ class ServerApp {
   ServerOptions options_;
   std::unique_ptr<Db> db_;
   std::unique_ptr<RunStore> store_;
+  std::unique_ptr<ScenarioStore> scenarios_;
   std::unique_ptr<WsHub> hub_;
   std::unique_ptr<EventIngest> ingest_;
   std::unique_ptr<JobRunner> runner_;

@@ -15,7 +15,8 @@
 //   "seed": int (default 2022), "preset": "" | "paper" | "reference" (default "": the environment
 //   the model was trained in), "eta": number (ART-IQN's EWAF step size; default: the model's),
 //   "threads": int (default 2), "trace": bool (default true), "trace_quantiles": bool (default
-//   false: with it every trajectory step also carries q, taus and quantiles)}
+//   false: with it every trajectory step also carries q, taus and quantiles), "map": {map JSON}
+//   (every episode flies this fixed map; one row per agent labelled with its obstacle count)}
 //
 // stdout: JSON lines, one object per line, written whole by one writer under a mutex (there is
 // no buffering to flush). Any other output of the process goes to stderr: fd 1 is pointed at
@@ -222,13 +223,14 @@ struct EvalSpec {
   int64_t threads = 2;
   bool trace = true;
   bool trace_quantiles = false;
+  std::string map_json;  // a fixed map for every episode, when given
 };
 
 engine::StatusOr<EvalSpec> ParseEvalSpec(const json& c) {
   const std::string p = "config.";
   ENGINE_RETURN_IF_ERROR(CheckKeys(c,
                                    {"iqn_model", "dqn_model", "n_obs", "episodes", "seed", "preset",
-                                    "eta", "threads", "trace", "trace_quantiles"},
+                                    "eta", "threads", "trace", "trace_quantiles", "map"},
                                    p));
   EvalSpec e;
   ENGINE_RETURN_IF_ERROR(ReadString(c, "iqn_model", p, &e.iqn_model));
@@ -269,6 +271,15 @@ engine::StatusOr<EvalSpec> ParseEvalSpec(const json& c) {
     if (!c["trace_quantiles"].is_boolean())
       return engine::Status::InvalidArgument(p + "trace_quantiles", "must be true or false");
     e.trace_quantiles = c["trace_quantiles"].get<bool>();
+  }
+  if (c.contains("map")) {
+    if (!c["map"].is_object())
+      return engine::Status::InvalidArgument(p + "map", "must be a map object");
+    e.map_json = c["map"].dump();
+    engine::StatusOr<engine::World> world = engine::ParseMapJson(e.map_json);
+    if (!world.ok())
+      return engine::Status::InvalidArgument(p + "map." + world.status().field(),
+                                             world.status().message());
   }
   return e;
 }
@@ -345,6 +356,7 @@ int RunEvalJob(const JobSpec& spec, EventWriter* out, const StopFlag& stop) {
   config.threads = static_cast<int>(e.threads);
   config.trace = e.trace;
   config.trace_quantiles = e.trace_quantiles;
+  config.map_json = e.map_json;
 
   engine::PilotConfig base = engine::DefaultPilotConfig(reference_model.info);
   base.v_max_mps = config.env.v_max_mps;

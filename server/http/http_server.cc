@@ -153,6 +153,8 @@ engine::Status HttpServer::Start() {
       svr.Delete(regex, handler);
     } else if (route.method == "PUT") {
       svr.Put(regex, handler);
+    } else if (route.method == "PATCH") {
+      svr.Patch(regex, handler);
     }
   }
   if (!impl->options.web_dir.empty() && !svr.set_mount_point("/", impl->options.web_dir)) {

@@ -24,10 +24,10 @@ struct Reply {
 
 inline Reply Call(httplib::Client& c, const std::string& method, const std::string& path,
                   const std::string& body = "", const httplib::Headers& headers = {}) {
-  httplib::Result r = method == "GET" ? c.Get(path.c_str(), headers)
-                      : method == "DELETE"
-                          ? c.Delete(path.c_str(), headers)
-                          : c.Post(path.c_str(), headers, body, "application/json");
+  httplib::Result r = method == "GET"      ? c.Get(path.c_str(), headers)
+                      : method == "DELETE" ? c.Delete(path.c_str(), headers)
+                      : method == "PATCH" ? c.Patch(path.c_str(), headers, body, "application/json")
+                                          : c.Post(path.c_str(), headers, body, "application/json");
   Reply out;
   if (!r) return out;
   out.status = r->status;
