@@ -19,8 +19,8 @@ TEST(Shaping, TelescopesToThePotentialOfTheStart) {
     for (size_t t = 0; t + 1 < d.size(); ++t) {
       const bool terminal = t + 2 == d.size();
       const float f = ShapedReward(0.0f, gamma, c, d[t], d[t + 1], terminal);
-      sum_f += discount * f;
-      discount *= gamma;
+      sum_f += discount * static_cast<double>(f);
+      discount *= static_cast<double>(gamma);
     }
     EXPECT_NEAR(sum_f, c * d[0], 1e-5);
   }
@@ -126,7 +126,9 @@ TEST(NStep, EveryTransitionKeepsItsEpisodesAlpha) {
       ASSERT_TRUE(b.alpha[i] == 0.25f || b.alpha[i] == 0.75f) << b.alpha[i];
       (b.alpha[i] == 0.25f ? low : high) += 1;
       // The second episode's only transition is its 1-step one (discount 0.9, reward 1).
-      if (b.alpha[i] == 0.75f) EXPECT_FLOAT_EQ(b.discount[i], 0.9f);
+      if (b.alpha[i] == 0.75f) {
+        EXPECT_FLOAT_EQ(b.discount[i], 0.9f);
+      }
     }
   }
   EXPECT_GT(low, high);  // four transitions against one
