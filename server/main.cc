@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
+#include "cli/scenario_library.h"
 #include "engine/version.h"
 
 int main(int argc, char** argv) {
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
   cli::AddTuneEwafCommand(&app, &exit_code);
   cli::AddTable2ReportCommand(&app, &exit_code);
   cli::AddModelInfoCommand(&app, &exit_code);
+  cli::AddScenariosCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -11,7 +11,9 @@
 #include "cli/json_out.h"
 #include "cli/list_args.h"
 #include "cli/progress.h"
+#include "cli/scenario_library.h"
 #include "engine/env/env_config.h"
+#include "engine/env/scenario.h"
 #include "engine/rl/evaluator.h"
 #include "engine/rl/model.h"
 
@@ -34,7 +36,29 @@ struct EvalOptions {
   bool with_episodes = false;
   bool json = false;
   bool quiet = false;
+  // A fixed world for every episode instead of the random suite: a scenario (built-in or saved
+  // in the server's library) or a map file.
+  std::string scenario, map_file;
+  LibraryLocation library;
+  bool n_obs_given = false;
 };
+
+// The map JSON of --scenario or --map; "" when neither is given.
+engine::StatusOr<std::string> FixedMap(const EvalOptions& o) {
+  if (!o.scenario.empty()) {
+    engine::StatusOr<std::string> map = EvalScenarioMap(o.library, o.scenario);
+    if (!map.ok()) return engine::Status::InvalidArgument("--scenario", map.status().message());
+    return map;
+  }
+  if (o.map_file.empty()) return std::string();
+  std::ifstream in(o.map_file);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in) return engine::Status::InvalidArgument("--map", "cannot read " + o.map_file);
+  engine::StatusOr<engine::World> world = engine::ParseMapJson(text.str());
+  if (!world.ok()) return engine::Status::InvalidArgument("--map", world.status().ToString());
+  return text.str();
+}
 
 // The agents of `all` named in `names` (comma-separated), in Table II order.
 engine::StatusOr<std::vector<engine::AgentSpec>> KeepAgents(
@@ -152,6 +176,20 @@ int RunEval(const EvalOptions& o) {
     config.env = *env;
   }
   config.n_obs = *n_obs;
+  engine::StatusOr<std::string> map = FixedMap(o);
+  if (!map.ok()) {
+    std::cerr << "artiqn eval: " << map.status().ToString() << "\n";
+    return kExitBadInput;
+  }
+  if (!map->empty()) {
+    if (o.n_obs_given) {
+      std::cerr << "artiqn eval: --n-obs: not used with a fixed map (its rows carry the map's "
+                   "obstacle count)\n";
+      return kExitBadInput;
+    }
+    config.map_json = *map;
+    config.n_obs = {static_cast<int>(engine::ParseMapJson(*map)->obstacles.size())};
+  }
   config.episodes = o.episodes;
   config.seed = static_cast<uint64_t>(o.seed);
   config.threads = o.threads;
@@ -231,6 +269,11 @@ int RunEval(const EvalOptions& o) {
                              {"iqn", o.iqn},
                              {"dqn", o.dqn},
                              {"rows", rows}};
+    if (!config.map_json.empty()) {
+      report["scenario"] =
+          o.scenario.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.scenario);
+      report["map"] = nlohmann::json::parse(config.map_json);
+    }
     report["ewaf"] = {{"eta", base.ewaf.eta},
                       {"b", base.ewaf.b},
                       {"variant", engine::EwafVariantName(base.ewaf.variant)}};
@@ -251,7 +294,14 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--dqn", o->dqn, "DQN model")->check(CLI::ExistingFile);
   cmd->add_option("--suite", o->suite, "table2");
-  cmd->add_option("--n-obs", o->n_obs, "obstacle counts, e.g. 2,6,12");
+  CLI::Option* n_obs = cmd->add_option("--n-obs", o->n_obs, "obstacle counts, e.g. 2,6,12");
+  CLI::Option* scenario = cmd->add_option(
+      "--scenario", o->scenario,
+      "fly one fixed world in every episode: representative, ushape, room1..3 or a saved scenario");
+  cmd->add_option("--map", o->map_file, "fly this map JSON file in every episode")
+      ->check(CLI::ExistingFile)
+      ->excludes(scenario);
+  AddLibraryOptions(cmd, &o->library);
   cmd->add_option("--episodes", o->episodes, "environments per n_obs")
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--seed", o->seed, "suite seed")->check(CLI::NonNegativeNumber);
@@ -271,7 +321,10 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
       "put every episode's outcome, return, time and navigation diagnostics in the JSON report");
   cmd->add_flag("--json", o->json, "print the JSON report");
   cmd->add_flag("--quiet", o->quiet, "no progress line");
-  cmd->callback([o, exit_code] { *exit_code = RunEval(*o); });
+  cmd->callback([o, n_obs, exit_code] {
+    o->n_obs_given = n_obs->count() > 0;
+    *exit_code = RunEval(*o);
+  });
 }
 
 }  // namespace cli

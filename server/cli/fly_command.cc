@@ -1,6 +1,8 @@
-// artiqn fly --model MODEL [--drone sim|udp://..|radio://..] [--scenario NAME] [--no-art]
+// artiqn fly --model MODEL [--drone sim|udp://..|radio://..] [--scenario NAME [--data DIR]]
+//   [--no-art]
 //   [--alpha A] [--eta E] [--time-scale S] [--max-steps N] [--seed S] [--events FILE|-] [--json]
 // One live flight without the server (the same code as a server flight job). Ctrl-C lands.
+// --scenario takes a built-in world or a scenario saved in the server's library (--data / --db).
 // A progress line on a terminal; --events writes every event as a JSON line; --json prints the
 // result object ({outcome, final_state, reason, steps, flight_time_s, ...}) at the end.
 #include <cmath>
@@ -13,6 +15,7 @@
 #include "cli/commands.h"
 #include "cli/flight_job.h"
 #include "cli/progress.h"
+#include "cli/scenario_library.h"
 #include "cli/stop_signal.h"
 
 namespace cli {
@@ -25,7 +28,14 @@ struct FlyOptions {
   bool no_art = false, json_out = false;
   double alpha = -1, eta = -1, time_scale = 1.0;
   int64_t max_steps = 0, seed = 1;
+  LibraryLocation library;
 };
+
+bool IsBuiltinFlightScenario(const std::string& name) {
+  for (const char* builtin : {"representative", "ushape", "training", "room1", "room2", "room3"})
+    if (name == builtin) return true;
+  return false;
+}
 
 int Fly(const FlyOptions& o) {
   InstallStopSignals();
@@ -34,6 +44,15 @@ int Fly(const FlyOptions& o) {
   if (o.alpha >= 0) config["alpha"] = o.alpha;
   if (o.eta >= 0) config["eta"] = o.eta;
   if (o.max_steps > 0) config["max_steps"] = o.max_steps;
+  if (!IsBuiltinFlightScenario(o.scenario)) {
+    engine::StatusOr<std::string> map = LoadSavedMap(o.library, o.scenario);
+    if (!map.ok()) {
+      std::cerr << "artiqn fly: --scenario: " << map.status().ToString() << "\n";
+      return kExitBadInput;
+    }
+    config["scenario"] = "map";
+    config["map"] = json::parse(*map);
+  }
 
   std::unique_ptr<std::ofstream> events_file;
   if (!o.events.empty() && o.events != "-") {
@@ -96,7 +115,8 @@ void AddFlyCommand(CLI::App* app, int* exit_code) {
   cmd->add_option("--model", o->model, "model file")->required();
   cmd->add_option("--drone", o->drone, "sim, udp://HOST:PORT or radio://0/80/2M/E7E7E7E7E7");
   cmd->add_option("--scenario", o->scenario,
-                  "representative, ushape, training, room1, room2 or room3");
+                  "representative, ushape, training, room1, room2, room3 or a saved scenario");
+  AddLibraryOptions(cmd, &o->library);
   cmd->add_flag("--no-art", o->no_art, "fly at a fixed alpha instead of adapting it");
   cmd->add_option("--alpha", o->alpha, "the fixed CVaR alpha (with --no-art)")
       ->check(CLI::Range(0.01, 1.0));

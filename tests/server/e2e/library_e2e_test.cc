@@ -1,5 +1,8 @@
 // The scenario library and run annotations end to end: a real server, its SQLite store, and
 // jobs launched on a saved scenario, read back through the API as a client would.
+#include <cstdio>
+#include <fstream>
+
 #include <gtest/gtest.h>
 
 #include "e2e_util.h"
@@ -13,6 +16,18 @@ const char* kCorridor = R"({"arena_half_width_m": 4, "start": [0, -3], "goal": [
   "obstacles": [{"type": "rect", "center": [-1, 0], "size": [6, 0.4]},
                 {"type": "rotated_rect", "center": [2.5, 2], "size": [0.5, 0.5], "angle_deg": 30},
                 {"type": "polyline", "points": [[3, -2], [3.5, -1.5]], "closed": false}]})";
+
+// Runs `command` in a shell; returns its exit code and stdout.
+std::pair<int, std::string> Shell(const std::string& command) {
+  std::string out;
+  FILE* p = popen(command.c_str(), "r");
+  if (p == nullptr) return {-1, out};
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
 
 class LibraryTest : public ::testing::Test {
  protected:
@@ -199,6 +214,50 @@ TEST_F(LibraryTest, RunsCarryTagsAndANoteAndTheListFiltersByTag) {
   EXPECT_EQ(Call(*client_, "GET", ra).body["tags"], json::array({"lr-3e-4", "sweep"}));
   EXPECT_EQ(Call(*client_, "PATCH", "/api/v1/runs/999", R"({"note": "x"})").status, 404);
   EXPECT_EQ(Call(*client_, "GET", "/api/v1/runs?tag=" + std::string(41, 't')).status, 400);
+}
+
+TEST_F(LibraryTest, TheCommandLineFliesASavedScenarioByName) {
+  Reply train = Call(*client_, "POST", "/api/v1/jobs", TrainBody("pilot", 300));
+  ASSERT_EQ(train.status, 201) << train.text;
+  ASSERT_EQ(WaitJob(*client_, train.body["id"])["status"], "succeeded");
+  httplib::Result model =
+      client_->Get(("/api/v1/runs/" + train.body["run_id"].dump() + "/model").c_str());
+  ASSERT_TRUE(model && model->status == 200);
+  const std::string model_path = server_->data_dir() + "/pilot.model";
+  std::ofstream(model_path, std::ios::binary) << model->body;
+  ASSERT_EQ(Save("corridor", kCorridor).status, 201);
+  const std::string bin = ARTIQN_BINARY, data = " --data " + server_->data_dir();
+
+  auto [list_code, listed] = Shell(bin + " scenarios list" + data);
+  EXPECT_EQ(list_code, 0);
+  EXPECT_EQ(listed.rfind("corridor\t3 obstacles", 0), 0u) << listed;
+  auto [show_code, shown] = Shell(bin + " scenarios show corridor" + data);
+  EXPECT_EQ(show_code, 0);
+  EXPECT_EQ(json::parse(shown)["obstacles"].size(), 3u);
+
+  // While the server runs (the library is read beside it).
+  auto [eval_code, report_text] = Shell(bin + " eval --iqn " + model_path +
+                                        " --scenario corridor --episodes 2 --json --quiet" + data);
+  ASSERT_EQ(eval_code, 0) << report_text;
+  const json report = json::parse(report_text);
+  EXPECT_EQ(report["scenario"], "corridor");
+  EXPECT_EQ(report["n_obs"], json::array({3}));
+  EXPECT_EQ(report["map"]["obstacles"].size(), 3u);
+  EXPECT_EQ(report["rows"].size(), 8u);
+
+  auto [fly_code, result_text] =
+      Shell(bin + " fly --model " + model_path +
+            " --scenario corridor --time-scale 8 --max-steps 5 --json" + data + " 2>/dev/null");
+  const json result = json::parse(result_text, nullptr, false);
+  ASSERT_TRUE(result.is_object()) << result_text;
+  EXPECT_NE(result.value("outcome", ""), "") << result_text;
+  EXPECT_NE(result.value("outcome", ""), "aborted") << result_text;
+  (void)fly_code;  // a collision exits 1; the outcome is what matters
+
+  auto [missing_code, missing] =
+      Shell(bin + " eval --iqn " + model_path + " --scenario nowhere" + data + " 2>&1");
+  EXPECT_EQ(missing_code, 2);
+  EXPECT_NE(missing.find("no scenario named \"nowhere\""), std::string::npos) << missing;
 }
 
 }  // namespace
