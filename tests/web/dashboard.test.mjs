@@ -767,6 +767,380 @@ step('a flight in the simulator streams risk live and STOP lands it', async (t) 
   assertNoConsoleErrors();
 });
 
+// A page in a browser context of its own (no localStorage of the main page, its own colour
+// scheme), its console errors counted with the main page's.
+async function freshPage(options = {}) {
+  const context = await state.browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true, ...options });
+  const page = await context.newPage();
+  page.setDefaultTimeout(30000);
+  page.on('console', (m) => {
+    if (m.type() === 'error') state.errors.push(`${m.text()} @ ${m.location().url}`);
+  });
+  page.on('pageerror', (e) => state.errors.push(`uncaught: ${e.message}`));
+  return { context, page };
+}
+
+// A downloaded SVG read by the browser's own XML parser (strict: a single error and the
+// document is a <parsererror>), summarised for the checks. Path vertices are the M/L pairs.
+async function readSvg(page, download) {
+  const source = fs.readFileSync(await download.path(), 'utf8');
+  return page.evaluate((src) => {
+    const doc = new DOMParser().parseFromString(src, 'image/svg+xml');
+    const root = doc.documentElement;
+    const pairs = (d) => [...(d || '').matchAll(/[ML](-?[\d.]+),(-?[\d.]+)/g)].map((m) => [Number(m[1]), Number(m[2])]);
+    const num = (e, a) => (e ? Number(e.getAttribute(a)) : null);
+    const walls = doc.querySelector('rect.walls');
+    const trail = doc.querySelector('polyline.trail');
+    const bar = doc.querySelector('g.scale-bar');
+    const start = doc.querySelector('g.start rect');
+    return {
+      parsed: doc.getElementsByTagName('parsererror').length === 0,
+      root: root.localName,
+      ns: root.namespaceURI,
+      title: (doc.querySelector('text.title') || {}).textContent,
+      series: [...doc.querySelectorAll('path.series')].map((p) => ({ label: p.getAttribute('data-series'), stroke: p.getAttribute('stroke'), points: pairs(p.getAttribute('d')) })),
+      legend: [...doc.querySelectorAll('g.legend-item')].map((g) => ({ label: g.getAttribute('data-series'), fill: g.querySelector('rect').getAttribute('fill'), text: g.querySelector('text').textContent })),
+      axisLabels: [...doc.querySelectorAll('text.axis-label')].map((t) => t.textContent),
+      tickLabels: [...doc.querySelectorAll('g.axis')].map((g) => g.querySelectorAll('.tick-labels text').length),
+      walls: walls && { x: num(walls, 'x'), y: num(walls, 'y'), width: num(walls, 'width') },
+      obstacles: doc.querySelectorAll('.obstacles .obstacle').length,
+      start: start && [num(start, 'x') + num(start, 'width') / 2, num(start, 'y') + num(start, 'height') / 2],
+      goal: doc.querySelectorAll('g.goal circle').length,
+      trail: trail && trail.getAttribute('points').trim().split(/\s+/).map((p) => p.split(',').map(Number)),
+      scaleBar: bar && { metres: Number(bar.getAttribute('data-metres')), px: Number(bar.getAttribute('data-length-px')), text: bar.textContent },
+      pxPerM: Number(root.getAttribute('data-px-per-m')),
+    };
+  }, source);
+}
+
+// What a plot shows: per shown series its label, colour and the positions uPlot gives its points
+// inside the x window (CSS pixels of the plot area).
+async function shownSeries(testId) {
+  return state.page.locator(`[data-plot="${testId}"]`).evaluate((el) => {
+    const u = el.uplot;
+    const { min, max } = u.scales.x;
+    return u.series.map((s, i) => ({ s, i })).filter(({ s, i }) => i > 0 && s.show).map(({ s, i }) => ({
+      label: s.label,
+      stroke: s.stroke(u, i),
+      points: u.data[0].map((x, k) => [x, u.data[i][k]])
+        .filter(([x, y]) => x >= min && x <= max && Number.isFinite(y) && (u.scales[s.scale].distr !== 3 || y > 0))
+        .map(([x, y]) => [u.valToPos(x, 'x'), u.valToPos(y, s.scale)]),
+    }));
+  });
+}
+
+// A drag across the middle of a plot, from fraction a to b of its width: the reader's x zoom.
+async function dragZoom(page, testId, a, b) {
+  const over = await page.locator(`[data-plot="${testId}"] .u-over`).boundingBox();
+  await page.mouse.move(over.x + over.width * a, over.y + over.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(over.x + over.width * b, over.y + over.height / 2 + 3, { steps: 5 });
+  await page.mouse.up();
+}
+
+step('a plot and the arena download as SVG drawings of what is shown', async () => {
+  assert.ok(state.trainRun && state.evalRuns.length, 'needs the training and evaluation runs');
+  const page = state.page;
+  await goto(`#/runs/${state.trainRun}`);
+  await page.locator('[data-testid=run-status] [data-status=succeeded]').waitFor();
+  const total = await waitUntil('the stored curve', async () => points('return'), 15000);
+  assert.equal(await page.locator('[data-testid=svg-return]').count(), 1, 'the return card has an SVG button beside its PNG one');
+
+  // The reader zooms into the middle and hides the raw return: the drawing holds that view.
+  await dragZoom(page, 'return', 0.15, 0.8);
+  assert.equal(await page.getAttribute('[data-plot="return"]', 'data-view'), 'user');
+  await page.locator('[data-plot="return"] .u-legend .u-series').nth(1).click();  // "raw" off
+  const [file] = await Promise.all([page.waitForEvent('download'), page.click('[data-testid=svg-return]')]);
+  assert.equal(file.suggestedFilename(), 'Return.svg');
+  const svg = await readSvg(page, file);
+  assert.ok(svg.parsed, 'well-formed XML');
+  assert.equal(svg.root, 'svg');
+  assert.equal(svg.ns, 'http://www.w3.org/2000/svg');
+  assert.equal(svg.title, 'Return');
+  const want = await shownSeries('return');
+  assert.deepEqual(want.map((s) => s.label), ['smoothed']);
+  assert.deepEqual(svg.series.map((s) => s.label), ['smoothed'], 'one path per shown series: the hidden raw return is left out');
+  assert.deepEqual(svg.legend.map((l) => l.text), ['smoothed'], 'the legend names the shown series only');
+  assert.equal(svg.legend[0].fill, want[0].stroke, 'in the series colour');
+  assert.equal(svg.series[0].stroke, want[0].stroke);
+  const pts = want[0].points;
+  assert.ok(pts.length >= 1 && pts.length < total, `the zoom shows ${pts.length} of ${total} episodes`);
+  assert.equal(svg.series[0].points.length, pts.length, 'the points inside the x window');
+  svg.series[0].points.forEach(([x, y], k) => assert.ok(Math.abs(x - pts[k][0]) < 0.01 && Math.abs(y - pts[k][1]) < 0.01,
+    `point ${k}: ${x},${y} vs ${pts[k]}`));
+  assert.deepEqual(svg.axisLabels, ['episode']);
+  assert.equal(svg.tickLabels.length, 2, 'two axes');
+  assert.ok(svg.tickLabels.every((n) => n >= 2), `tick labels per axis: ${svg.tickLabels}`);
+
+  // A log scale: the loss drawn at uPlot's log positions (a linear drawing would miss them).
+  await page.check('[data-testid=log-y]');
+  await waitUntil('the log loss', async () => (await drawn('loss')).yDistr === 3, 10000);
+  const [lossFile] = await Promise.all([page.waitForEvent('download'), page.click('[data-testid=svg-loss]')]);
+  const loss = await readSvg(page, lossFile);
+  const lossWant = await shownSeries('loss');
+  assert.deepEqual(loss.series.map((s) => s.label), lossWant.map((s) => s.label));
+  loss.series.forEach((s, j) => {
+    assert.ok(s.points.length >= 1, `${s.label} has points`);
+    assert.equal(s.points.length, lossWant[j].points.length, `${s.label}: every positive loss`);
+    s.points.forEach(([x, y], k) => assert.ok(Math.abs(x - lossWant[j].points[k][0]) < 0.01 && Math.abs(y - lossWant[j].points[k][1]) < 0.01,
+      `${s.label} point ${k}: ${x},${y} vs ${lossWant[j].points[k]}`));
+  });
+  await page.uncheck('[data-testid=log-y]');
+
+  // The arena of a replay at step k: walls, the obstacles, start, goal, the trail so far, 1 m bar.
+  const run = state.evalRuns[0];
+  const { body: traj } = await api(`/runs/${run}/trajectory?episode=7`);
+  await goto(`#/runs/${run}/replay?episode=7`);
+  const arena = page.locator('canvas[data-testid=arena]');
+  await page.waitForSelector('canvas[data-testid=arena][data-drone-x]');
+  const k = Math.min(traj.steps.length - 1, 12);
+  await page.locator('[data-testid=slider]').fill(String(k));
+  await waitUntil(`the trail drawn up to step ${k}`, async () => Number(await arena.getAttribute('data-trail')) === k + 1, 5000);
+  const [arenaFile] = await Promise.all([page.waitForEvent('download'), page.click('[data-testid=svg-arena]')]);
+  assert.match(arenaFile.suggestedFilename(), /episode-7\.svg$/);
+  const map = await readSvg(page, arenaFile);
+  assert.ok(map.parsed, 'well-formed XML');
+  assert.equal(map.root, 'svg');
+  assert.equal(map.obstacles, Number(await arena.getAttribute('data-obstacles')), 'every obstacle drawn');
+  assert.equal(map.goal >= 1, true, 'the goal');
+  const half = (traj.world && traj.world.arena_half_width_m) || 4;
+  const scale = map.walls.width / (2 * half);
+  assert.ok(Math.abs(scale - map.pxPerM) < 0.01, `walls ${map.walls.width} px for ${2 * half} m, scale ${map.pxPerM}`);
+  assert.deepEqual([map.scaleBar.metres, map.scaleBar.text], [1, '1 m']);
+  assert.ok(Math.abs(map.scaleBar.px - scale) < 0.01, 'the bar is one metre long at the drawing\'s scale');
+  const at = ([x, y]) => [map.walls.x + (x + half) * scale, map.walls.y + (half - y) * scale];
+  const near = (p, q) => Math.abs(p[0] - q[0]) < 0.02 && Math.abs(p[1] - q[1]) < 0.02;
+  assert.ok(near(map.start, at(traj.world.start)), `start at ${map.start} vs ${at(traj.world.start)}`);
+  assert.equal(map.trail.length, k + 1, 'the trail up to the replay\'s step');
+  map.trail.forEach((p, j) => assert.ok(near(p, at([traj.steps[j].x, traj.steps[j].y])), `trail point ${j}`));
+  assertNoConsoleErrors();
+});
+
+// WCAG contrast of text against what it is drawn on, the page background's luminance, the plot
+// axis colour, the arena's background pixel, in the page as it is. `kind` picks what to look at.
+function themeReport(kind) {
+  const rgb = (c) => {
+    const v = (c.match(/rgba?\(([^)]*)\)/) || [null, '0 0 0 0'])[1].split(/[\s,/]+/).filter(Boolean).map(Number);
+    return v.length === 3 ? [...v, 1] : v;
+  };
+  const lum = ([r, g, b]) => {
+    const f = (v) => { const c = v / 255; return c <= 0.03928 ? c / 12.92 : ((c + 0.055) / 1.055) ** 2.4; };
+    return 0.2126 * f(r) + 0.7152 * f(g) + 0.0722 * f(b);
+  };
+  const contrast = (a, b) => { const [x, y] = [lum(a), lum(b)].sort((p, q) => q - p); return (x + 0.05) / (y + 0.05); };
+  const bgOf = (el) => {
+    for (let e = el; e; e = e.parentElement) { const c = rgb(getComputedStyle(e).backgroundColor); if (c[3] > 0.5) return c; }
+    return [255, 255, 255, 1];  // the canvas of the window
+  };
+  const text = (el) => (el ? contrast(rgb(getComputedStyle(el).color), bgOf(el)) : null);
+  const out = { pageBg: lum(rgb(getComputedStyle(document.documentElement).backgroundColor)), text: {} };
+  const pick = {
+    run: { 'body text': 'main#view', 'run name': '[data-testid=run-name]', 'muted text': '.panel .small.muted', 'status badge': '[data-testid=run-status] .badge',
+      'figure label': '.figure .label', 'plot title': '.plot h3', legend: '.plot .u-legend .u-label', button: '[data-testid=full-range]', 'smoothing value': '[data-testid=smoothing-value]' },
+    launch: { label: '.field > label', input: 'input[name=frames]', hint: '.field .hint', select: 'select[name=preset]', tab: '.tabs a.active' },
+    compare: { 'table head': 'table.grid th', 'table cell': 'table.grid td', 'interval': 'table.table2 .ci', link: 'table.grid td a' },
+  }[kind] || {};
+  for (const [name, sel] of Object.entries(pick)) out.text[name] = text(document.querySelector(sel));
+  if (kind === 'run') {
+    // Every badge and pill colour, on a card.
+    const card = document.createElement('div');
+    card.className = 'panel';
+    document.querySelector('main#view').appendChild(card);
+    for (const cls of ['badge queued', 'badge running', 'badge succeeded', 'badge failed', 'badge cancelled', 'state-pill', 'state-pill landed', 'state-pill collision', 'state-pill timeout', 'state-pill connecting']) {
+      const el = document.createElement('span');
+      el.className = cls;
+      el.textContent = 'x';
+      card.appendChild(el);
+      out.text[cls] = text(el);
+    }
+    card.remove();
+    const box = document.querySelector('[data-plot=return]');
+    const u = box.uplot;
+    out.axis = u.axes[0].stroke(u, 0);
+    // Every series line against its card (3:1, WCAG's contrast for graphics).
+    const cardBg = bgOf(box);
+    const parse = (c) => {
+      const probe = document.createElement('span');
+      probe.style.color = c;
+      document.body.appendChild(probe);
+      const v = rgb(getComputedStyle(probe).color);
+      probe.remove();
+      return v;
+    };
+    out.axisOnCard = contrast(parse(out.axis), cardBg);
+    out.lines = [...document.querySelectorAll('[data-plot]')].flatMap((el) => el.uplot.series.slice(1).map((s, i) => [`${el.dataset.plot} ${s.label}`, contrast(parse(s.stroke(el.uplot, i + 1)), cardBg)]));
+  }
+  if (kind === 'replay') {
+    const c = document.querySelector('canvas[data-testid=arena]');
+    const [r, g, b] = c.getContext('2d').getImageData(2, 2, 1, 1).data;
+    out.arenaBg = lum([r, g, b]);
+  }
+  return out;
+}
+
+step('the dashboard follows a dark system theme: dark page, readable text, plots and arena drawn to match', async () => {
+  assert.ok(state.trainRun && state.evalRuns.length, 'needs the training and evaluation runs');
+  const pages = { run: `#/runs/${state.trainRun}`, launch: '#/launch?kind=train', compare: `#/compare?runs=${state.evalRuns[0]}`, replay: `#/runs/${state.evalRuns[0]}/replay?episode=7` };
+  const ready = { run: '[data-plot=return][data-points]:not([data-points="0"])', launch: 'input[name=frames]', compare: 'table.table2', replay: 'canvas[data-testid=arena][data-drone-x]' };
+  const look = async (page) => {
+    const out = {};
+    for (const [kind, hash] of Object.entries(pages)) {
+      await page.goto(`${state.base}/${hash}`);
+      await page.waitForSelector(ready[kind]);
+      await sleep(150);  // the arena draws on the next animation frame
+      out[kind] = await page.evaluate(themeReport, kind);
+    }
+    return out;
+  };
+  const light = await look(state.page);
+  const { context, page } = await freshPage({ colorScheme: 'dark' });
+  try {
+    const dark = await look(page);
+    assert.ok(light.run.pageBg > 0.8, `light page background, luminance ${light.run.pageBg}`);
+    assert.ok(dark.run.pageBg < 0.05, `a dark page background under prefers-color-scheme: dark, luminance ${dark.run.pageBg}`);
+    for (const [theme, report] of [['light', light], ['dark', dark]]) {
+      for (const kind of ['run', 'launch', 'compare']) {
+        for (const [name, ratio] of Object.entries(report[kind].text)) {
+          assert.ok(ratio !== null, `${theme} ${kind}: no element for ${name}`);
+          assert.ok(ratio >= 4.5, `${theme} ${kind}: ${name} contrast ${ratio.toFixed(2)} < 4.5`);
+        }
+      }
+      assert.ok(report.run.axisOnCard >= 4.5, `${theme}: the axis (its tick labels) contrast ${report.run.axisOnCard.toFixed(2)}`);
+    }
+    assert.notEqual(dark.run.axis, light.run.axis, 'the plot axes are drawn in the dark theme\'s colour');
+    for (const [name, ratio] of dark.run.lines) assert.ok(ratio >= 3, `dark: the line ${name} stands out ${ratio.toFixed(2)}:1 from its card`);
+    assert.ok(light.replay.arenaBg > 0.8 && dark.replay.arenaBg < 0.05, `arena background ${light.replay.arenaBg} / ${dark.replay.arenaBg}`);
+    await page.screenshot({ path: path.join(outDir, 'dark-replay.png'), fullPage: true });
+
+    // The system switches back to light while the page is open: canvases redraw in light colours.
+    await page.emulateMedia({ colorScheme: 'light' });
+    await waitUntil('the arena redrawn light', async () => (await page.evaluate(themeReport, 'replay')).arenaBg > 0.8, 5000);
+    await page.goto(`${state.base}/${pages.run}`);
+    await page.waitForSelector(ready.run);
+    await page.emulateMedia({ colorScheme: 'dark' });
+    await waitUntil('the axes in dark colours', async () => (await page.evaluate(themeReport, 'run')).axis === dark.run.axis, 5000);
+    await page.emulateMedia({ colorScheme: 'light' });
+    await waitUntil('the axes in light colours', async () => (await page.evaluate(themeReport, 'run')).axis === light.run.axis, 5000);
+  } finally {
+    await context.close();
+  }
+  assertNoConsoleErrors();
+});
+
+// A plot's view as uPlot has it: x window and hidden series (indices, 1 = first after x).
+async function plotViews(page) {
+  return page.evaluate(() => Object.fromEntries([...document.querySelectorAll('[data-plot]')].map((el) => [el.dataset.plot, {
+    min: el.uplot.scales.x.min, max: el.uplot.scales.x.max, view: el.dataset.view,
+    hidden: el.uplot.series.map((s, i) => (i > 0 && !s.show ? i : 0)).filter(Boolean),
+  }])));
+}
+const hashQuery = (url) => new URLSearchParams(new URL(url).hash.split('?')[1] || '');
+const closeTo = (a, b) => Math.abs(a - b) <= 1e-5 * Math.max(1, Math.abs(b));
+
+step('a training page\'s address keeps its zoom, hidden series and plot settings for a shared link', async () => {
+  const page = state.page;
+  await goto(`#/runs/${state.trainRun}`);
+  await page.locator('[data-testid=run-status] [data-status=succeeded]').waitFor();
+  await waitUntil('the stored curve', async () => points('return'), 15000);
+  const historyLength = await page.evaluate(() => history.length);
+  await setSmoothing(0.35);
+  await page.selectOption('[data-testid=x-axis]', 'frames');
+  await waitUntil('the frames axis', async () => (await drawn('return')).xLabel === 'frames', 10000);
+  // The cards from here on must stay the same elements: the address changes, the page does not.
+  await page.locator('[data-plot=return]').evaluate((el) => { el.dataset.kept = 'yes'; });
+  await dragZoom(page, 'return', 0.25, 0.75);
+  await page.locator('[data-plot="return"] .u-legend .u-series').nth(1).click();  // "raw" off
+  await page.locator('[data-plot="rates"] .u-legend .u-series').nth(2).click();   // "collision" off
+  const q = await waitUntil('the view in the address', async () => {
+    const p = hashQuery(page.url());
+    return p.get('smooth') === '0.35' && p.get('xaxis') === 'frames' && /(^|[~,])return[~:]/.test(p.get('zoom') || '') &&
+      /(^|,)return:1(,|$)/.test(p.get('off') || '') && /(^|,)rates:2(,|$)/.test(p.get('off') || '') && p;
+  }, 5000);
+  assert.equal(q.get('logy'), '0');
+  assert.equal(await page.evaluate(() => history.length), historyLength, 'the address is replaced, not pushed');
+  assert.equal(await page.locator('[data-plot=return][data-kept=yes]').count(), 1, 'no re-render on the address change');
+  const mine = await plotViews(page);
+  const mineReturn = (await drawn('return')).data;
+  assert.equal(mine.return.view, 'user');
+  const href = page.url();
+
+  // The link in a new browser (nothing stored): the same window on every plot, the same hidden
+  // series, the same settings, the same smoothed curve.
+  const { context, page: other } = await freshPage();
+  try {
+    await other.goto(href);
+    await other.locator('[data-testid=run-status] [data-status=succeeded]').waitFor();
+    await waitUntil('the linked zoom', async () => (await other.getAttribute('[data-plot=return]', 'data-view')) === 'user', 15000);
+    const theirs = await plotViews(other);
+    for (const id of ['return', 'rates', 'loss', 'explore', 'heldout']) {
+      assert.ok(closeTo(theirs[id].min, mine[id].min) && closeTo(theirs[id].max, mine[id].max), `${id}: x ${theirs[id].min}..${theirs[id].max} vs ${mine[id].min}..${mine[id].max}`);
+      assert.deepEqual(theirs[id].hidden, mine[id].hidden, `${id}: hidden series`);
+    }
+    assert.deepEqual(theirs.return.hidden, [1]);
+    assert.deepEqual(theirs.rates.hidden, [2]);
+    assert.equal(await other.inputValue('[data-testid=smoothing]'), '0.35');
+    assert.equal(await other.inputValue('[data-testid=x-axis]'), 'frames');
+    assert.ok(await other.locator('[data-plot="return"] .u-legend .u-series').nth(1).evaluate((el) => el.classList.contains('u-off')), 'the legend shows raw off');
+    const theirReturn = await other.locator('[data-plot="return"]').evaluate((el) => el.uplot.data.map((c) => Array.from(c)));
+    assert.deepEqual(theirReturn, mineReturn, 'the same smoothed curve');
+    assert.equal(await other.evaluate(() => localStorage.getItem('artiqn.plots')), null, 'a link does not overwrite the reader\'s own settings');
+    // The reader's own stored settings lose to the link's.
+    await other.evaluate(() => localStorage.setItem('artiqn.plots', JSON.stringify({ smoothing: 0.8, xAxis: 'wall', logY: true })));
+    await other.reload();
+    await other.locator('[data-testid=run-status] [data-status=succeeded]').waitFor();
+    assert.equal(await other.inputValue('[data-testid=smoothing]'), '0.35');
+    assert.equal(await other.inputValue('[data-testid=x-axis]'), 'frames');
+    assert.equal(await other.isChecked('[data-testid=log-y]'), false);
+  } finally {
+    await context.close();
+  }
+  await page.evaluate(() => localStorage.removeItem('artiqn.plots'));
+  assertNoConsoleErrors();
+});
+
+step('a replay\'s address keeps its step, zoom and hidden series for a shared link', async () => {
+  const page = state.page;
+  const run = state.evalRuns[0];
+  await goto(`#/runs/${run}/replay?episode=7`);
+  const arena = page.locator('canvas[data-testid=arena]');
+  await page.waitForSelector('canvas[data-testid=arena][data-drone-x]');
+  const max = Number(await page.getAttribute('[data-testid=slider]', 'max'));
+  const historyLength = await page.evaluate(() => history.length);
+  // Zoom and toggle first: a click on the time plot seeks, the slider then sets the step.
+  await dragZoom(page, 'risk-time', 0.2, 0.7);
+  await page.locator('[data-plot="risk-time"] .u-legend .u-series').nth(2).click();  // "alpha" off
+  const k = Math.max(1, Math.round(max * 0.6));
+  await page.locator('[data-testid=slider]').fill(String(k));
+  await waitUntil(`the trail drawn up to step ${k}`, async () => Number(await arena.getAttribute('data-trail')) === k + 1, 5000);
+  await waitUntil('the replay view in the address', async () => {
+    const p = hashQuery(page.url());
+    return p.get('episode') === '7' && p.get('step') === String(k) && /(^|[~,])risk-time[~:]/.test(p.get('zoom') || '') && p.get('off') === 'risk-time:2';
+  }, 5000);
+  assert.equal(await page.evaluate(() => history.length), historyLength, 'scrubbing replaces the address, it adds no history');
+  const mine = await plotViews(page);
+  const drone = [await arena.getAttribute('data-drone-x'), await arena.getAttribute('data-drone-y')];
+  const href = page.url();
+
+  const { context, page: other } = await freshPage();
+  try {
+    await other.goto(href);
+    await other.waitForSelector('canvas[data-testid=arena][data-drone-x]');
+    assert.equal(await other.inputValue('[data-testid=slider]'), String(k));
+    assert.equal(await other.textContent('[data-testid=position]'), `${k + 1} / ${max + 1}`);
+    const otherArena = other.locator('canvas[data-testid=arena]');
+    assert.deepEqual([await otherArena.getAttribute('data-drone-x'), await otherArena.getAttribute('data-drone-y')], drone, 'the drone where the link left it');
+    await waitUntil('the trail up to the linked step', async () => Number(await otherArena.getAttribute('data-trail')) === k + 1, 5000);
+    const theirs = await plotViews(other);
+    const [a, b] = [theirs['risk-time'], mine['risk-time']];
+    assert.equal(a.view, 'user');
+    assert.ok(closeTo(a.min, b.min) && closeTo(a.max, b.max), `risk-time x ${a.min}..${a.max} vs ${b.min}..${b.max}`);
+    assert.deepEqual(a.hidden, [2], 'alpha hidden');
+  } finally {
+    await context.close();
+  }
+  assertNoConsoleErrors();
+});
+
 // Every page at a laptop and a phone size: no sideways scroll, and the fixed STOP / LAND button
 // covers no other control.
 step('every page fits 1366x768 and 390x844 without sideways scroll or covered controls', async () => {

@@ -1,7 +1,8 @@
 // The reader's plot settings, shared by every view and kept across visits (localStorage):
 // smoothing as TensorBoard's slider (an exponential moving average, 0 = raw), the x axis of
 // training curves (episode, frames or wall time) and a log scale for positive series (the loss).
-// prefsToolbar() renders the controls; a change is announced to every listener.
+// prefsToolbar() renders the controls; a change is announced to every listener. A shared link
+// carries them too (smooth=, xaxis=, logy= in the address): they win on the page it opens.
 import { h } from './dom.js';
 
 const KEY = 'artiqn.plots';
@@ -10,11 +11,13 @@ const DEFAULTS = { smoothing: 0.9, xAxis: 'episode', logY: false };
 
 export const X_LABELS = { episode: 'episode', frames: 'frames', wall: 'wall time (min)' };
 
+const validSmoothing = (v) => Number.isFinite(v) && v >= 0 && v <= 0.99;
+
 function load() {
   try {
     const v = JSON.parse(localStorage.getItem(KEY) || '{}');
     return {
-      smoothing: Number.isFinite(v.smoothing) && v.smoothing >= 0 && v.smoothing <= 0.99 ? v.smoothing : DEFAULTS.smoothing,
+      smoothing: validSmoothing(v.smoothing) ? v.smoothing : DEFAULTS.smoothing,
       xAxis: X_AXES.includes(v.xAxis) ? v.xAxis : DEFAULTS.xAxis,
       logY: v.logY === true,
     };
@@ -28,10 +31,31 @@ let current = load();
 
 export function plotPrefs() { return { ...current }; }
 
+// Only the change is stored: the settings a link brought stay the link's, not the reader's.
 export function setPlotPrefs(change) {
   current = { ...current, ...change };
-  try { localStorage.setItem(KEY, JSON.stringify(current)); } catch { /* private mode: not kept */ }
+  try { localStorage.setItem(KEY, JSON.stringify({ ...load(), ...change })); } catch { /* private mode: not kept */ }
   for (const f of [...listeners]) f(plotPrefs(), change);
+}
+
+// The settings for a view mounting at an address: the stored ones, with the address' own
+// (smooth=0.6, xaxis=frames, logy=1) over them. Call before making the view's plots.
+export function plotPrefsFrom(query) {
+  const mine = load();
+  const smooth = query && query.has('smooth') ? Number(query.get('smooth')) : NaN;
+  const xAxis = query && query.get('xaxis');
+  const logY = query && query.get('logy');
+  current = {
+    smoothing: validSmoothing(smooth) ? smooth : mine.smoothing,
+    xAxis: X_AXES.includes(xAxis) ? xAxis : mine.xAxis,
+    logY: logY === '1' ? true : logY === '0' ? false : mine.logY,
+  };
+  return plotPrefs();
+}
+
+// The settings as address parameters (only the ones the view shows controls for).
+export function prefsParams(p, { axes = true, log = true } = {}) {
+  return { smooth: p.smoothing.toFixed(2), ...(axes ? { xaxis: p.xAxis } : {}), ...(log ? { logy: p.logY ? '1' : '0' } : {}) };
 }
 
 // Returns the function that stops listening.

@@ -1,9 +1,11 @@
 // The arena beside the risk plots, shared by the live flight view and the replay: RTV and
 // alpha over time (uPlot), the current return distribution (quantiles of every action at the
 // RTV taus, chosen action highlighted, CVaR-alpha part shaded) and the CVaR value per action.
+// The arena downloads as an SVG drawing; with a `link` the plots keep their view in the address.
 import { h } from './dom.js';
 import { Arena } from './arena.js';
-import { makePlot, markerPlugin, cvarShadePlugin, AXIS, axisSize } from './plots.js';
+import { makePlot, markerPlugin, cvarShadePlugin, AXIS, axisSize, themed } from './plots.js';
+import { downloadSvg, fileName } from './svg_export.js';
 import { num, sig, actionLabel, rampCss } from './format.js';
 
 const N_ACTIONS = 12;
@@ -20,7 +22,7 @@ function quantileRows(frame) {
   return rows;
 }
 
-export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeLabel = 't (s)' } = {}) {
+export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeLabel = 't (s)', title = 'Arena', link = null } = {}) {
   let markerT = null;
   let alphaNow = NaN;
   let chosen = -1;
@@ -31,7 +33,9 @@ export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeL
   const lo = h('span', {}, '0');
   const hi = h('span', {}, '1');
   const readout = h('div', { class: 'readout', 'data-testid': 'readout' }, '–');
-  const arenaBox = h('div', { class: 'arena-box' }, canvas,
+  // Over the map's corner (its margin), so the button moves nothing else on the page.
+  const svgButton = h('button', { type: 'button', class: 'small plot-svg arena-svg', 'data-testid': 'svg-arena', title: 'Download the arena and the trajectory as an SVG drawing' }, 'SVG');
+  const arenaBox = h('div', { class: 'arena-box' }, canvas, svgButton,
     h('div', { class: 'arena-legend' }, 'trail coloured by', colorSelect, lo,
       h('span', { style: { display: 'inline-block', width: '120px', height: '10px', background: rampCss(), borderRadius: '3px' } }),
       hi),
@@ -40,6 +44,7 @@ export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeL
   parent.appendChild(h('div', { class: 'arena-layout' }, arenaBox, side));
 
   const arena = new Arena(canvas);
+  svgButton.addEventListener('click', () => downloadSvg(fileName(title, 'svg'), arena.toSvg(title)));
   const updateLegend = () => {
     const [a, b] = arena.range[arena.colorBy];
     // Three significant digits: RTV values are often around 1e-3.
@@ -65,12 +70,12 @@ export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeL
   }] : [];
   // RTV and alpha share one time axis: RTV on the left scale, alpha on the right one.
   const timePlot = makePlot(side, {
-    title: 'RTV (intrinsic uncertainty) and CVaR alpha', height: 170, xLabel: timeLabel, syncKey, testId: 'risk-time',
+    title: 'RTV (intrinsic uncertainty) and CVaR alpha', height: 170, xLabel: timeLabel, syncKey, testId: 'risk-time', link,
     scales: { rtv: { auto: true }, alpha: { range: [0, 1.05] } },
     axes: [
       { ...AXIS, label: timeLabel, labelSize: 18 },
-      { ...AXIS, scale: 'rtv', label: 'RTV', labelSize: 16, size: axisSize, stroke: '#a0457e' },
-      { ...AXIS, scale: 'alpha', label: 'alpha', labelSize: 16, side: 1, size: axisSize, grid: { show: false }, stroke: '#0b4f8a' },
+      { ...AXIS, scale: 'rtv', label: 'RTV', labelSize: 16, size: axisSize, stroke: themed('#a0457e') },
+      { ...AXIS, scale: 'alpha', label: 'alpha', labelSize: 16, side: 1, size: axisSize, grid: { show: false }, stroke: themed('#0b4f8a') },
     ],
     series: [
       { label: 'RTV', scale: 'rtv', stroke: '#CC79A7', width: 1.8 },
@@ -89,7 +94,7 @@ export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeL
   }
   const distPlot = makePlot(side, {
     title: 'Return distribution per action at the RTV levels τ = i/16, i = 1…8 (its lower half)', height: 170,
-    xLabel: 'τ (quantile level, 0 to 0.5 drawn)', testId: 'dist',
+    xLabel: 'τ (quantile level, 0 to 0.5 drawn)', testId: 'dist', link,
     legend: false, series: distSeries, plugins: [cvarShadePlugin(() => alphaNow)],
     scales: { x: { time: false, range: (u, min, max) => [0, Math.max(0.05, max * 1.04)] } },
   });

@@ -50,3 +50,21 @@ export function startRouter(routes, container, onRoute) {
   window.addEventListener('hashchange', render);
   render();
 }
+
+// A query as readable text: commas, colons and tildes stay as typed (runs=1,2 rather than
+// runs=1%2C2); everything else is percent-encoded.
+export function queryText(params) {
+  return [...params.entries()].map(([k, v]) => `${encodeURIComponent(k)}=${encodeURIComponent(v).replace(/%2C/gi, ',').replace(/%3A/gi, ':')}`).join('&');
+}
+
+// Rewrites the query of the address for the view at `path`, keeping its path: a view records
+// the reader's zoom, hidden series or replay position there, so the address can be shared.
+// history.replaceState adds no history entry and fires no hashchange, so nothing re-renders.
+// Does nothing (returns false) once the address has moved to another page.
+export function replaceQuery(path, params) {
+  if (parseHash(location.hash).path !== path) return false;
+  const q = queryText(params);
+  const next = `#${path}${q ? `?${q}` : ''}`;
+  if (next !== location.hash) history.replaceState(history.state, '', next);
+  return true;
+}

@@ -5,7 +5,8 @@
 import { h } from '../dom.js';
 import { api } from '../api.js';
 import { uPlot, makePlot } from '../plots.js';
-import { plotPrefs, onPlotPrefs, prefsToolbar, emaSmooth } from '../plot_prefs.js';
+import { plotPrefsFrom, onPlotPrefs, prefsToolbar, prefsParams, emaSmooth } from '../plot_prefs.js';
+import { linkedView } from '../view_state.js';
 import { statusBadge, color, when } from '../format.js';
 import { renderTable2, table2Csv, downloadText, successCurves } from '../table2.js';
 import { renderConfigTable, seedGroups, renderSeedGroup } from '../run_config.js';
@@ -64,6 +65,10 @@ export async function mountCompare(container, { query }) {
 
   const trained = runs.filter((r) => r.return_curve && r.return_curve.length);
   if (trained.length) {
+    // The smoothing, the x zoom and the raw lines switched on go into the address.
+    let prefs = plotPrefsFrom(query);
+    const link = linkedView(query);
+    link.provide(() => prefsParams(prefs, { axes: false, log: false }));
     container.append(h('h2', {}, 'Training return'), h('div', { class: 'toolbar' }, prefsToolbar({ axes: false, log: false })));
     const grid = h('div', { class: 'plots', style: { gridTemplateColumns: 'minmax(0, 1fr)' } });
     container.appendChild(grid);
@@ -77,9 +82,13 @@ export async function mountCompare(container, { query }) {
       trained.forEach((r) => tables.push([r.return_curve.map((p) => p[0]), r.return_curve.map((p) => p[1])]));
       return uPlot.join(tables).map((c) => Array.from(c));
     };
-    const plot = makePlot(grid, { title: 'Return per episode (smoothed)', testId: 'compare-return', height: 280, xLabel: 'episode', xInteger: true, series, data: columns(plotPrefs().smoothing) });
-    const stop = onPlotPrefs((p) => plot.setData(columns(p.smoothing), false));
-    cleanups.push(() => { stop(); plot.destroy(); });
+    const plot = makePlot(grid, { title: 'Return per episode (smoothed)', testId: 'compare-return', height: 280, xLabel: 'episode', xInteger: true, series, data: columns(prefs.smoothing), link });
+    const stop = onPlotPrefs((p) => {
+      prefs = p;
+      plot.setData(columns(p.smoothing), false);
+      link.changed();
+    });
+    cleanups.push(() => { stop(); link.destroy(); plot.destroy(); });
   }
 
   const evals = runs.filter((r) => r.eval && r.eval.length);

@@ -43,7 +43,7 @@ export async function mountFlightRun(container, run, header) {
         h('span', { class: 'grow' }),
         h('div', { class: 'flight-controls' },
           h('label', {}, 'α ', alphaIn), setAlpha, h('label', {}, 'η ', etaIn), setEta, resumeArt, estop))));
-  const panel = createRiskPanel(container, { syncKey: `flight-${id}` });
+  const panel = createRiskPanel(container, { syncKey: `flight-${id}`, title: `${run.name} flight` });
 
   const t = [];
   const rtv = [];

@@ -1,9 +1,12 @@
 // #/runs/ID/replay?episode=N : a stored episode (evaluation) or flight, with a time slider that
 // scrubs the arena (drone, lasers, trail so far), the RTV and alpha plots (a marker at the
 // current time; a click on a plot jumps there) and, for flights, the return distribution.
+// The address keeps the position (step=, the slider's index) and the plots' zoom and hidden
+// series (view_state.js): a copied link opens the replay where the reader left it.
 import { h } from '../dom.js';
 import { api } from '../api.js';
 import { createRiskPanel } from '../riskpanel.js';
+import { linkedView } from '../view_state.js';
 import { num } from '../format.js';
 
 export async function mountReplay(container, { id, query }) {
@@ -63,9 +66,13 @@ export async function mountReplay(container, { id, query }) {
   const position = h('span', { class: 'readout', 'data-testid': 'position' });
 
   let index = 0;
+  let started = false;  // the first show() is the link's step (or 0): not the reader's move
+  const link = linkedView(query);
   const panel = createRiskPanel(container, {
     syncKey: `replay-${id}`,
     timeLabel: isEval ? 'step' : 't (s)',
+    title: `${run.name} episode ${episode}`,
+    link,
     onSeek: (tv) => {
       let best = 0;
       for (let i = 0; i < t.length; i++) if (Math.abs(t[i] - tv) < Math.abs(t[best] - tv)) best = i;
@@ -87,6 +94,7 @@ export async function mountReplay(container, { id, query }) {
     panel.showFrame(frame);
     slider.value = String(index);
     position.textContent = `${index + 1} / ${steps.length}`;
+    if (started) link.set('step', index);
   }
   slider.addEventListener('input', () => show(Number(slider.value)));
 
@@ -109,9 +117,12 @@ export async function mountReplay(container, { id, query }) {
     if (ev.key === ' ') { play.click(); ev.preventDefault(); }
   };
   document.addEventListener('keydown', onKey);
-  show(0);
+  // A link's step, else the first.
+  show(/^\d{1,9}$/.test(query.get('step') || '') ? Number(query.get('step')) : 0);
+  started = true;
 
   return () => {
+    link.destroy();
     stopPlay();
     document.removeEventListener('keydown', onKey);
     panel.destroy();

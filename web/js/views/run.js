@@ -117,7 +117,7 @@ export function followStatus(runId, onChange) {
   return () => { clearTimeout(timer); sub.close(); };
 }
 
-export async function mountRun(container, { id }) {
+export async function mountRun(container, { id, query }) {
   let run;
   try {
     run = await api.run(id);
@@ -138,7 +138,7 @@ export async function mountRun(container, { id }) {
     if (viewHandle && viewHandle.onRun) viewHandle.onRun(r); else pending = r;
   });
   try {
-    viewHandle = await view(body, run, header);
+    viewHandle = await view(body, run, header, query);  // the query: a shared link's view
   } catch (err) {
     stopStatus();
     body.appendChild(h('p', { class: 'form-error' }, `This run cannot be shown: ${err.message}`));

@@ -7,11 +7,14 @@
 // and 12, every 20k frames) comes as `heldout` events, stored as heldout_* metrics.
 // The reader's plot settings (plot_prefs.js) choose the smoothing of the return and the loss, the
 // x axis (episode, frames or wall time, mapped from each episode's own record) and a log loss.
+// The address keeps them with the plots' x zoom and hidden series (view_state.js), so a copied
+// link opens this page as the reader left it.
 import { h, rafThrottle, figure } from '../dom.js';
 import { api, allEpisodes } from '../api.js';
 import { subscribe, openedOrTimeout } from '../ws.js';
 import { uPlot, makePlot, stageMarksPlugin } from '../plots.js';
-import { plotPrefs, onPlotPrefs, prefsToolbar, emaSmooth, X_LABELS } from '../plot_prefs.js';
+import { plotPrefsFrom, onPlotPrefs, prefsToolbar, prefsParams, emaSmooth, X_LABELS } from '../plot_prefs.js';
+import { linkedView } from '../view_state.js';
 import { num, pct, int, duration, TERMINAL } from '../format.js';
 
 const MAX_POINTS = 1500;      // per series from the server
@@ -60,7 +63,7 @@ function series(metrics, key) {
   return s ? [s.steps, s.values] : [[], []];
 }
 
-export async function mountTrainRun(container, run, header) {
+export async function mountTrainRun(container, run, header, query = new URLSearchParams()) {
   const id = run.id;
   const totalFrames = (run.config && run.config.frames) || 0;
   const windowSize = run.config && Number.isInteger(run.config.curriculum_window) ? run.config.curriculum_window : 100;
@@ -72,7 +75,9 @@ export async function mountTrainRun(container, run, header) {
     if (Number.isFinite(frames)) frameOf.set(ep, frames);
     if (Number.isFinite(elapsed)) wallOf.set(ep, elapsed / 60);
   };
-  let prefs = plotPrefs();
+  let prefs = plotPrefsFrom(query);
+  const link = linkedView(query);
+  link.provide(() => prefsParams(prefs));
   const xOf = (ep) => (prefs.xAxis === 'frames' ? frameOf.get(ep) : prefs.xAxis === 'wall' ? wallOf.get(ep) : ep);
   const stages = () => stageMarks.map((m) => ({ ...m, x: xOf(m.x) })).filter((m) => Number.isFinite(m.x));
 
@@ -105,7 +110,7 @@ export async function mountTrainRun(container, run, header) {
   // The cards, made again when the x axis or the loss scale changes (their axes change).
   function buildPlots() {
     for (const p of Object.values(plots)) p.destroy();
-    const common = { xLabel: X_LABELS[prefs.xAxis], xInteger: prefs.xAxis !== 'wall', syncKey: sync, plugins: [stageMarksPlugin(stages)], follow: () => followBox.checked };
+    const common = { xLabel: X_LABELS[prefs.xAxis], xInteger: prefs.xAxis !== 'wall', syncKey: sync, plugins: [stageMarksPlugin(stages)], follow: () => followBox.checked, link };
     Object.assign(plots, {
       ret: makePlot(grid, { ...common, title: 'Return', testId: 'return', series: [
         { label: 'raw', stroke: 'rgba(0, 114, 178, 0.35)', width: 1 },
@@ -165,6 +170,7 @@ export async function mountTrainRun(container, run, header) {
     prefs = next;
     if ('xAxis' in change || 'logY' in change) buildPlots();
     redraw();
+    link.changed();  // the address follows the settings (prefsParams above)
   });
 
   let last = run.summary && run.summary.episode !== undefined ? run.summary : null;
@@ -286,6 +292,7 @@ export async function mountTrainRun(container, run, header) {
     destroy() {
       clearInterval(ticker);
       stopPrefs();
+      link.destroy();
       if (sub) sub.close();
       for (const p of Object.values(plots)) p.destroy();
     },
