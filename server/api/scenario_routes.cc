@@ -154,6 +154,18 @@ std::vector<Route> ScenarioRoutes(ServerApp* app) {
         if (!created.ok()) return WriteStoreStatus(res, created.status());
         WriteJson(res, 201, ScenarioJson(*created).dump());
       });
+  add("POST", "/api/v1/scenarios/check", true,
+      "Check a map as saving would, without saving it (for editors)",
+      [](const HttpRequest& req, HttpResponse* res) {
+        json body;
+        if (!ParseBody(req, &body, res)) return;
+        if (!body.contains("map"))
+          return WriteError(res, 400, "invalid_argument", "is required", "map");
+        engine::StatusOr<std::string> map = ValidatedMap(body["map"]);
+        if (!map.ok()) return WriteStatus(res, map.status());
+        WriteJson(res, 200,
+                  json{{"flyable", true}, {"obstacles", body["map"]["obstacles"].size()}}.dump());
+      });
   add("GET", "/api/v1/scenarios/{name}", false, "One saved scenario and its map",
       [scenarios](const HttpRequest& req, HttpResponse* res) {
         auto r = scenarios->Get(req.path_params[0]);

@@ -29,6 +29,45 @@ TEST(JobSpec, EvalNamesModelsByRunOrFile) {
   EXPECT_EQ(worker["n_obs"], nlohmann::json::array({6}));
 }
 
+TEST(JobSpec, AnEvalOnAFixedMapHasOneSetAtItsObstacleCount) {
+  engine::StatusOr<JobRequest> r = ParseJobRequest(R"({"kind": "eval", "config": {"iqn": 4,
+      "scenario": "alley", "map": {"start": [0, -3], "goal": [0, 3], "obstacles": [
+      {"type": "rect", "center": [1, 0], "size": [1, 1]},
+      {"type": "rect", "center": [-1, 0], "size": [1, 1]}]},
+      "thresholds": [{"agent": "ART-IQN", "n_obs": 2, "metric": "success_rate", "min": 0.1}]}})");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->config["n_obs"], nlohmann::json::array({2}));
+  EXPECT_EQ(r->config["scenario"], "alley");
+  const nlohmann::json worker = EvalWorkerConfig(*r, "/tmp/i.model", "");
+  EXPECT_EQ(worker["map"]["obstacles"].size(), 2u);
+  EXPECT_FALSE(worker.contains("scenario"));  // a label of the run, not a worker setting
+
+  struct Bad {
+    const char* config;
+    const char* field;
+  };
+  for (const Bad& b : {
+           Bad{R"({"iqn": 4, "map": {"start": [0, -3], "goal": [0, 3], "obstacles": []},
+               "n_obs": [2]})",
+               "config.n_obs"},
+           Bad{R"({"iqn": 4, "map": {"start": [0, -3], "goal": [0, 3], "obstacles": [
+               {"type": "rect", "center": [1, 0], "size": [1, -1]}]}})",
+               "config.map.obstacles[0].size"},
+           Bad{R"({"iqn": 4, "map": [1]})", "config.map"},
+           Bad{R"({"iqn": 4, "scenario": "alley"})", "config.scenario"},
+           // A rule at an n_obs the map does not have judges no row.
+           Bad{R"({"iqn": 4, "map": {"start": [0, -3], "goal": [0, 3], "obstacles": []},
+               "thresholds": [{"agent": "ART-IQN", "n_obs": 6, "metric": "success_rate",
+               "min": 0.1}]})",
+               "config.thresholds[0].n_obs"},
+       }) {
+    engine::StatusOr<JobRequest> bad =
+        ParseJobRequest(std::string(R"({"kind": "eval", "config": )") + b.config + "}");
+    ASSERT_FALSE(bad.ok()) << b.config;
+    EXPECT_EQ(bad.status().field(), b.field) << bad.status().ToString();
+  }
+}
+
 // A pass rule must judge a row the evaluation will have.
 TEST(JobSpec, RulesOnRowsTheEvaluationLacksAreRefused) {
   struct Case {
