@@ -1148,7 +1148,7 @@ step('every page fits 1366x768 and 390x844 without sideways scroll or covered co
   const page = state.page;
   const pages = ['#/runs', '#/launch?kind=train', '#/launch?kind=eval', '#/launch?kind=flight',
     `#/runs/${state.trainRun}`, `#/runs/${state.evalRuns[0]}`, `#/compare?runs=${state.evalRuns.join(',')}`,
-    `#/runs/${state.flightRun}`, `#/runs/${state.evalRuns[0]}/replay?episode=1`];
+    `#/runs/${state.flightRun}`, `#/runs/${state.evalRuns[0]}/replay?episode=1`, '#/scenarios'];
   const problems = [];
   for (const [width, height] of [[1366, 768], [390, 844]]) {
     await page.setViewportSize({ width, height });
@@ -1185,14 +1185,243 @@ step('every page fits 1366x768 and 390x844 without sideways scroll or covered co
   assertNoConsoleErrors();
 });
 
+// The scenario editor: shapes drawn with the mouse become the engine's map JSON, the engine's
+// check names and marks what cannot be flown, and the library saves, renames and deletes.
+async function scenarioCanvasTools(page) {
+  const canvas = page.locator('[data-testid=scenario-canvas]');
+  await canvas.waitFor();
+  const toPx = async (x, y) => {
+    const box = await canvas.boundingBox();
+    const [m, s, half] = await canvas.evaluate((c) => [c.dataset.marginPx, c.dataset.scalePxPerM, c.dataset.halfWidthM].map(Number));
+    return [box.x + m + (x + half) * s, box.y + m + (half - y) * s];
+  };
+  const drag = async (a, b) => {
+    const [x0, y0] = await toPx(...a);
+    const [x1, y1] = await toPx(...b);
+    await page.mouse.move(x0, y0);
+    await page.mouse.down();
+    await page.mouse.move((x0 + x1) / 2, (y0 + y1) / 2);
+    await page.mouse.move(x1, y1);
+    await page.mouse.up();
+  };
+  const click = async (p) => page.mouse.click(...(await toPx(...p)));
+  const dblclick = async (p) => page.mouse.dblclick(...(await toPx(...p)));
+  const mapJson = async () => JSON.parse(await page.inputValue('[data-testid=scenario-json]'));
+  const verdict = async (state) => {
+    await page.locator(`[data-testid=scenario-check][data-state=${state}]`).waitFor();
+    return page.textContent('[data-testid=scenario-check]');
+  };
+  return { drag, click, dblclick, mapJson, verdict };
+}
+
+step('the scenario editor draws shapes into the engine\'s map JSON and names what cannot be flown', async () => {
+  const page = state.page;
+  await goto('#/scenarios');
+  const t = await scenarioCanvasTools(page);
+  assert.match(await t.verdict('ok'), /Flyable/, 'a new map (start and goal, no obstacles) is flyable');
+  // A wall across the middle with a gap on the right, a box at 45°, an open three-point line.
+  await page.click('[data-testid=tool-rect]');
+  await t.drag([-3.5, -0.2], [1.5, 0.2]);
+  await page.fill('[data-testid=scenario-angle]', '45');
+  await page.dispatchEvent('[data-testid=scenario-angle]', 'change');
+  await page.click('[data-testid=tool-rotated_rect]');
+  await t.drag([2, 1.5], [2.6, 2.1]);
+  await page.click('[data-testid=tool-polyline]');
+  await t.click([-3, 1.5]);
+  await t.click([-2, 2]);
+  await t.dblclick([-1, 1.5]);
+  await page.click('[data-testid=tool-goal]');
+  await t.click([1, 3]);
+  assert.match(await t.verdict('ok'), /3 obstacles/);
+  let map = await t.mapJson();
+  assert.deepEqual(map.obstacles, [
+    { type: 'rect', center: [-1, 0], size: [5, 0.4] },
+    { type: 'rotated_rect', center: [2.3, 1.8], size: [0.6, 0.6], angle_deg: 45 },
+    { type: 'polyline', points: [[-3, 1.5], [-2, 2], [-1, 1.5]], closed: false },
+  ], 'the drawn shapes, on the 5 cm grid');
+  assert.deepEqual(map.goal, [1, 3]);
+  // Select and drag the wall 0.5 m to the right.
+  await page.click('[data-testid=tool-select]');
+  await t.drag([-1, 0], [-0.5, 0]);
+  assert.match(await page.textContent('[data-testid=scenario-selection]'), /obstacles\[0\]: rect/);
+  map = await t.mapJson();
+  assert.deepEqual(map.obstacles[0].center, [-0.5, 0]);
+  // A start on the wall: the engine's check names it, the canvas marks it, saving is refused.
+  await page.click('[data-testid=tool-start]');
+  await t.click([0, 0]);
+  assert.match(await t.verdict('bad'), /map\.start: lies inside obstacles\[0\]/);
+  assert.equal(await page.getAttribute('[data-testid=scenario-check]', 'data-field'), 'map.start');
+  await page.fill('[data-testid=scenario-name]', 'web-corridor');
+  await page.click('[data-testid=scenario-save]');
+  await page.locator('[data-testid=scenario-check]', { hasText: 'Not saved: map.start' }).waitFor();
+  assert.equal((await api('/scenarios')).body.scenarios.length, 0, 'nothing stored');
+  // Back to a clear start; saved, it is the same JSON the editor shows.
+  await t.click([0, -3]);
+  await t.verdict('ok');
+  await page.click('[data-testid=scenario-save]');
+  await page.waitForSelector('tr[data-scenario="web-corridor"]');
+  const stored = (await api('/scenarios/web-corridor')).body;
+  assert.deepEqual(stored.map, await t.mapJson());
+  assert.match(page.url(), /#\/scenarios\?open=web-corridor$/, 'the address opens it again');
+  // Deleting an obstacle from the keyboard, then saving again, replaces the stored map.
+  await page.click('[data-testid=tool-select]');
+  await t.click([-2, 2]);  // on the polyline
+  assert.match(await page.textContent('[data-testid=scenario-selection]'), /obstacles\[2\]: polyline/);
+  await page.keyboard.press('Delete');
+  await page.click('[data-testid=scenario-save]');
+  await waitUntil('the saved map without the line', async () => (await api('/scenarios/web-corridor')).body.obstacles === 2, 10000);
+  await t.verdict('ok');
+  // Every library action is on screen, none cut off by the table's edge.
+  const cut = await page.evaluate(() => [...document.querySelectorAll('.scenario-library button')]
+    .filter((b) => b.getBoundingClientRect().right > b.closest('.panel').getBoundingClientRect().right + 1).map((b) => b.textContent));
+  assert.deepEqual(cut, []);
+  await shot('scenarios-editor');
+  assertNoConsoleErrors([/status of 400 .*\/api\/v1\/scenarios(\/check)?$/]);
+});
+
+step('the scenario library renames and deletes, and evaluates or flies a scenario in one click', async () => {
+  const page = state.page;
+  await goto('#/scenarios');
+  await page.click('[data-testid=scenario-new]');
+  await page.fill('[data-testid=scenario-name]', 'web-spare');
+  await page.click('[data-testid=scenario-save]');
+  await page.waitForSelector('tr[data-scenario="web-spare"]');
+  // A taken name is refused beside the name; another one renames.
+  const spare = page.locator('tr[data-scenario="web-spare"]');
+  await spare.locator('[data-testid=scenario-rename]').click();
+  await page.fill('[data-testid=scenario-rename-input]', 'web-corridor');
+  await page.click('[data-testid=scenario-rename-ok]');
+  await spare.locator('.field-error', { hasText: 'name: a scenario named "web-corridor" already exists' }).waitFor();
+  await page.fill('[data-testid=scenario-rename-input]', 'web-spare-2');
+  await page.click('[data-testid=scenario-rename-ok]');
+  await page.waitForSelector('tr[data-scenario="web-spare-2"]');
+  assert.equal((await api('/scenarios/web-spare')).status, 404);
+  const renamed = page.locator('tr[data-scenario="web-spare-2"]');
+  await renamed.locator('[data-testid=scenario-delete]').click();
+  await renamed.locator('[data-testid=scenario-delete]').click();  // the second click confirms
+  await page.waitForSelector('tr[data-scenario="web-spare-2"]', { state: 'detached' });
+  assert.equal((await api('/scenarios/web-spare-2')).status, 404);
+
+  // One click evaluates the shipped model on the saved corridor.
+  await page.fill('[data-testid=scenario-episodes]', '4');
+  await page.locator('tr[data-scenario="web-corridor"] [data-testid=scenario-eval]').click();
+  await page.waitForURL(/#\/runs\/\d+$/);
+  const evalRun = Number(page.url().match(/#\/runs\/(\d+)$/)[1]);
+  const evalJob = (await api('/jobs')).body.jobs.find((j) => j.run_id === evalRun);
+  assert.equal((await api(`/jobs/${evalJob.id}?wait=120`)).body.status, 'succeeded');
+  const evalConfig = (await api(`/runs/${evalRun}`)).body.config;
+  assert.equal(evalConfig.scenario, 'web-corridor');
+  assert.deepEqual(evalConfig.n_obs, [2], 'one row per agent at the map\'s obstacle count');
+  await page.locator('[data-testid=table2] td', { hasText: '%' }).first().waitFor();
+  await shot('scenario-eval');
+  // And one click flies it in the simulator.
+  await goto('#/scenarios');
+  await page.locator('tr[data-scenario="web-corridor"] [data-testid=scenario-fly]').click();
+  await page.waitForURL(/#\/runs\/\d+$/);
+  const flightRun = Number(page.url().match(/#\/runs\/(\d+)$/)[1]);
+  const flown = (await api(`/runs/${flightRun}`)).body;
+  assert.equal(flown.config.scenario_name, 'web-corridor');
+  assert.equal(flown.config.map.obstacles.length, 2);
+  const arena = page.locator('canvas[data-testid=arena]');
+  await waitUntil('the corridor on the flight page', async () => (await arena.getAttribute('data-obstacles')) === '2', 20000);
+  // Land it if it is still flying.
+  if ((await api(`/runs/${flightRun}`)).body.status === 'running') await page.click('[data-testid=stop-land]').catch(() => {});
+  await waitUntil('the flight over', async () => ['succeeded', 'failed', 'cancelled', 'interrupted'].includes((await api(`/runs/${flightRun}`)).body.status), 45000);
+  // The launch forms offer the saved scenario too.
+  await goto('#/launch?kind=flight');
+  await page.waitForSelector('[data-testid=flight-form]');
+  assert.ok(await page.locator('select[name=scenario] optgroup[label="saved scenarios"] option[value="web-corridor"]').count());
+  await goto('#/launch?kind=eval');
+  await page.waitForSelector('[data-testid=eval-form]');
+  await page.selectOption('select[name=scenario]', 'web-corridor');
+  assert.ok(await page.locator('input[name=n_obs]').isDisabled(), 'a fixed world has no n_obs to give');
+  assertNoConsoleErrors([/status of 409 .*\/api\/v1\/scenarios\/web-spare$/]);
+});
+
+step('runs carry tags and a note; the list filters by tag and groups by tag, kind, model and seed', async () => {
+  const page = state.page;
+  const [first, second] = state.evalRuns;
+  await goto(`#/runs/${first}`);
+  await page.waitForSelector('[data-testid=tag-input]');
+  for (const tag of ['paper-rerun', 'seed-2022']) {
+    await page.fill('[data-testid=tag-input]', tag);
+    await page.press('[data-testid=tag-input]', 'Enter');
+    await page.locator(`[data-testid=run-tags] [data-tag="${tag}"]`).waitFor();
+  }
+  await page.fill('[data-testid=tag-input]', 'two words');
+  await page.press('[data-testid=tag-input]', 'Enter');
+  await page.locator('[data-testid=tag-error]', { hasText: 'tags[2]' }).waitFor();
+  await page.fill('[data-testid=note-input]', 'rerun of Table II on the paper preset\nfine');
+  await page.click('[data-testid=note-save]');
+  await waitUntil('the note stored', async () => (await api(`/runs/${first}`)).body.note === 'rerun of Table II on the paper preset\nfine', 10000);
+  assert.deepEqual((await api(`/runs/${first}`)).body.tags, ['paper-rerun', 'seed-2022']);
+  // Removing a chip removes the tag.
+  await page.click('[data-testid=run-tags] [data-tag="seed-2022"]');
+  await waitUntil('the tag removed', async () => (await api(`/runs/${first}`)).body.tags.length === 1, 10000);
+  // The note and tags are there after a reload.
+  await page.reload();
+  await page.waitForSelector('[data-testid=run-tags] [data-tag="paper-rerun"]');
+  assert.equal(await page.inputValue('[data-testid=note-input]'), 'rerun of Table II on the paper preset\nfine');
+
+  await goto('#/runs');
+  await page.waitForSelector('tr[data-run]');
+  await page.selectOption('[data-testid=filter-tag]', 'paper-rerun');
+  await waitUntil('only the tagged run', async () => {
+    const ids = await page.locator('tr[data-run]').evaluateAll((rows) => rows.map((r) => Number(r.dataset.run)));
+    return ids.length === 1 && ids[0] === first;
+  }, 10000);
+  assert.match(page.url(), /tag=paper-rerun/);
+  await page.selectOption('[data-testid=filter-tag]', '');
+  await page.selectOption('[data-testid=group-by]', 'kind');
+  await waitUntil('groups by kind', async () => {
+    const groups = await page.locator('tr.group-head').evaluateAll((rows) => rows.map((r) => r.dataset.group));
+    return ['train', 'eval', 'flight'].every((k) => groups.includes(k));
+  }, 10000);
+  // Every run sits under the head of its kind.
+  const misplaced = await page.evaluate(() => {
+    let group = null;
+    const wrong = [];
+    for (const tr of document.querySelectorAll('[data-testid=runs-table] tbody tr')) {
+      if (tr.classList.contains('group-head')) group = tr.dataset.group;
+      else if (tr.dataset.kind !== group) wrong.push(tr.dataset.run);
+    }
+    return wrong;
+  });
+  assert.deepEqual(misplaced, []);
+  await page.selectOption('[data-testid=group-by]', 'model');
+  await waitUntil('groups by model', async () => {
+    const groups = await page.locator('tr.group-head').evaluateAll((rows) => rows.map((r) => r.dataset.group));
+    return groups.includes('(trains its own)') && groups.includes(`run ${state.trainRun}`);
+  }, 10000);
+  await page.selectOption('[data-testid=group-by]', 'seed');
+  const seed = (await api(`/runs/${first}`)).body.config.seed;
+  await page.locator(`tr.group-head[data-group="seed ${seed}"]`).waitFor();
+  const seedGroup = await page.evaluate((key) => {
+    const rows = [...document.querySelectorAll('[data-testid=runs-table] tbody tr')];
+    const at = rows.findIndex((r) => r.dataset.group === key);
+    const ids = [];
+    for (const r of rows.slice(at + 1)) { if (r.classList.contains('group-head')) break; ids.push(Number(r.dataset.run)); }
+    return ids;
+  }, `seed ${seed}`);
+  assert.ok(seedGroup.includes(first), `run ${first} is under seed ${seed}: ${seedGroup}`);
+  await page.selectOption('[data-testid=group-by]', 'tag');
+  await page.locator('tr.group-head[data-group="paper-rerun"]').waitFor();
+  assert.match(page.url(), /group=tag/);
+  await shot('runs-grouped');
+  await page.selectOption('[data-testid=group-by]', '');
+  assertNoConsoleErrors([/status of 400 .*\/api\/v1\/runs\/\d+$/]);
+});
+
 step('the runs list filters, searches and deletes', async () => {
   const page = state.page;
   await goto('#/runs');
   await page.waitForSelector('tr[data-run]');
   await page.selectOption('[data-testid=filter-kind]', 'eval');
+  const evaluations = (await api('/runs?kind=eval')).body.total;  // this file's, the scenario one's
+  assert.ok(evaluations >= state.evalRuns.length);
   await waitUntil('only evaluations listed', async () => {
     const kinds = await page.locator('tr[data-run]').evaluateAll((rows) => rows.map((r) => r.dataset.kind));
-    return kinds.length === state.evalRuns.length && kinds.every((k) => k === 'eval');
+    return kinds.length === evaluations && kinds.every((k) => k === 'eval');
   }, 10000);
   assert.match(page.url(), /#\/runs\?kind=eval$/, 'the filter is in the address');
   // The evaluation with pass rules shows its verdict in the list; the one without shows none.

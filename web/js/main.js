@@ -6,6 +6,7 @@ import { mountLaunch } from './views/launch.js';
 import { mountRun } from './views/run.js';
 import { mountReplay } from './views/replay.js';
 import { mountCompare } from './views/compare.js';
+import { mountScenarios } from './views/scenarios.js';
 
 const id = (s) => (/^[1-9][0-9]{0,17}$/.test(s) ? Number(s) : null);
 
@@ -13,6 +14,7 @@ const routes = [
   { name: 'runs', match: (p) => (p.length === 1 && p[0] === 'runs' ? {} : null), mount: mountRuns },
   { name: 'launch', match: (p) => (p.length === 1 && p[0] === 'launch' ? {} : null), mount: mountLaunch },
   { name: 'compare', match: (p) => (p.length === 1 && p[0] === 'compare' ? {} : null), mount: mountCompare },
+  { name: 'scenarios', match: (p) => (p.length === 1 && p[0] === 'scenarios' ? {} : null), mount: mountScenarios },
   { name: 'runs', match: (p) => (p.length === 2 && p[0] === 'runs' && id(p[1]) ? { id: id(p[1]) } : null), mount: mountRun },
   {
     name: 'runs',

@@ -18,6 +18,8 @@ export const LIMITS = {
 export const AGENTS = ['DQN', 'IQN(0.1)', 'IQN(0.25)', 'IQN(0.5)', 'IQN(0.75)', 'IQN(1.0)', 'ART-IQN', 'Oracle', 'Reactive'];
 export const METRICS = ['success_rate', 'collision_rate', 'timeout_rate', 'return_mean'];
 export const SCENARIOS = ['representative', 'ushape', 'training', 'room1', 'room2', 'room3'];
+// The engine's fixed worlds an evaluation can fly in every episode (besides saved scenarios).
+export const EVAL_WORLDS = ['representative', 'ushape', 'room1', 'room2', 'room3'];
 
 const MODEL_FILE = /^models\/[A-Za-z0-9][A-Za-z0-9._-]{0,120}\.model$/;
 const UDP_URI = /^udp:\/\/([A-Za-z0-9.-]{1,253}):(\d{1,5})$/;
@@ -113,7 +115,14 @@ export function validateEval(v) {
   }
   if (v.suite !== 'table2') errors.push({ field: 'config.suite', message: 'must be "table2"' });
   const parts = String(v.n_obs).split(/[\s,]+/).filter(Boolean);
-  if (parts.length < 1 || parts.length > LIMITS.nObsCount) {
+  // A fixed world (built-in or saved): one row per agent at its obstacle count, so no n_obs.
+  const saved = v.savedScenarios || [];
+  if (v.scenario) {
+    if (!EVAL_WORLDS.includes(v.scenario) && !saved.includes(v.scenario)) {
+      errors.push({ field: 'config.scenario', message: `must be one of ${[...EVAL_WORLDS, ...saved].join(', ')}` });
+    }
+    config.scenario = v.scenario;
+  } else if (parts.length < 1 || parts.length > LIMITS.nObsCount) {
     errors.push({ field: 'config.n_obs', message: `must be 1 to ${LIMITS.nObsCount} integers` });
   } else {
     const list = parts.map(parseInteger);
@@ -182,7 +191,10 @@ export function validateFlight(v) {
     errors.push({ field: 'config.drone', message: 'must be sim, udp://HOST:PORT or radio://...' });
   }
   config.drone = drone;
-  if (!SCENARIOS.includes(v.scenario)) errors.push({ field: 'config.scenario', message: `must be one of ${SCENARIOS.join(', ')}` });
+  const saved = v.savedScenarios || [];
+  if (!SCENARIOS.includes(v.scenario) && !saved.includes(v.scenario)) {
+    errors.push({ field: 'config.scenario', message: `must be one of ${[...SCENARIOS, ...saved].join(', ')}` });
+  }
   config.scenario = v.scenario;
   config.art = Boolean(v.art);
   const alpha = parseNumber(v.alpha);

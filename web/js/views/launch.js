@@ -3,7 +3,7 @@
 // to that field. On success the browser goes to the new run's page.
 import { h, toast } from '../dom.js';
 import { api, ApiError } from '../api.js';
-import { validateTrain, validateEval, validateFlight, AGENTS, METRICS, SCENARIOS, LIMITS } from '../validate.js';
+import { validateTrain, validateEval, validateFlight, AGENTS, METRICS, SCENARIOS, EVAL_WORLDS, LIMITS } from '../validate.js';
 
 const KINDS = ['train', 'eval', 'flight'];
 
@@ -145,12 +145,24 @@ function thresholdRow(list, onRemove) {
   return row;
 }
 
-function evalForm(prefill, models) {
+// A select of scenario names: the built-in ones, then the library's (saved from #/scenarios).
+function scenarioSelect(key, builtins, saved, initial, first = null) {
+  return h('select', { name: 'scenario', 'data-input-for': key },
+    first ? h('option', { value: first[0] }, first[1]) : null,
+    h('optgroup', { label: 'built-in' }, builtins.map((s) => h('option', { value: s, selected: s === initial }, s))),
+    saved.length ? h('optgroup', { label: 'saved scenarios' }, saved.map((s) => h('option', { value: s, selected: s === initial }, s))) : null);
+}
+
+function evalForm(prefill, models, saved) {
   const name = h('input', { type: 'text', name: 'name', value: prefill.get('name') || '' });
   const iqn = modelControl('config.iqn', models, { want: 'iqn', initial: prefill.get('iqn') || '' });
   const dqn = modelControl('config.dqn', models, { want: 'dqn', initial: prefill.get('dqn') || '' });
   const suite = h('select', { name: 'suite', 'data-input-for': 'config.suite' }, h('option', { value: 'table2' }, 'table2 (DQN, IQN at 5 alphas, ART-IQN)'));
   const nObs = h('input', { type: 'text', name: 'n_obs', value: '2, 6, 12', 'data-input-for': 'config.n_obs' });
+  const world = scenarioSelect('config.scenario', EVAL_WORLDS, saved, prefill.get('scenario') || '', ['', 'random worlds at each n_obs (Table II)']);
+  const syncWorld = () => { nObs.disabled = world.value !== ''; };
+  world.addEventListener('change', syncWorld);
+  syncWorld();
   const episodes = h('input', { type: 'text', inputmode: 'numeric', name: 'episodes', value: '100', 'data-input-for': 'config.episodes' });
   const seed = h('input', { type: 'text', inputmode: 'numeric', name: 'seed', value: '2022', 'data-input-for': 'config.seed' });
   const preset = h('select', { name: 'preset', 'data-input-for': 'config.preset' },
@@ -178,6 +190,7 @@ function evalForm(prefill, models) {
     field('IQN model', 'config.iqn', iqn.el, 'Evaluated as IQN at alpha 0.1 … 1.0 and as ART-IQN.'),
     field('DQN model', 'config.dqn', dqn.el, 'Optional baseline.'),
     field('Suite', 'config.suite', suite),
+    field('World', 'config.scenario', world, 'Random worlds, or one fixed world in every episode (then one row per agent at its obstacle count).'),
     field('n_obs', 'config.n_obs', nObs, '1 to 8 obstacle counts in [0, 64], comma-separated.'),
     field('Episodes', 'config.episodes', episodes, 'Per agent and n_obs, 1 to 1000 (identical seeded worlds for every agent).'),
     field('Seed', 'config.seed', seed),
@@ -192,13 +205,14 @@ function evalForm(prefill, models) {
     ev.preventDefault();
     submit(form, validateEval({
       name: name.value, iqn: iqn.value(), dqn: dqn.value(), suite: suite.value, n_obs: nObs.value, episodes: episodes.value,
+      scenario: world.value, savedScenarios: saved,
       seed: seed.value, preset: preset.value, eta: eta.value, trace: trace.checked, trace_quantiles: traceQuantiles.checked, thresholds: [...rules.children].map((r) => r.read()),
     }), null);
   });
   return form;
 }
 
-function flightForm(prefill, models) {
+function flightForm(prefill, models, saved) {
   const name = h('input', { type: 'text', name: 'name', value: prefill.get('name') || '' });
   const model = modelControl('config.model', models, { allowNone: false, want: 'iqn', initial: prefill.get('model') || '' });
   const drone = h('select', { name: 'drone', 'data-input-for': 'config.drone' },
@@ -208,7 +222,7 @@ function flightForm(prefill, models) {
     uri.hidden = drone.value === 'sim';
     uri.placeholder = drone.value === 'radio' ? 'radio://0/80/2M/E7E7E7E7E7' : 'udp://127.0.0.1:19850';
   });
-  const scenario = h('select', { name: 'scenario', 'data-input-for': 'config.scenario' }, SCENARIOS.map((s) => h('option', { value: s }, s)));
+  const scenario = scenarioSelect('config.scenario', SCENARIOS, saved, prefill.get('scenario') || 'representative');
   const art = h('input', { type: 'checkbox', name: 'art', checked: true });
   const alpha = h('input', { type: 'text', name: 'alpha', value: '1.0', 'data-input-for': 'config.alpha' });
   const eta = h('input', { type: 'text', name: 'eta', placeholder: 'the model\'s default', 'data-input-for': 'config.eta' });
@@ -226,7 +240,7 @@ function flightForm(prefill, models) {
   form.addEventListener('submit', (ev) => {
     ev.preventDefault();
     submit(form, validateFlight({
-      name: name.value, model: model.value(), drone: drone.value, droneUri: uri.value, scenario: scenario.value,
+      name: name.value, model: model.value(), drone: drone.value, droneUri: uri.value, scenario: scenario.value, savedScenarios: saved,
       art: art.checked, alpha: alpha.value, eta: eta.value, advanced: advanced.value,
     }), 'config');
   });
@@ -246,6 +260,15 @@ async function trainedModels() {
   }
 }
 
+async function savedScenarios() {
+  try {
+    const { scenarios } = await api.scenarios();
+    return scenarios.map((s) => s.name);
+  } catch {
+    return [];
+  }
+}
+
 export async function mountLaunch(container, { query }) {
   const kind = KINDS.includes(query.get('kind')) ? query.get('kind') : 'train';
   container.append(
@@ -253,7 +276,8 @@ export async function mountLaunch(container, { query }) {
     h('nav', { class: 'tabs' }, KINDS.map((k) => h('a', { href: `#/launch?kind=${k}`, class: k === kind ? 'active' : '', 'data-testid': `tab-${k}` },
       { train: 'Training', eval: 'Evaluation', flight: 'Flight' }[k]))));
   const models = kind === 'train' ? [] : await trainedModels();
-  const form = kind === 'train' ? trainForm(query) : kind === 'eval' ? evalForm(query, models) : flightForm(query, models);
+  const saved = kind === 'train' ? [] : await savedScenarios();
+  const form = kind === 'train' ? trainForm(query) : kind === 'eval' ? evalForm(query, models, saved) : flightForm(query, models, saved);
   container.appendChild(form);
   const first = form.querySelector('input, select');
   if (first) first.focus();

@@ -8,6 +8,7 @@ import { statusBadge, progressBar, pct, when, TERMINAL } from '../format.js';
 import { mountTrainRun } from './train_run.js';
 import { mountEvalRun } from './eval_run.js';
 import { mountFlightRun } from './flight_run.js';
+import { annotationPanel } from '../run_notes.js';
 
 export function runHeader(container, run) {
   const badge = h('span', { 'data-testid': 'run-status' }, statusBadge(run.status));
@@ -23,7 +24,7 @@ export function runHeader(container, run) {
         h('div', { class: 'kind' }, `${run.kind} run ${run.id}`),
         h('h1', { 'data-testid': 'run-name' }, run.name),
         h('div', { class: 'row' }, badge, bar, pctEl, outcome),
-        times, errorEl),
+        times, errorEl, annotationPanel(run)),
       actionsEl));
   container.appendChild(el);
 

@@ -1,6 +1,7 @@
-// #/runs?kind=&status=&q= : every run with its status, progress and key figures; filter and
-// search (server-side), select runs to compare, cancel or delete. Status changes arrive live on
-// the `jobs` WebSocket topic; progress is re-read (a cached listing) while something runs.
+// #/runs?kind=&status=&q=&tag=&group= : every run with its status, progress, tags and key figures;
+// filter by kind, status and tag and search names (server-side), group by tag, kind, model or
+// seed, select runs to compare, cancel or delete. Status changes arrive live on the `jobs`
+// WebSocket topic; progress is re-read (a cached listing) while something runs.
 import { h, toast } from '../dom.js';
 import { api, ApiError } from '../api.js';
 import { subscribe } from '../ws.js';
@@ -8,6 +9,16 @@ import { num, pct, int, when, statusBadge, progressBar, TERMINAL } from '../form
 
 const KINDS = ['', 'train', 'eval', 'flight'];
 const STATUSES = ['', 'queued', 'running', 'succeeded', 'failed', 'cancelled', 'interrupted'];
+const GROUPS = [['', 'no grouping'], ['tag', 'group by tag'], ['kind', 'group by kind'], ['model', 'group by model'], ['seed', 'group by seed']];
+
+// The groups a run falls in: one per tag (untagged runs together), else one.
+export function groupKeys(run, by) {
+  if (by === 'tag') return run.tags && run.tags.length ? run.tags : ['(no tag)'];
+  if (by === 'kind') return [run.kind];
+  if (by === 'model') return [run.model || (run.kind === 'train' ? '(trains its own)' : '(no model)')];
+  if (by === 'seed') return [run.seed === null || run.seed === undefined ? '(no seed)' : `seed ${run.seed}`];
+  return [''];
+}
 const evalFigures = new Map();  // run id -> text; finished evaluations do not change
 
 export async function mountRuns(container, { query }) {
@@ -15,6 +26,8 @@ export async function mountRuns(container, { query }) {
     kind: KINDS.includes(query.get('kind')) ? query.get('kind') : '',
     status: STATUSES.includes(query.get('status')) ? query.get('status') : '',
     q: (query.get('q') || '').slice(0, 200),
+    tag: (query.get('tag') || '').slice(0, 40),
+    group: GROUPS.some(([g]) => g === query.get('group')) ? query.get('group') : '',
     runs: [],
     total: 0,
     selected: new Set(),
@@ -27,6 +40,9 @@ export async function mountRuns(container, { query }) {
   const statusSel = h('select', { 'aria-label': 'status', 'data-testid': 'filter-status' },
     STATUSES.map((s) => h('option', { value: s, selected: s === state.status }, s || 'any status')));
   const search = h('input', { type: 'search', placeholder: 'search names', value: state.q, 'data-testid': 'search', 'aria-label': 'search names' });
+  const tagSel = h('select', { 'aria-label': 'tag', 'data-testid': 'filter-tag' }, h('option', { value: '' }, 'any tag'));
+  const groupSel = h('select', { 'aria-label': 'group by', 'data-testid': 'group-by' },
+    GROUPS.map(([g, label]) => h('option', { value: g, selected: g === state.group }, label)));
   const compareBtn = h('button', { type: 'button', disabled: true, 'data-testid': 'compare-selected' }, 'Compare selected');
   const totalEl = h('span', { class: 'muted small' });
   const tbody = h('tbody');
@@ -34,7 +50,7 @@ export async function mountRuns(container, { query }) {
 
   container.append(
     h('div', { class: 'run-head' }, h('h1', {}, 'Runs'), h('a', { class: 'button primary', href: '#/launch' }, 'Launch a job')),
-    h('div', { class: 'toolbar' }, kindSel, statusSel, search, compareBtn, totalEl),
+    h('div', { class: 'toolbar' }, kindSel, statusSel, tagSel, search, groupSel, compareBtn, totalEl),
     h('div', { class: 'table-wrap' }, h('table', { class: 'grid', 'data-testid': 'runs-table' },
       h('thead', {}, h('tr', {},
         h('th', {}, ''), h('th', { class: 'num' }, 'id'), h('th', {}, 'kind'), h('th', {}, 'name'),
@@ -47,6 +63,8 @@ export async function mountRuns(container, { query }) {
     if (state.kind) p.set('kind', state.kind);
     if (state.status) p.set('status', state.status);
     if (state.q) p.set('q', state.q);
+    if (state.tag) p.set('tag', state.tag);
+    if (state.group) p.set('group', state.group);
     const text = p.toString();
     history.replaceState(null, '', '#/runs' + (text ? '?' + text : ''));
   }
@@ -144,6 +162,38 @@ export async function mountRuns(container, { query }) {
     return btn;
   }
 
+  // A run's tags; a click filters the list by that tag.
+  function tagChips(run) {
+    if (!run.tags || !run.tags.length) return null;
+    return h('div', { class: 'tags' }, run.tags.map((t) => {
+      const chip = h('button', { type: 'button', class: 'tag', title: `show runs tagged ${t}`, 'data-tag': t }, t);
+      chip.addEventListener('click', () => setTag(t));
+      return chip;
+    }));
+  }
+
+  function setTag(tag) {
+    state.tag = tag;
+    if (![...tagSel.options].some((o) => o.value === tag)) tagSel.appendChild(h('option', { value: tag }, tag));
+    tagSel.value = tag;
+    syncAddress();
+    refresh();
+  }
+
+  async function loadTags() {
+    try {
+      const { tags } = await api.tags();
+      if (destroyed) return;
+      const names = tags.map((t) => t.tag);
+      if (state.tag && !names.includes(state.tag)) names.push(state.tag);
+      tagSel.replaceChildren(h('option', { value: '' }, 'any tag'),
+        ...names.map((t) => {
+          const n = tags.find((x) => x.tag === t);
+          return h('option', { value: t, selected: t === state.tag }, n ? `${t} (${n.runs})` : t);
+        }));
+    } catch { /* the filter still works from the address */ }
+  }
+
   function render() {
     totalEl.textContent = `${state.total} run${state.total === 1 ? '' : 's'}`;
     empty.hidden = state.runs.length > 0;
@@ -151,7 +201,7 @@ export async function mountRuns(container, { query }) {
     compareBtn.textContent = `Compare selected (${state.selected.size})`;
     // A live redraw replaces every row: the focused control gets its focus back in the new row.
     const focusedId = tbody.contains(document.activeElement) ? document.activeElement.dataset.testid || null : null;
-    tbody.replaceChildren(...state.runs.map((run) => {
+    const rowOf = (run) => {
       const box = h('input', { type: 'checkbox', checked: state.selected.has(run.id), 'aria-label': `select run ${run.id}`, 'data-testid': `select-${run.id}` });
       box.addEventListener('change', () => {
         if (box.checked) state.selected.add(run.id); else state.selected.delete(run.id);
@@ -162,7 +212,7 @@ export async function mountRuns(container, { query }) {
         h('td', {}, box),
         h('td', { class: 'num' }, h('a', { href: `#/runs/${run.id}` }, String(run.id))),
         h('td', {}, h('span', { class: 'kind' }, run.kind)),
-        h('td', {}, h('a', { href: `#/runs/${run.id}` }, run.name)),
+        h('td', {}, h('a', { href: `#/runs/${run.id}` }, run.name), tagChips(run)),
         h('td', { 'data-col': 'status' }, statusBadge(run.status), run.error ? h('div', { class: 'small muted', title: run.error }, run.error.slice(0, 60)) : null),
         h('td', {}, progressBar(run.progress, run.status === 'succeeded'), ' ', h('span', { class: 'small muted' }, pct(run.progress))),
         h('td', { class: 'small' }, figures(run)),
@@ -171,7 +221,26 @@ export async function mountRuns(container, { query }) {
           (run.kind !== 'train' && run.status === 'succeeded') || run.kind === 'flight'
             ? h('a', { href: `#/runs/${run.id}/replay?episode=1`, class: 'small' }, 'replay') : null,
           live ? cancelButton(run) : deleteButton(run))));
-    }));
+    };
+    if (!state.group) {
+      tbody.replaceChildren(...state.runs.map(rowOf));
+    } else {
+      // Groups in order of their newest run; a run with several tags is listed under each.
+      const groups = new Map();
+      for (const run of state.runs) {
+        for (const key of groupKeys(run, state.group)) {
+          if (!groups.has(key)) groups.set(key, []);
+          groups.get(key).push(run);
+        }
+      }
+      const rows = [];
+      for (const [key, runs] of groups) {
+        rows.push(h('tr', { class: 'group-head', 'data-group': key },
+          h('th', { colspan: '9', scope: 'rowgroup' }, key, h('span', { class: 'muted small' }, ` · ${runs.length} run${runs.length === 1 ? '' : 's'}`))));
+        rows.push(...runs.map(rowOf));
+      }
+      tbody.replaceChildren(...rows);
+    }
     if (focusedId) {
       const again = tbody.querySelector(`[data-testid="${CSS.escape(focusedId)}"]`);
       if (again) again.focus();
@@ -189,7 +258,7 @@ export async function mountRuns(container, { query }) {
     }
     inflight = (async () => {
       try {
-        const res = await api.runs({ kind: state.kind, status: state.status, name: state.q, limit: 100 });
+        const res = await api.runs({ kind: state.kind, status: state.status, name: state.q, tag: state.tag, limit: 100 });
         if (destroyed) return;
         state.runs = res.runs;
         state.total = res.total;
@@ -221,6 +290,8 @@ export async function mountRuns(container, { query }) {
 
   kindSel.addEventListener('change', () => { state.kind = kindSel.value; syncAddress(); refresh(); });
   statusSel.addEventListener('change', () => { state.status = statusSel.value; syncAddress(); refresh(); });
+  tagSel.addEventListener('change', () => setTag(tagSel.value));
+  groupSel.addEventListener('change', () => { state.group = groupSel.value; syncAddress(); render(); });
   search.addEventListener('input', () => { state.q = search.value.trim().slice(0, 200); syncAddress(); refreshSoon(); });
   compareBtn.addEventListener('click', () => {
     location.hash = `#/compare?runs=${[...state.selected].sort((a, b) => a - b).join(',')}`;
@@ -245,6 +316,7 @@ export async function mountRuns(container, { query }) {
     if (state.runs.some((r) => !TERMINAL.has(r.status))) refresh();
   }, 2000);
 
+  loadTags();
   await refresh();
   return () => {
     destroyed = true;
