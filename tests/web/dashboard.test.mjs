@@ -1412,6 +1412,26 @@ step('runs carry tags and a note; the list filters by tag and groups by tag, kin
   assertNoConsoleErrors([/status of 400 .*\/api\/v1\/runs\/\d+$/]);
 });
 
+step('a flight that ends in a collision says so in a pilot\'s words, coloured as a collision', async () => {
+  assert.ok(state.trainRun, 'needs the training run');
+  const page = state.page;
+  // A start in a 0.6 m cell: every action meets a wall within a few steps.
+  const boxed = { arena_half_width_m: 4, start: [0, -3], goal: [0, 3], obstacles: [
+    { type: 'polyline', closed: true, points: [[-0.3, -3.3], [0.3, -3.3], [0.3, -2.7], [-0.3, -2.7]] }] };
+  const launched = await api('/jobs', { method: 'POST', body: { kind: 'flight', name: 'web-boxed', config: {
+    model: state.trainRun, drone: 'sim', scenario: 'map', map: boxed, time_scale: 4 } } });
+  assert.equal(launched.status, 201, JSON.stringify(launched.body));
+  assert.equal((await api(`/jobs/${launched.body.id}?wait=60`)).body.status, 'failed');
+  await goto(`#/runs/${launched.body.run_id}`);
+  await page.locator('[data-testid=run-outcome]', { hasText: 'outcome: collision' }).waitFor();
+  const error = await page.locator('.run-head').innerText();
+  assert.match(error, /the flight ended in a collision: the drone hit an obstacle/);
+  assert.doesNotMatch(error, /exit code|run-job|internal/);
+  // Once the stored events are replayed, the pill ends on the outcome, in the collision colour.
+  await page.locator('[data-testid=flight-state].collision').waitFor({ timeout: 10000 });
+  assertNoConsoleErrors();
+});
+
 step('the runs list filters, searches and deletes', async () => {
   const page = state.page;
   await goto('#/runs');

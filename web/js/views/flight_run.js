@@ -95,6 +95,9 @@ export async function mountFlightRun(container, run, header) {
     if (m.type === 'world') panel.setWorld(m.data);
     else if (m.type === 'frame') addFrame(m.data);
     else if (m.type === 'flight_state') setState(m.data.state, m.data.reason);
+    // The end names the outcome: a stored flight replayed from seq 0 ends on it, not on the last
+    // state the session passed through (a collision stops the drone, but it is a collision).
+    else if (m.type === 'done' && m.data && m.data.outcome) setState(m.data.outcome, m.data.reason || '');
     else if (m.type === 'lagged') { dropped += (m.data && m.data.dropped) || 0; draw(); }
   }
 
