@@ -162,13 +162,16 @@ namespace {
 void AddModelAndSeed(const std::string& config_json, json* item) {
   const json config = ParseOr(config_json, json::object());
   std::string model;
+  json models = json::array();  // each as the config gives it (a run id or a file), for filters
   for (const char* key : {"model", "iqn", "dqn"}) {
     if (!config.contains(key)) continue;
     const json& v = config[key];
     const std::string ref = v.is_string() ? v.get<std::string>() : "run " + v.dump();
     model += (model.empty() ? "" : " + ") + ref;
+    models.push_back(v);
   }
   (*item)["model"] = model;
+  (*item)["models"] = models;
   (*item)["seed"] = config.contains("seed") && config["seed"].is_number_integer() ? config["seed"]
                                                                                   : json(nullptr);
 }

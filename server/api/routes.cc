@@ -195,7 +195,8 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
         Ok(res, {{"id", id}, {"accepted", op}}, 202);
       });
 
-  add("GET", "/api/v1/runs", false, "List runs (filter by kind, status, name; paging)",
+  add("GET", "/api/v1/runs", false,
+      "List runs (filter by kind, status, name, tag, model, seed; paging)",
       [store, runs_cache](const HttpRequest& req, HttpResponse* res) {
         RunQuery q;
         q.kind = req.Query("kind");
@@ -214,6 +215,14 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
           return WriteError(res, 400, "invalid_argument", "name is too long", "name");
         if (q.tag.size() > static_cast<size_t>(kMaxTagChars))
           return WriteError(res, 400, "invalid_argument", "tag is too long", "tag");
+        q.model = req.Query("model");
+        if (q.model.size() > 200)
+          return WriteError(res, 400, "invalid_argument", "model is too long", "model");
+        if (req.HasQuery("seed")) {
+          int64_t seed;
+          if (!QueryInt(req, "seed", 0, int64_t{1} << 62, 0, &seed, res)) return;
+          q.seed = seed;
+        }
         int64_t limit, offset;
         if (!QueryInt(req, "limit", 1, 500, 50, &limit, res)) return;
         if (!QueryInt(req, "offset", 0, 1000000000, 0, &offset, res)) return;
@@ -223,6 +232,7 @@ std::vector<Route> ApiRoutes(ServerApp* app) {
         // entry, so a cached answer is never older than the version it is served for.
         const uint64_t version = store->version();
         const std::string key = q.kind + '\n' + q.status + '\n' + q.name + '\n' + q.tag + '\n' +
+                                q.model + '\n' + (q.seed ? std::to_string(*q.seed) : "-") + '\n' +
                                 std::to_string(limit) + '\n' + std::to_string(offset);
         if (RunsListCache::Body cached = runs_cache->Get(key, version))
           return WriteJson(res, 200, *cached);

@@ -257,6 +257,17 @@ StatusOr<std::pair<std::vector<RunRecord>, int64_t>> RunStore::ListRuns(const Ru
         query.tag);
     where += ")";
   }
+  if (!query.model.empty()) {
+    // json_extract gives a run id as an integer and a file as text: bind the same kind.
+    const bool run_id =
+        query.model.size() <= 18 && std::all_of(query.model.begin(), query.model.end(),
+                                                [](char c) { return c >= '0' && c <= '9'; });
+    add(" AND ?", run_id ? DbValue(int64_t{std::stoll(query.model)}) : DbValue(query.model));
+    where +=
+        " IN (json_extract(config_json, '$.model'), json_extract(config_json, '$.iqn'), "
+        "json_extract(config_json, '$.dqn'))";
+  }
+  if (query.seed) add(" AND json_extract(config_json, '$.seed') = ?", *query.seed);
   if (!query.name.empty()) {
     add(" AND name LIKE ?", "%" + LikeLiteral(query.name) + "%");
     where += " ESCAPE '\\'";

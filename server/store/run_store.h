@@ -61,6 +61,10 @@ struct RunQuery {
   std::string name;          // substring match when not empty (LIKE with escaping: the
                              // characters % _ \ match literally; ASCII case is ignored)
   std::string tag;           // runs carrying this tag, when not empty
+  // Runs whose config names this model (its "model", "iqn" or "dqn": a run id given as digits,
+  // or a "models/NAME.model" file), when not empty; and whose config "seed" is this, when set.
+  std::string model;
+  std::optional<int64_t> seed;
   int limit = 50;            // clamped to [1, 500]
   int offset = 0;            // negative counts as 0
 };

@@ -1372,6 +1372,21 @@ step('runs carry tags and a note; the list filters by tag and groups by tag, kin
   }, 10000);
   assert.match(page.url(), /tag=paper-rerun/);
   await page.selectOption('[data-testid=filter-tag]', '');
+  // Filters by the model a run uses and by its seed, from the server.
+  await page.selectOption('[data-testid=filter-model]', String(state.trainRun));
+  await waitUntil('only the runs of the trained model', async () => {
+    const ids = await page.locator('tr[data-run]').evaluateAll((rows) => rows.map((r) => Number(r.dataset.run)));
+    return ids.length > 0 && ids.includes(first) && !ids.includes(state.trainRun);
+  }, 10000);
+  assert.match(page.url(), new RegExp(`model=${state.trainRun}`));
+  const firstSeed = (await api(`/runs/${first}`)).body.config.seed;
+  await page.selectOption('[data-testid=filter-seed]', String(firstSeed));
+  await waitUntil('only that seed', async () => {
+    const ids = await page.locator('tr[data-run]').evaluateAll((rows) => rows.map((r) => Number(r.dataset.run)));
+    return ids.length >= 1 && ids.includes(first) && !ids.includes(second);
+  }, 10000);
+  await page.selectOption('[data-testid=filter-model]', '');
+  await page.selectOption('[data-testid=filter-seed]', '');
   await page.selectOption('[data-testid=group-by]', 'kind');
   await waitUntil('groups by kind', async () => {
     const groups = await page.locator('tr.group-head').evaluateAll((rows) => rows.map((r) => r.dataset.group));

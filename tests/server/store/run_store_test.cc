@@ -202,6 +202,37 @@ TEST_F(RunStoreTest, ListRunsFiltersPagesAndCounts) {
   EXPECT_EQ(list->second, 11);
 }
 
+TEST_F(RunStoreTest, ListRunsFiltersByTheModelAndSeedOfTheConfig) {
+  auto make = [&](const std::string& kind, const std::string& config) {
+    StatusOr<std::pair<int64_t, int64_t>> ids = store_->CreateRun(kind, "r", config, std::nullopt);
+    EXPECT_TRUE(ids.ok()) << ids.status().ToString();
+    return ids.ok() ? ids->first : 0;
+  };
+  const int64_t train = make("train", R"({"seed": 3})");
+  const int64_t by_run = make("eval", R"({"iqn": 7, "seed": 2022})");
+  const int64_t by_file = make("eval", R"({"iqn": "models/a.model", "dqn": 7, "seed": 2023})");
+  const int64_t flight = make("flight", R"({"model": "models/a.model", "seed": 3})");
+  auto ids = [&](RunQuery q) {
+    std::vector<int64_t> out;
+    const auto listed = store_->ListRuns(q);  // kept: the loop reads into it
+    for (const RunRecord& r : listed->first) out.push_back(r.id);
+    return out;
+  };
+  RunQuery q;
+  q.model = "7";  // a run id matches the integer in iqn or dqn, not the text "7"
+  EXPECT_EQ(ids(q), (std::vector<int64_t>{by_file, by_run}));
+  q.model = "models/a.model";
+  EXPECT_EQ(ids(q), (std::vector<int64_t>{flight, by_file}));
+  q.model = "models/a";  // exact, not a prefix
+  EXPECT_TRUE(ids(q).empty());
+  q = RunQuery{};
+  q.seed = 3;
+  EXPECT_EQ(ids(q), (std::vector<int64_t>{flight, train}));
+  q.model = "models/a.model";
+  EXPECT_EQ(ids(q), (std::vector<int64_t>{flight}));
+  EXPECT_EQ(store_->ListRuns(q)->second, 1);
+}
+
 TEST_F(RunStoreTest, SqlMetacharactersInNamesAreJustText) {
   const std::vector<std::string> names = {"'; DROP TABLE runs; --", "100% done", "a_b", "a\\b",
                                           "ab"};

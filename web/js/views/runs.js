@@ -1,6 +1,6 @@
-// #/runs?kind=&status=&q=&tag=&group= : every run with its status, progress, tags and key figures;
-// filter by kind, status and tag and search names (server-side), group by tag, kind, model or
-// seed, select runs to compare, cancel or delete. Status changes arrive live on the `jobs`
+// #/runs?kind=&status=&q=&tag=&model=&seed=&group= : every run with its status, progress, tags
+// and key figures; filter by kind, status, tag, model and seed and search names (server-side),
+// group by tag, kind, model or seed, select runs to compare, cancel or delete. Status changes arrive live on the `jobs`
 // WebSocket topic; progress is re-read (a cached listing) while something runs.
 import { h, toast } from '../dom.js';
 import { api, ApiError } from '../api.js';
@@ -27,6 +27,8 @@ export async function mountRuns(container, { query }) {
     status: STATUSES.includes(query.get('status')) ? query.get('status') : '',
     q: (query.get('q') || '').slice(0, 200),
     tag: (query.get('tag') || '').slice(0, 40),
+    model: (query.get('model') || '').slice(0, 200),
+    seed: /^\d{1,18}$/.test(query.get('seed') || '') ? query.get('seed') : '',
     group: GROUPS.some(([g]) => g === query.get('group')) ? query.get('group') : '',
     runs: [],
     total: 0,
@@ -41,6 +43,8 @@ export async function mountRuns(container, { query }) {
     STATUSES.map((s) => h('option', { value: s, selected: s === state.status }, s || 'any status')));
   const search = h('input', { type: 'search', placeholder: 'search names', value: state.q, 'data-testid': 'search', 'aria-label': 'search names' });
   const tagSel = h('select', { 'aria-label': 'tag', 'data-testid': 'filter-tag' }, h('option', { value: '' }, 'any tag'));
+  const modelSel = h('select', { 'aria-label': 'model', 'data-testid': 'filter-model' }, h('option', { value: '' }, 'any model'));
+  const seedSel = h('select', { 'aria-label': 'seed', 'data-testid': 'filter-seed' }, h('option', { value: '' }, 'any seed'));
   const groupSel = h('select', { 'aria-label': 'group by', 'data-testid': 'group-by' },
     GROUPS.map(([g, label]) => h('option', { value: g, selected: g === state.group }, label)));
   const compareBtn = h('button', { type: 'button', disabled: true, 'data-testid': 'compare-selected' }, 'Compare selected');
@@ -50,7 +54,7 @@ export async function mountRuns(container, { query }) {
 
   container.append(
     h('div', { class: 'run-head' }, h('h1', {}, 'Runs'), h('a', { class: 'button primary', href: '#/launch' }, 'Launch a job')),
-    h('div', { class: 'toolbar' }, kindSel, statusSel, tagSel, search, groupSel, compareBtn, totalEl),
+    h('div', { class: 'toolbar' }, kindSel, statusSel, tagSel, modelSel, seedSel, search, groupSel, compareBtn, totalEl),
     h('div', { class: 'table-wrap' }, h('table', { class: 'grid', 'data-testid': 'runs-table' },
       h('thead', {}, h('tr', {},
         h('th', {}, ''), h('th', { class: 'num' }, 'id'), h('th', {}, 'kind'), h('th', {}, 'name'),
@@ -64,6 +68,8 @@ export async function mountRuns(container, { query }) {
     if (state.status) p.set('status', state.status);
     if (state.q) p.set('q', state.q);
     if (state.tag) p.set('tag', state.tag);
+    if (state.model) p.set('model', state.model);
+    if (state.seed) p.set('seed', state.seed);
     if (state.group) p.set('group', state.group);
     const text = p.toString();
     history.replaceState(null, '', '#/runs' + (text ? '?' + text : ''));
@@ -180,6 +186,26 @@ export async function mountRuns(container, { query }) {
     refresh();
   }
 
+  // The models and seeds runs use, as filter choices (from one unfiltered listing).
+  async function loadFacets() {
+    try {
+      const { runs } = await api.runs({ limit: 500 });
+      if (destroyed) return;
+      const models = new Map();
+      const seeds = new Set();
+      for (const r of runs) {
+        for (const m of r.models || []) models.set(String(m), typeof m === 'number' ? `run ${m}` : m);
+        if (r.seed !== null && r.seed !== undefined) seeds.add(String(r.seed));
+      }
+      if (state.model && !models.has(state.model)) models.set(state.model, state.model);
+      if (state.seed) seeds.add(state.seed);
+      modelSel.replaceChildren(h('option', { value: '' }, 'any model'),
+        ...[...models].sort((a, b) => a[1].localeCompare(b[1])).map(([v, label]) => h('option', { value: v, selected: v === state.model }, label)));
+      seedSel.replaceChildren(h('option', { value: '' }, 'any seed'),
+        ...[...seeds].sort((a, b) => Number(a) - Number(b)).map((v) => h('option', { value: v, selected: v === state.seed }, `seed ${v}`)));
+    } catch { /* the filters still work from the address */ }
+  }
+
   async function loadTags() {
     try {
       const { tags } = await api.tags();
@@ -258,7 +284,7 @@ export async function mountRuns(container, { query }) {
     }
     inflight = (async () => {
       try {
-        const res = await api.runs({ kind: state.kind, status: state.status, name: state.q, tag: state.tag, limit: 100 });
+        const res = await api.runs({ kind: state.kind, status: state.status, name: state.q, tag: state.tag, model: state.model, seed: state.seed, limit: 100 });
         if (destroyed) return;
         state.runs = res.runs;
         state.total = res.total;
@@ -291,6 +317,8 @@ export async function mountRuns(container, { query }) {
   kindSel.addEventListener('change', () => { state.kind = kindSel.value; syncAddress(); refresh(); });
   statusSel.addEventListener('change', () => { state.status = statusSel.value; syncAddress(); refresh(); });
   tagSel.addEventListener('change', () => setTag(tagSel.value));
+  modelSel.addEventListener('change', () => { state.model = modelSel.value; syncAddress(); refresh(); });
+  seedSel.addEventListener('change', () => { state.seed = seedSel.value; syncAddress(); refresh(); });
   groupSel.addEventListener('change', () => { state.group = groupSel.value; syncAddress(); render(); });
   search.addEventListener('input', () => { state.q = search.value.trim().slice(0, 200); syncAddress(); refreshSoon(); });
   compareBtn.addEventListener('click', () => {
@@ -317,6 +345,7 @@ export async function mountRuns(container, { query }) {
   }, 2000);
 
   loadTags();
+  loadFacets();
   await refresh();
   return () => {
     destroyed = true;
