@@ -24,3 +24,6 @@ target_link_libraries(engine_rl PUBLIC engine_env engine_nn Threads::Threads)
 
 add_library(engine INTERFACE)
 target_link_libraries(engine INTERFACE engine_rl)
+
+# The Python module (engine/python): built when pybind11 is found.
+add_subdirectory(python)

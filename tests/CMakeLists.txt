@@ -78,3 +78,16 @@ else()
            COMMAND sh -c "echo 'web_dashboard: node is missing (scripts/setup with ARTIQN_SETUP_TEST=1 installs it)'; exit 1")
 endif()
 set_tests_properties(web_dashboard PROPERTIES LABELS web TIMEOUT 300 RUN_SERIAL TRUE)
+
+# The Python module (engine/python) from Debian's python3 with pytest: Gymnasium's own
+# check_env, bit-for-bit agreement with the CLI, the vector environment against single ones.
+# Gymnasium comes unmodified from ../shared/vendor (ARTIQN_VENDOR overrides), a test dependency.
+if(TARGET artiqn_python_core)
+  add_test(NAME python_module
+           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES LABELS python TIMEOUT 300 ENVIRONMENT
+    "ARTIQN_PYTHON_DIR=${CMAKE_BINARY_DIR}/python;ARTIQN_BINARY=$<TARGET_FILE:artiqn>;ARTIQN_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+else()
+  add_test(NAME python_module
+           COMMAND sh -c "echo 'python_module: pybind11-dev and python3-dev are missing (scripts/setup installs them)'; exit 1")
+endif()
