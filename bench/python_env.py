@@ -6,7 +6,8 @@ line per case and, with --json, one JSON object.
 
 NavEnv.step is timed one call at a time (what a Python agent loop pays per step: the C++ step
 plus the binding and Gymnasium's tuple); VectorNavEnv at 1, 64 and 1024 environments on one
-thread, and at 1024 on two.
+thread, and at 1024 on two; all in 12-obstacle worlds like the C++ figure, and 1024 once more in
+2-obstacle worlds (Table II's easy column: fewer segments per laser and clearance query).
 """
 import argparse
 import json
@@ -38,8 +39,8 @@ def single_steps_per_s(seconds):
     return steps / (time.perf_counter() - start)
 
 
-def vector_steps_per_s(num_envs, threads, seconds):
-    env = artiqn.VectorNavEnv(num_envs, scenario="eval", n_obs=12, seed=1, threads=threads)
+def vector_steps_per_s(num_envs, threads, seconds, n_obs=12):
+    env = artiqn.VectorNavEnv(num_envs, scenario="eval", n_obs=n_obs, seed=1, threads=threads)
     env.reset(seed=1)
     actions = np.random.default_rng(0).integers(12, size=(64, num_envs))
     calls, start = 0, time.perf_counter()
@@ -63,6 +64,7 @@ def main():
               "python_navenv_overhead_us": 1e6 / single - 1e6 / cpp}
     for n, threads in ((1, 1), (64, 1), (1024, 1), (1024, 2)):
         result[f"python_vector_{n}x{threads}t_steps_per_s"] = vector_steps_per_s(n, threads, args.seconds)
+    result["python_vector_1024x1t_nobs2_steps_per_s"] = vector_steps_per_s(1024, 1, args.seconds, 2)
     if args.json:
         print(json.dumps(result))
         return
@@ -73,6 +75,8 @@ def main():
     for n, threads in ((1, 1), (64, 1), (1024, 1), (1024, 2)):
         v = result[f"python_vector_{n}x{threads}t_steps_per_s"]
         print(f"Python VectorNavEnv {n:4d} x {threads}t  {v / 1e6:6.3f} M steps/s  (x{v / cpp:.2f} of C++)")
+    v = result["python_vector_1024x1t_nobs2_steps_per_s"]
+    print(f"Python VectorNavEnv 1024 x 1t, 2 obstacles  {v / 1e6:6.3f} M steps/s")
 
 
 if __name__ == "__main__":
