@@ -41,13 +41,14 @@ endforeach()
 
 # Server routes and specs without sockets, and the whole server as a process.
 artiqn_add_tests(server/api artiqn_server)
+artiqn_add_tests(server/http artiqn_server)
 artiqn_add_tests(server/flight artiqn_flight)
 artiqn_add_tests(server/figures artiqn_figures)
 artiqn_add_tests(server/report artiqn_report)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(Boost 1.74 REQUIRED)
-foreach(t server_e2e_test flight_e2e_test library_e2e_test)
+foreach(t server_e2e_test flight_e2e_test library_e2e_test connections_e2e_test)
   add_executable(${t} server/e2e/${t}.cc)
   target_link_libraries(${t} PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                         Boost::headers Threads::Threads GTest::gtest_main artiqn_flags)

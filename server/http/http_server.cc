@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "http/elastic_pool.h"
+
 namespace server {
 namespace {
 
@@ -69,8 +71,25 @@ void WriteStatus(HttpResponse* res, const engine::Status& status) {
   WriteError(res, http, engine::StatusCodeName(status.code()), status.message(), status.field());
 }
 
+namespace {
+
+// httplib's task queue over the elastic pool: one thread per held connection, never a queue
+// behind idle ones.
+class PoolTaskQueue : public httplib::TaskQueue {
+ public:
+  explicit PoolTaskQueue(ElasticPool* pool) : pool_(pool) {}
+  void enqueue(std::function<void()> fn) override { pool_->Submit(std::move(fn)); }
+  void shutdown() override { pool_->Shutdown(); }
+
+ private:
+  ElasticPool* pool_;
+};
+
+}  // namespace
+
 struct HttpServer::Impl {
   HttpServerOptions options;
+  ElasticPool pool{ElasticPoolOptions{}};
   std::vector<Route> routes;
   httplib::Server server;
   std::thread thread;
@@ -92,8 +111,10 @@ int HttpServer::port() const { return impl_->port; }
 engine::Status HttpServer::Start() {
   Impl* impl = impl_.get();
   httplib::Server& svr = impl->server;
-  // Long polls (GET /jobs/{id}?wait=) hold a worker: give the pool room beyond the cores.
-  svr.new_task_queue = [] { return new httplib::ThreadPool(32); };
+  // Each connection holds a worker while it lives (keep-alive waits, long polls on
+  // GET /jobs/{id}?wait=): a fixed pool of 32 let 32 idle clients stall every new request for
+  // the 5 s keep-alive timeout. The elastic pool gives each connection a thread (up to 1024).
+  svr.new_task_queue = [impl] { return new PoolTaskQueue(&impl->pool); };
   svr.set_payload_max_length(impl->options.max_body_bytes);
   svr.set_keep_alive_max_count(10000);
   // Headers and body leave in separate writes: without TCP_NODELAY, Nagle and delayed ACKs

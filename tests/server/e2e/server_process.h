@@ -82,6 +82,7 @@ class ServerProcess {
   int http_port() const { return http_port_; }
   int ws_port() const { return ws_port_; }
   const std::string& data_dir() const { return data_dir_; }
+  pid_t pid() const { return pid_; }
   std::unique_ptr<httplib::Client> Client() const {
     auto c = std::make_unique<httplib::Client>("127.0.0.1", http_port_);
     c->set_read_timeout(120, 0);

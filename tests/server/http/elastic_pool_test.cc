@@ -1,0 +1,86 @@
+// The HTTP workers' pool: blocked tasks never delay the next one, the cap holds, idle threads
+// end, and shutdown runs what was queued.
+#include "http/elastic_pool.h"
+
+#include <atomic>
+#include <chrono>
+#include <future>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace server {
+namespace {
+
+using namespace std::chrono_literals;
+
+TEST(ElasticPool, ATaskIsNotDelayedByTasksThatBlock) {
+  ElasticPool pool({2, 1024, 30.0});
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  for (int i = 0; i < 300; ++i) pool.Submit([gate] { gate.wait(); });  // 300 idle "connections"
+  std::promise<void> ran;
+  pool.Submit([&] { ran.set_value(); });
+  EXPECT_EQ(ran.get_future().wait_for(5s), std::future_status::ready);
+  EXPECT_GE(pool.threads(), 301);
+  release.set_value();
+  pool.Shutdown();
+  EXPECT_EQ(pool.threads(), 0);
+}
+
+TEST(ElasticPool, TheThreadCapHoldsAndQueuedTasksRunInOrder) {
+  ElasticPool pool({1, 4, 30.0});
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  std::atomic<int> running{0}, most{0};
+  std::vector<int> order;
+  std::mutex order_mutex;
+  for (int i = 0; i < 12; ++i) {
+    pool.Submit([&, gate, i] {
+      const int now = ++running;
+      int seen = most.load();
+      while (now > seen && !most.compare_exchange_weak(seen, now)) {
+      }
+      if (i < 4) gate.wait();
+      {
+        std::lock_guard<std::mutex> lock(order_mutex);
+        order.push_back(i);
+      }
+      --running;
+    });
+  }
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(pool.threads(), 4);
+  EXPECT_EQ(pool.peak_threads(), 4);
+  EXPECT_TRUE(order.empty());  // the four threads are held; the rest wait
+  release.set_value();
+  pool.Shutdown();  // runs the queued tasks first
+  EXPECT_LE(most.load(), 4);
+  ASSERT_EQ(order.size(), 12u);
+  std::vector<int> queued;  // the tasks that waited for a thread run in the order they came
+  for (int i : order)
+    if (i >= 4) queued.push_back(i);
+  EXPECT_EQ(queued, (std::vector<int>{4, 5, 6, 7, 8, 9, 10, 11}));
+}
+
+TEST(ElasticPool, IdleThreadsEndDownToTheMinimum) {
+  ElasticPool pool({1, 64, 0.05});
+  std::atomic<int> done{0};
+  for (int i = 0; i < 20; ++i)
+    pool.Submit([&] {
+      std::this_thread::sleep_for(20ms);
+      ++done;
+    });
+  for (int i = 0; i < 200 && done < 20; ++i) std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(done.load(), 20);
+  EXPECT_GE(pool.peak_threads(), 10);
+  for (int i = 0; i < 200 && pool.threads() > 1; ++i) std::this_thread::sleep_for(10ms);
+  EXPECT_EQ(pool.threads(), 1);
+  std::promise<void> ran;  // the one left still works
+  pool.Submit([&] { ran.set_value(); });
+  EXPECT_EQ(ran.get_future().wait_for(5s), std::future_status::ready);
+}
+
+}  // namespace
+}  // namespace server
