@@ -115,6 +115,37 @@ CrtpPacket EncodeHlTakeOff(const HlTakeOffLand& cmd) {
 
 CrtpPacket EncodeHlLand(const HlTakeOffLand& cmd) { return TakeOffLand(HlCommand::kLand2, cmd); }
 
+CrtpPacket EncodeHlGoTo(const HlGoTo& cmd, int protocol_version) {
+  const bool v2 = protocol_version >= kProtocolGoTo2;
+  CrtpPacket p;
+  p.header = CrtpHeader(CrtpPort::kHighLevel, 0);
+  ByteWriter w(p.data.data(), kCrtpMaxData);
+  w.U8(static_cast<uint8_t>(v2 ? HlCommand::kGoTo2 : HlCommand::kGoTo));
+  w.U8(cmd.group_mask);
+  w.U8(cmd.relative ? 1 : 0);
+  if (v2) w.U8(cmd.linear ? 1 : 0);
+  w.F32(cmd.x_m);
+  w.F32(cmd.y_m);
+  w.F32(cmd.z_m);
+  w.F32(cmd.yaw_rad);
+  w.F32(cmd.duration_s);
+  p.size = static_cast<uint8_t>(w.size());
+  return p;
+}
+
+StatusOr<RpytSetpoint> DecodeRpyt(const CrtpPacket& packet) {
+  if (!packet.Is(CrtpPort::kRpyt, 0) || packet.size != 14) {
+    return Status::InvalidArgument("packet", "not an RPYT setpoint: " + PacketToString(packet));
+  }
+  ByteReader r(packet.data.data(), packet.size);
+  RpytSetpoint sp;
+  sp.roll_deg = r.F32();
+  sp.pitch_deg = r.F32();
+  sp.yawrate_dps = r.F32();
+  sp.thrust = r.U16();
+  return sp;
+}
+
 CrtpPacket EncodeHlStop(uint8_t group_mask) {
   return MakePacket(CrtpHeader(CrtpPort::kHighLevel, 0),
                     {static_cast<uint8_t>(HlCommand::kStop), group_mask});
@@ -141,6 +172,20 @@ StatusOr<HlRequest> DecodeHlRequest(const CrtpPacket& packet) {
       req.take_off_land.use_current_yaw = r.U8() != 0;
       req.take_off_land.duration_s = r.F32();
       return req;
+    case HlCommand::kGoTo:
+    case HlCommand::kGoTo2: {
+      const bool v2 = req.command == HlCommand::kGoTo2;
+      if (packet.size != (v2 ? 24 : 23)) break;
+      req.go_to.group_mask = req.group_mask;
+      req.go_to.relative = r.U8() != 0;
+      req.go_to.linear = v2 && r.U8() != 0;
+      req.go_to.x_m = r.F32();
+      req.go_to.y_m = r.F32();
+      req.go_to.z_m = r.F32();
+      req.go_to.yaw_rad = r.F32();
+      req.go_to.duration_s = r.F32();
+      return req;
+    }
     default:
       return Status::InvalidArgument(
           "packet", "unsupported high-level command " + std::to_string(packet.data[0]));

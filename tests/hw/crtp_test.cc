@@ -3,6 +3,7 @@
 #include "hw/crtp.h"
 
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 #include "hw/crtp_localization.h"
 #include "hw/crtp_log.h"
 #include "hw/crtp_param.h"
+#include "hw/crtp_supervisor.h"
 #include "hw/crtp_toc.h"
 #include "hw/hw_test_util.h"
 
@@ -346,6 +348,61 @@ TEST(CrtpLocalizationTest, ExternalPositionAndPose) {
   StatusOr<ExternalPose> d = DecodeExternalPose(FromBytes(pose_bytes));
   ASSERT_TRUE(d.ok());
   EXPECT_FLOAT_EQ(d->qw, 1.0f);
+}
+
+TEST(CrtpCommanderTest, GoToAsCflibSendsItPerProtocolVersion) {
+  HlGoTo g;
+  g.relative = true;
+  g.linear = true;
+  g.x_m = 1.0f;
+  g.yaw_rad = 0.5f;
+  g.duration_s = 2.0f;
+  const CrtpPacket v2 = EncodeHlGoTo(g, 8);  // GO_TO_2: cmd, mask, relative, linear, 5 floats
+  EXPECT_EQ(v2.header, 0x8C);
+  EXPECT_EQ(v2.size, 24);
+  EXPECT_EQ(v2.data[0], 12);
+  StatusOr<HlRequest> r = DecodeHlRequest(v2);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_TRUE(r->go_to.relative && r->go_to.linear);
+  EXPECT_FLOAT_EQ(r->go_to.x_m, 1.0f);
+  EXPECT_FLOAT_EQ(r->go_to.yaw_rad, 0.5f);
+  EXPECT_FLOAT_EQ(r->go_to.duration_s, 2.0f);
+  const CrtpPacket v1 = EncodeHlGoTo(g, 7);  // GO_TO: no "linear" byte
+  EXPECT_EQ(v1.size, 23);
+  EXPECT_EQ(v1.data[0], 4);
+  r = DecodeHlRequest(v1);
+  ASSERT_TRUE(r.ok());
+  EXPECT_FALSE(r->go_to.linear);
+  EXPECT_FLOAT_EQ(r->go_to.duration_s, 2.0f);
+}
+
+TEST(CrtpCommanderTest, RpytAsCflibCloseLinkSendsIt) {
+  // cflib's send_setpoint(0, 0, 0, 10000): 3:0 [roll f32, -pitch f32, yaw rate f32, thrust u16].
+  StatusOr<RpytSetpoint> sp =
+      DecodeRpyt(FromBytes({0x3C, 0, 0, 0, 0, 0, 0, 0, 0x80, 0, 0, 0, 0, 0x10, 0x27}));
+  ASSERT_TRUE(sp.ok()) << sp.status().ToString();
+  EXPECT_EQ(sp->thrust, 10000);
+  EXPECT_FALSE(DecodeRpyt(FromBytes({0x3C, 0, 0})).ok());
+}
+
+TEST(CrtpSupervisorTest, PortNineAndTheLegacyHomes) {
+  EXPECT_EQ(Bytes(EncodeSupervisorBitfieldRequest()), V({0x9C, 0x0C}));
+  EXPECT_EQ(Bytes(EncodeSupervisorBitfieldReply(0x0119)), V({0x90, 0x8C, 0x19, 0x01}));
+  EXPECT_EQ(DecodeSupervisorBitfieldReply(EncodeSupervisorBitfieldReply(0x0119)), 0x0119);
+  EXPECT_EQ(Bytes(EncodeArmRequest(true, 12)), V({0x9D, 0x01, 0x01}));
+  EXPECT_EQ(Bytes(EncodeArmRequest(false, 11)), V({0xDC, 0x01, 0x00}));  // 13:0 below 12
+  EXPECT_EQ(Bytes(EncodeArmReply(true, false)), V({0x91, 0x81, 0x01, 0x00}));
+  EXPECT_EQ(Bytes(EncodeEmergencyStop(12)), V({0x9D, 0x03}));
+  EXPECT_EQ(Bytes(EncodeEmergencyStop(10)), V({0x6D, 0x03}));  // 6:1 below 12
+  std::optional<SupervisorRequest> r = DecodeSupervisorRequest(EncodeArmRequest(false, 11));
+  ASSERT_TRUE(r.has_value());
+  EXPECT_TRUE(r->legacy);
+  EXPECT_FALSE(r->arg);
+  r = DecodeSupervisorRequest(FromBytes({0x9C, 0x02}));  // ch 0 [02]: "is armed?" query
+  ASSERT_TRUE(r.has_value());
+  EXPECT_TRUE(r->query);
+  EXPECT_FALSE(DecodeSupervisorRequest(FromBytes({0xDC, 0x00, 0x01})).has_value());  // cont. wave
+  EXPECT_FALSE(DecodeSupervisorRequest(FromBytes({0x6D, 0x08, 0, 0})).has_value());  // ext pose
 }
 
 }  // namespace
