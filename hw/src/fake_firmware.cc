@@ -1,19 +1,29 @@
 #include "fake_firmware.h"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <optional>
 
 #include "hw/crtp_commander.h"
 #include "hw/crtp_localization.h"
 #include "hw/crtp_param.h"
+#include "hw/crtp_supervisor.h"
 #include "hw/crtp_toc.h"
 
 namespace hw {
 namespace {
 
-constexpr int kMaxLogVariables = 128;     // over all blocks
-constexpr uint16_t kNoReadingMm = 32767;  // a measurement the Multi-ranger rejects
-constexpr double kRadioTimeoutS = 1.0;    // CONFIG_RADIO_ACTIVITY_TIMEOUT_MS
+constexpr int kMaxLogVariables = 128;      // over all blocks
+constexpr uint16_t kNoReadingMm = 32767;   // a measurement the Multi-ranger rejects
+constexpr double kRadioTimeoutS = 1.0;     // CONFIG_RADIO_ACTIVITY_TIMEOUT_MS
+constexpr uint16_t kRpytMinThrust = 1000;  // the firmware treats less as 0
+// The link service source answers with this text (zero-padded to a full packet); cflib takes it
+// as "this firmware has a protocol version" and asks for it next.
+constexpr char kLinkSourceMagic[] = "Bitcraze Crazyflie";
+constexpr uint8_t kMemoryInfoChannel = 0;
+constexpr uint8_t kMemoryCmdCount = 0x01;    // [01] -> [01, count]
+constexpr uint8_t kMemoryCmdDetails = 0x02;  // [02, id] -> [02, id, type, size u32, addr 8 B]
 
 // FNV-1a over the TOC's names and types: stands in for the firmware's TOC CRC (an identity).
 uint32_t Fnv(uint32_t h, const std::string& s) {
@@ -28,6 +38,8 @@ FakeFirmware::FakeFirmware(const engine::World& world, const FakeCrazyflieConfig
     : world_(world),
       config_(config),
       flight_(world_, config_),
+      supervisor_(&flight_, config.auto_arm),
+      clock_s_(now_s),
       boot_s_(now_s),
       last_step_s_(now_s),
       last_rx_s_(now_s),
@@ -50,7 +62,7 @@ void FakeFirmware::BuildTocs() {
   f("stateEstimate", "vz", LogType::kFloat, [this] { return double(flight_.vz()); });
   f("stateEstimate", "roll", LogType::kFloat, [] { return 0.0; });
   f("stateEstimate", "pitch", LogType::kFloat, [] { return 0.0; });
-  f("stateEstimate", "yaw", LogType::kFloat, [] { return 0.0; });
+  f("stateEstimate", "yaw", LogType::kFloat, [this] { return double(flight_.yaw_deg()); });
   f(
       "range", "front", LogType::kUint16, [this] { return double(RangeMm(0)); }, true);
   f(
@@ -64,14 +76,7 @@ void FakeFirmware::BuildTocs() {
   f("range", "zrange", LogType::kUint16,
     [this] { return std::round(double(flight_.z()) * 1000.0); });
   f("pm", "vbat", LogType::kFloat, [this] { return double(battery_v_); });
-  f("supervisor", "info", LogType::kUint16, [this] {
-    int bits = (1 << 3);  // can fly
-    if (flight_.flying()) bits |= 1 << 4;
-    if (flight_.mode() == FakeFlightMode::kLocked) bits |= 1 << 6;
-    if (flight_.mode() == FakeFlightMode::kCrashed) bits |= 1 << 7;
-    if (flight_.mode() == FakeFlightMode::kHighLevel) bits |= 1 << 8;
-    return double(bits);
-  });
+  f("supervisor", "info", LogType::kUint16, [this] { return double(supervisor_.Bits(clock_s_)); });
   f("kalman", "varPX", LogType::kFloat, [] { return 1e-4; });
   f("kalman", "varPY", LogType::kFloat, [] { return 1e-4; });
   f("kalman", "varPZ", LogType::kFloat, [] { return 1e-4; });
@@ -95,10 +100,14 @@ void FakeFirmware::BuildTocs() {
       {"locSrv", "extQuatStdDev", f32, 4.5e-3},
       {"multiranger", "filterMask", static_cast<uint8_t>(ParamType::kUint16), 2.0},
   };
+  for (ParamVar& p : params_) p.default_value = p.value;
+  // cflib caches a TOC under its CRC: a change of any name or type must change it.
   log_crc_ = 2166136261u;
   for (const LogVar& v : log_vars_) log_crc_ = Fnv(log_crc_, v.group + "." + v.name + char(v.type));
   param_crc_ = 2166136261u;
-  for (const ParamVar& p : params_) param_crc_ = Fnv(param_crc_, p.group + "." + p.name);
+  for (const ParamVar& p : params_) {
+    param_crc_ = Fnv(param_crc_, p.group + "." + p.name + char(p.type_byte));
+  }
 }
 
 void FakeFirmware::set_decks(bool multiranger, bool flow) {
@@ -126,19 +135,23 @@ void FakeFirmware::Handle(const CrtpPacket& in, double now_s, std::vector<CrtpPa
   ++packets_in_;
   last_rx_s_ = now_s;
   const size_t before = out->size();
+  if (std::optional<SupervisorRequest> req = DecodeSupervisorRequest(in)) {
+    supervisor_.Handle(*req, now_s, out);  // port 9, and its legacy homes on 13:0 and 6:1
+    packets_out_ += out->size() - before;
+    return;
+  }
   const auto port = static_cast<CrtpPort>(in.port());
   switch (port) {
     case CrtpPort::kLink:
-      if (in.channel() == 0) {  // echo, unchanged
-        CrtpPacket echo = in;
-        echo.header = CrtpHeader(CrtpPort::kLink, 0, 0);
-        out->push_back(echo);
-      }
+      HandleLink(in, out);
       break;
     case CrtpPort::kPlatform:
       if (in.channel() == 1 && in.size >= 1 && in.data[0] == 0x00) {
         out->push_back(EncodeProtocolVersionReply(config_.protocol_version));
       }
+      break;
+    case CrtpPort::kMemory:
+      HandleMemory(in, out);
       break;
     case CrtpPort::kLog:
       if (in.channel() == 0) HandleLogToc(in, out);
@@ -147,33 +160,100 @@ void FakeFirmware::Handle(const CrtpPacket& in, double now_s, std::vector<CrtpPa
     case CrtpPort::kParam:
       HandleParam(in, out);
       break;
+    case CrtpPort::kRpyt: {
+      // cflib's close_link() sends RPYT (0, 0, 0, 0): thrust 0 with the CRTP priority, so the
+      // motors stop (a flying drone drops). Attitude flight with thrust is not modelled.
+      StatusOr<RpytSetpoint> sp = DecodeRpyt(in);
+      if (sp.ok() && sp->thrust < kRpytMinThrust) flight_.OnSetpoint(GenericSetpoint{}, now_s);
+      break;
+    }
     case CrtpPort::kGenericSetpoint:
       if (in.channel() == 0) {
         StatusOr<GenericSetpoint> sp = DecodeGenericSetpoint(in);
-        if (sp.ok()) flight_.OnSetpoint(*sp, now_s);
+        // The supervisor keeps the motors off while disarmed; a stop is always taken.
+        if (sp.ok() && (supervisor_.can_fly() || sp->type == SetpointType::kStop)) {
+          flight_.OnSetpoint(*sp, now_s);
+        }
       } else if (in.channel() == 1 && DecodeNotifySetpointsStop(in).ok()) {
         flight_.OnNotifySetpointsStop();
       }
       break;
-    case CrtpPort::kHighLevel: {
-      StatusOr<HlRequest> req = DecodeHlRequest(in);
-      const uint8_t error = req.ok() ? flight_.OnHighLevel(*req, now_s) : kErrnoNoExec;
-      out->push_back(EncodeHlReply(in, error));
+    case CrtpPort::kHighLevel:
+      HandleHighLevel(in, now_s, out);
       break;
-    }
     case CrtpPort::kLocalization:
-      if (in.channel() == 0) {
-        StatusOr<ExternalPosition> pos = DecodeExternalPosition(in);
-        if (pos.ok()) {
-          ++external_positions_;  // recorded, not fused: the emulator's estimate is the truth
-          last_external_ = *pos;
-        }
-      }
+      HandleLocalization(in);
       break;
     default:
       break;  // the rest: accepted, no effect here
   }
   packets_out_ += out->size() - before;
+}
+
+void FakeFirmware::HandleLink(const CrtpPacket& in, std::vector<CrtpPacket>* out) {
+  if (in.channel() == 0) {  // echo, unchanged
+    CrtpPacket echo = in;
+    echo.header = CrtpHeader(CrtpPort::kLink, 0, 0);
+    out->push_back(echo);
+  } else if (in.channel() == 1) {  // source: a full packet with the magic text
+    CrtpPacket source;
+    source.header = CrtpHeader(CrtpPort::kLink, 1, 0);
+    source.size = kCrtpMaxData;
+    std::memcpy(source.data.data(), kLinkSourceMagic, sizeof(kLinkSourceMagic) - 1);
+    out->push_back(source);
+  }
+  // ch 2 sink: swallowed; ch 3 null packets never get here.
+}
+
+void FakeFirmware::HandleMemory(const CrtpPacket& in, std::vector<CrtpPacket>* out) {
+  if (in.channel() != kMemoryInfoChannel || in.size < 1) return;
+  // The emulator has no memories (no EEPROM, deck 1-wire or trajectory memory): count 0, and
+  // any details request gets the short reply cflib reads as "no such memory".
+  if (in.data[0] == kMemoryCmdCount) {
+    out->push_back(
+        MakePacket(CrtpHeader(CrtpPort::kMemory, kMemoryInfoChannel, 0), {kMemoryCmdCount, 0}));
+  } else if (in.data[0] == kMemoryCmdDetails && in.size >= 2) {
+    out->push_back(MakePacket(CrtpHeader(CrtpPort::kMemory, kMemoryInfoChannel, 0),
+                              {kMemoryCmdDetails, in.data[1]}));
+  }
+}
+
+void FakeFirmware::HandleHighLevel(const CrtpPacket& in, double now_s,
+                                   std::vector<CrtpPacket>* out) {
+  StatusOr<HlRequest> req = DecodeHlRequest(in);
+  uint8_t error = kErrnoNoExec;
+  if (req.ok()) {
+    if (!supervisor_.can_fly() && req->command != HlCommand::kStop) {
+      error = kErrnoBusy;  // disarmed, locked or crashed
+    } else {
+      // Go-to targets are in the estimator's frame; the flight model flies the world's.
+      if ((req->command == HlCommand::kGoTo || req->command == HlCommand::kGoTo2) &&
+          !req->go_to.relative) {
+        req->go_to.x_m += origin_x_m_;
+        req->go_to.y_m += origin_y_m_;
+      }
+      error = flight_.OnHighLevel(*req, now_s);
+    }
+  }
+  out->push_back(EncodeHlReply(in, error));
+}
+
+void FakeFirmware::HandleLocalization(const CrtpPacket& in) {
+  std::optional<ExternalPosition> pos;
+  if (in.channel() == 0) {
+    StatusOr<ExternalPosition> p = DecodeExternalPosition(in);
+    if (p.ok()) pos = *p;
+  } else if (in.channel() == 1 && in.size >= 1 && in.data[0] == 8) {  // EXT_POSE
+    StatusOr<ExternalPose> p = DecodeExternalPose(in);
+    if (p.ok()) pos = ExternalPosition{p->x_m, p->y_m, p->z_m};
+  }
+  if (!pos) return;
+  ++external_positions_;
+  last_external_ = *pos;
+  // The Kalman filter trusts the mocap (std dev 1 cm): the estimate moves into its frame. The
+  // emulator does it at once, for x and y (its floor is z = 0 in every frame).
+  origin_x_m_ = flight_.x() - pos->x_m;
+  origin_y_m_ = flight_.y() - pos->y_m;
 }
 
 void FakeFirmware::HandleLogToc(const CrtpPacket& in, std::vector<CrtpPacket>* out) {
@@ -295,67 +375,6 @@ void FakeFirmware::HandleLogControl(const CrtpPacket& in, double now_s,
   out->push_back(EncodeLogControlReply(reply));
 }
 
-void FakeFirmware::HandleParam(const CrtpPacket& in, std::vector<CrtpPacket>* out) {
-  if (in.channel() == 0) {
-    if (in.size == 1 && in.data[0] == 0x03) {
-      TocInfo info;
-      info.count = static_cast<uint16_t>(params_.size());
-      info.crc = param_crc_;
-      out->push_back(EncodeTocInfo(CrtpPort::kParam, info));
-    } else if (in.size == 3 && in.data[0] == 0x02) {
-      const uint16_t id = static_cast<uint16_t>(in.data[1] | (in.data[2] << 8));
-      if (id >= params_.size()) {
-        out->push_back(EncodeTocItemOutOfRange(CrtpPort::kParam));
-        return;
-      }
-      const ParamVar& p = params_[id];
-      StatusOr<CrtpPacket> item =
-          EncodeTocItem(CrtpPort::kParam, {id, p.type_byte, p.group, p.name});
-      if (item.ok()) out->push_back(*item);
-    }
-    return;
-  }
-  if (in.channel() == 1 && in.size == 2) {  // read
-    ParamMessage reply;
-    reply.id = static_cast<uint16_t>(in.data[0] | (in.data[1] << 8));
-    if (reply.id >= params_.size()) {
-      reply.error = kErrnoNoEntry;
-    } else {
-      const ParamVar& p = params_[reply.id];
-      reply.value_size = EncodeParamValue(p.type_byte, p.value, reply.value.data());
-    }
-    out->push_back(EncodeParamReadReply(reply));
-    return;
-  }
-  if (in.channel() == 2) {  // write
-    StatusOr<ParamMessage> w = DecodeParamWrite(in);
-    if (!w.ok()) return;
-    if (w->id >= params_.size()) {
-      ParamMessage reply;
-      reply.id = w->id;
-      reply.error = kErrnoNoEntry;
-      out->push_back(EncodeParamWriteReply(reply));
-      return;
-    }
-    ParamVar& p = params_[w->id];
-    if ((p.type_byte & kParamReadOnly) != 0) return;  // the firmware says nothing
-    StatusOr<double> value = DecodeParamValue(p.type_byte, w->value.data(), w->value_size);
-    if (!value.ok()) return;
-    HandleParamWrite(&p, *value);
-    out->push_back(EncodeParamWriteReply(*w));  // echo
-  }
-}
-
-void FakeFirmware::HandleParamWrite(ParamVar* p, double value) {
-  p->value = value;
-  if (p->group == "kalman" && p->name == "resetEstimation" && value != 0.0) {
-    origin_x_m_ = flight_.x();  // the estimate restarts at (0, 0) where the drone is now
-    origin_y_m_ = flight_.y();
-    ++estimator_resets_;
-  }
-  if (p->group == "stabilizer" && p->name == "stop" && value != 0.0) flight_.EmergencyStop();
-}
-
 CrtpPacket FakeFirmware::BlockPacket(const Block& block, double now_s) const {
   LogData data;
   data.block_id = block.id;
@@ -375,6 +394,8 @@ void FakeFirmware::Step(double now_s, std::vector<CrtpPacket>* out) {
     last_step_s_ += dt_s;
     flight_.Step(last_step_s_, dt_s);
   }
+  clock_s_ = now_s;
+  supervisor_.Step(now_s);
   const size_t before = out->size();
   for (Block& b : blocks_) {
     if (!b.running || now_s < b.next_s) continue;

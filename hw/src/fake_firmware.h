@@ -1,6 +1,10 @@
 // FakeFirmware: the firmware side of CRTP for the emulator, without sockets: packets in,
-// packets out, and a Step() that advances the flight model and emits due log blocks. The
-// FakeCrazyflie wraps it with a UDP socket and a thread. Not thread-safe.
+// packets out, and a Step() that advances the flight model and emits due log blocks. It answers
+// what cflib's connection asks, in its order: link service source ("Bitcraze Crazyflie"),
+// protocol version, log reset and TOC, the memory count, param TOC and values; then commanders,
+// localization (an external position moves the estimate into the mocap's frame, as the Kalman
+// filter does) and the supervisor (fake_supervisor.h). The FakeCrazyflie wraps it with a UDP
+// socket and a thread. Not thread-safe.
 #pragma once
 
 #include <functional>
@@ -9,6 +13,7 @@
 
 #include "engine/env/world.h"
 #include "fake_flight.h"
+#include "fake_supervisor.h"
 #include "hw/crtp.h"
 #include "hw/crtp_localization.h"
 #include "hw/crtp_log.h"
@@ -43,6 +48,7 @@ class FakeFirmware {
     std::string group, name;
     uint8_t type_byte;
     double value;
+    double default_value = 0.0;  // set by BuildTocs to the boot value
   };
   struct Block {
     uint8_t id = 0;
@@ -54,7 +60,13 @@ class FakeFirmware {
   void BuildTocs();
   void HandleLogToc(const CrtpPacket& in, std::vector<CrtpPacket>* out);
   void HandleLogControl(const CrtpPacket& in, double now_s, std::vector<CrtpPacket>* out);
+  void HandleLink(const CrtpPacket& in, std::vector<CrtpPacket>* out);
+  void HandleMemory(const CrtpPacket& in, std::vector<CrtpPacket>* out);
+  void HandleLocalization(const CrtpPacket& in);
+  void HandleHighLevel(const CrtpPacket& in, double now_s, std::vector<CrtpPacket>* out);
+  // fake_firmware_params.cc
   void HandleParam(const CrtpPacket& in, std::vector<CrtpPacket>* out);
+  void HandleParamMisc(const CrtpPacket& in, std::vector<CrtpPacket>* out);
   void HandleParamWrite(ParamVar* p, double value);
   Block* FindBlock(uint8_t id);
   size_t BlockBytes(const std::vector<LogVariable>& vars) const;
@@ -64,7 +76,9 @@ class FakeFirmware {
 
   const engine::World world_;
   const FakeCrazyflieConfig config_;
-  FakeFlight flight_;  // refers to world_ and config_
+  FakeFlight flight_;          // refers to world_ and config_
+  FakeSupervisor supervisor_;  // refers to flight_
+  double clock_s_;             // the last Step's time, for log variables that depend on it
   const double boot_s_;
   double last_step_s_;
   double last_rx_s_;

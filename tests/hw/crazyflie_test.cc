@@ -81,7 +81,7 @@ TEST_F(CrazyflieTest, FullSessionConnectTakeOffFlyLand) {
   ASSERT_OK(drone_->Connect());
   EXPECT_LT(NowS() - t0, 2.0);
   EXPECT_EQ(cf_->connection_status().state, ConnectionState::kReady);
-  EXPECT_EQ(cf_->protocol_version(), 10);
+  EXPECT_EQ(cf_->protocol_version(), 12);
   EXPECT_TRUE(drone_->link().connected);
 
   // Log blocks stream (each block on its own period): the position is the start, the ranges

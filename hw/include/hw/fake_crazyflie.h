@@ -1,7 +1,9 @@
 // FakeCrazyflie: a CRTP peer that plays the firmware side over a real UDP socket, so the client
-// code (codec, UDP link, connection, Crazyflie) is tested byte for byte. It answers the protocol
-// version, echo, log and param TOC (V2) and block requests, streams log blocks at their period,
-// flies a first-order model of velocity/hover setpoints and high-level take-off/land in an
+// code (codec, UDP link, connection, Crazyflie) and Bitcraze's cflib (tests/cflib) are tested
+// byte for byte. It answers cflib's whole connection (link service, protocol version, log and
+// param TOC (V2) with values, memory count), log block requests, streams log blocks at their
+// period, has the supervisor (arming, emergency stop, state bitfield), takes external positions,
+// flies a first-order model of velocity/hover setpoints and high-level take-off/land/go-to in an
 // engine World (a swept touch of an obstacle is a crash), reads the Multi-ranger from that World
 // (engine::CastLasers; out of range -> 32767, the firmware's "no reading"), and keeps the
 // firmware's setpoint watchdog: no low-level setpoint for 500 ms -> level out (velocity decays to
@@ -28,14 +30,15 @@ class FakeFirmware;
 struct FakeCrazyflieConfig {
   std::string host = "127.0.0.1";  // bind address
   int udp_port = 0;                // 0 = any free port (see port())
-  int protocol_version = 10;       // >= 9: setpoint ids 8/10
+  int protocol_version = 12;       // >= 9: setpoint ids 8/10; >= 12: supervisor on port 9
   float laser_range_m = 4.0f;      // Multi-ranger reach; beyond it reads 32767
   float velocity_tau_s = 0.1f;     // first-order response to velocity setpoints
   float drone_radius_m = 0.05f;
   float battery_v = 4.1f;
   bool multiranger_deck = true;
   bool flow_deck = true;
-  int tick_ms = 5;  // physics and log scheduling step
+  bool auto_arm = true;  // a brushed Crazyflie 2.x arms itself; false: needs an arming request
+  int tick_ms = 5;       // physics and log scheduling step
   float watchdog_level_out_s = 0.5f;
   float watchdog_off_s = 2.0f;
   Status Validate() const;
