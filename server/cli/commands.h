@@ -4,12 +4,15 @@
 
 #include <CLI/CLI.hpp>
 
+#include "jobs/job_protocol.h"
+
 namespace cli {
 
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;
-inline constexpr int kExitBadInput = 2;
-inline constexpr int kExitCancelled = 3;
+// Every subcommand exits with the codes the job runner reads from `run-job`.
+using server::job_protocol::kExitBadInput;
+using server::job_protocol::kExitCancelled;
+using server::job_protocol::kExitFailure;
+using server::job_protocol::kExitOk;
 
 void AddTrainCommand(CLI::App* app, int* exit_code);
 void AddEvalCommand(CLI::App* app, int* exit_code);

@@ -40,6 +40,7 @@
 #include <unistd.h>
 
 #include "engine/blob.h"
+#include "jobs/job_protocol.h"
 
 namespace server {
 namespace {
@@ -52,8 +53,8 @@ constexpr int kTickMs = 100;                        // supervisor and reader pol
 // before the job thread stops reading.
 constexpr auto kDrainAfterExit = std::chrono::seconds(2);
 constexpr auto kSendTimeout = std::chrono::seconds(1);
-constexpr int kExitCancelled = 3;  // run-job's exit code for a clean stop after a cancel
-constexpr int kNoExitCode = -1;    // the job never ran (cancelled while queued, start failure)
+using job_protocol::kExitCancelled;
+constexpr int kNoExitCode = -1;  // the job never ran (cancelled while queued, start failure)
 
 std::string FormatSeconds(double seconds) {
   char text[32];
