@@ -79,6 +79,12 @@ else()
            COMMAND sh -c "echo 'web_dashboard: node is missing (scripts/setup with ARTIQN_SETUP_TEST=1 installs it)'; exit 1")
 endif()
 set_tests_properties(web_dashboard PROPERTIES LABELS web TIMEOUT 300 RUN_SERIAL TRUE)
+# The launch forms' own checks, without a browser.
+if(NODE_EXECUTABLE)
+  add_test(NAME web_validate COMMAND ${NODE_EXECUTABLE} --test
+                                     ${CMAKE_CURRENT_SOURCE_DIR}/web/validate.test.mjs)
+  set_tests_properties(web_validate PROPERTIES LABELS web TIMEOUT 60)
+endif()
 
 # The Python module (engine/python) from Debian's python3 with pytest: Gymnasium's own
 # check_env, bit-for-bit agreement with the CLI, the vector environment against single ones.
