@@ -98,3 +98,12 @@ else()
   add_test(NAME python_module
            COMMAND sh -c "echo 'python_module: pybind11-dev and python3-dev are missing (scripts/setup installs them)'; exit 1")
 endif()
+
+# Bitcraze's cflib, unmodified, as the ground station of the Crazyflie emulator (tests/cflib).
+# cflib is not part of the project: ../shared/vendor beside the source tree, or
+# $ARTIQN_CFLIB_VENDOR; when it is missing the test FAILS naming it. Debian's python3 has the
+# packages it needs (scripts/setup).
+add_test(NAME cflib_client
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/cflib)
+set_tests_properties(cflib_client PROPERTIES LABELS hw TIMEOUT 240
+                     ENVIRONMENT "ARTIQN_BIN=$<TARGET_FILE:artiqn>")

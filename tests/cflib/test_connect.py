@@ -1,7 +1,7 @@
 """cflib's connection sequence against the emulator, step by step as cflib takes it: link
 service source, protocol version, log reset and log TOC, the memory count, param TOC and every
 param value; then the TOC cache (a second connect downloads no TOC item) and a reconnect."""
-from support import Ground, LogRecorder
+from support import Ground, LogRecorder, wait_until
 
 # The log variables and params a ground station of this lab uses (cflib examples, the paper's
 # flight script, the project's own client).
@@ -50,12 +50,13 @@ def test_connects_and_downloads_every_step(emulator):
 
 def test_echo_answers_the_latency_ping(emulator):
     with Ground(emulator.uri).open() as g:
-        pings = [d for p, c, d in g.received if (p, c) == (15, 0)]
-        # cflib pings every 100 ms once connected; give it a few.
-        from support import wait_until
-        assert wait_until(lambda: len([1 for p, c, _ in g.received if (p, c) == (15, 0)]) >= 3,
-                          2.0) is not None, f"echo pings not answered ({len(pings)} so far)"
-        assert g.cf.link_statistics.latency.latency >= 0.0
+        # cflib pings every 100 ms once connected and times the echo.
+        def echoes():
+            return [d for p, c, d in g.received if (p, c) == (15, 0)]
+        assert wait_until(lambda: len(echoes()) >= 3, 2.0) is not None, "echo pings unanswered"
+        sent = [d for p, c, d in g.sent if (p, c) == (15, 0)]
+        assert echoes()[0] in sent  # unchanged
+        assert wait_until(lambda: g.cf.link_statistics.latency.latency > 0.0, 2.0) is not None
 
 
 def test_second_connect_takes_the_tocs_from_the_cache(emulator, toc_cache_dir):
