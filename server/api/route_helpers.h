@@ -1,0 +1,45 @@
+// What every route file shares: integers from the path or the query (or the 400 / 404 that
+// names them), a JSON reply, and the table a file adds its routes to. Each file holds the routes
+// of one resource (job_routes.cc, run_routes.cc, scenario_routes.cc, system_routes.cc);
+// ApiRoutes (routes.cc) joins them into the server's one table.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "http/http_server.h"
+#include "http/http_types.h"
+
+namespace server {
+
+class ServerApp;
+
+// A positive integer path or query value, or a 400/404 written into `res`.
+bool ParseId(const std::string& text, const std::string& field, int64_t* out, HttpResponse* res,
+             int status_on_error = 404);
+// An integer query parameter in [lo, hi]; absent -> fallback.
+bool QueryInt(const HttpRequest& req, const std::string& key, int64_t lo, int64_t hi,
+              int64_t fallback, int64_t* out, HttpResponse* res);
+void Ok(HttpResponse* res, const nlohmann::json& body, int status = 200);
+
+// Collects one file's routes.
+class RouteList {
+ public:
+  void Add(const char* method, const char* pattern, bool mutating, const char* summary,
+           HttpHandler handler) {
+    routes_.push_back({method, pattern, std::move(handler), mutating, summary});
+  }
+  std::vector<Route> Take() { return std::move(routes_); }
+
+ private:
+  std::vector<Route> routes_;
+};
+
+std::vector<Route> JobRoutes(ServerApp* app);     // /jobs: launch, list, wait, cancel, command
+std::vector<Route> RunRoutes(ServerApp* app);     // /runs, /tags: the stored runs and their data
+std::vector<Route> SystemRoutes(ServerApp* app);  // /compare, /health, /metrics, /openapi.json
+
+}  // namespace server
