@@ -15,7 +15,7 @@ option(ARTIQN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ARTIQN_WERROR "Treat warnings as errors" OFF)
 
 find_package(Threads REQUIRED)
-find_package(OpenMP REQUIRED)  # Eigen's parallel GEMM for the learning step
+find_package(OpenMP REQUIRED)  # the learning step splits its products' rows over OpenMP threads
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)

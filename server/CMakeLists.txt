@@ -1,6 +1,6 @@
-# The artiqn binary: CLI subcommands over the engine (train, eval, decide, bench, run-job) and the
-# server (serve). Layers: store/ (SQLite), ws/ (Beast), jobs/ (child processes), then the server
-# core (http/ with cpp-httplib, api/ routes, app/ wiring), then cli/ and main.cc.
+# The artiqn binary: the CLI's subcommands (cli/commands.h lists them) over the engine, and the
+# server (`artiqn serve`). Layers: store/ (SQLite), ws/ (Beast), jobs/ (child processes), then the
+# server core (http/ with cpp-httplib, api/ routes, app/ wiring), then cli/ and main.cc.
 add_subdirectory(store)
 add_subdirectory(ws)
 add_subdirectory(jobs)

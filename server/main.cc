@@ -1,5 +1,5 @@
-// artiqn: one binary for the ART-IQN flight lab. Subcommands: train, eval, decide, bench,
-// run-job (a server job as a child process) and serve (the server).
+// artiqn: one binary for the ART-IQN flight lab. Each subcommand registers itself below through
+// its Add*Command (cli/commands.h says what each one does).
 #include <malloc.h>
 
 #include <CLI/CLI.hpp>
