@@ -25,6 +25,7 @@ artiqn_add_tests(server/ws artiqn_ws)
 # The artiqn binary driven as a process.
 add_executable(cli_test cli/cli_test.cc)
 target_link_libraries(cli_test PRIVATE engine GTest::gtest_main artiqn_flags)
+target_include_directories(cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(cli_test PRIVATE ARTIQN_BINARY="$<TARGET_FILE:artiqn>"
                                             ARTIQN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(cli_test artiqn)

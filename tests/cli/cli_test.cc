@@ -16,6 +16,7 @@
 #include "engine/blob.h"
 #include "engine/rl/model.h"
 #include "engine/rl/trainer.h"
+#include "testutil/temp_dir.h"
 
 namespace {
 
@@ -34,10 +35,7 @@ std::string ReadAll(const std::string& path) {
 }
 
 std::string Dir() {
-  static const std::string dir = [] {
-    char tmpl[] = "/tmp/artiqn_cli_test_XXXXXX";
-    return std::string(mkdtemp(tmpl));
-  }();
+  static const std::string dir = testutil::MakeTempDir("artiqn_cli_test");
   return dir;
 }
 

@@ -10,17 +10,8 @@
 #include <gtest/gtest.h>
 
 #include "hw/crtp.h"
-
-#define ASSERT_OK(expr)                                    \
-  do {                                                     \
-    const ::engine::Status assert_ok_ = (expr);            \
-    ASSERT_TRUE(assert_ok_.ok()) << assert_ok_.ToString(); \
-  } while (0)
-#define EXPECT_OK(expr)                                    \
-  do {                                                     \
-    const ::engine::Status expect_ok_ = (expr);            \
-    EXPECT_TRUE(expect_ok_.ok()) << expect_ok_.ToString(); \
-  } while (0)
+#include "testutil/status_asserts.h"
+#include "testutil/wait_until.h"
 
 namespace hw {
 namespace testing_util {
@@ -42,16 +33,7 @@ inline double NowS() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// Polls pred every 5 ms; returns the seconds it took, or a negative value on timeout.
-template <class Pred>
-double WaitUntil(Pred pred, double timeout_s) {
-  const double start = NowS();
-  while (NowS() - start < timeout_s) {
-    if (pred()) return NowS() - start;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return pred() ? NowS() - start : -1.0;
-}
+using ::testutil::WaitUntil;  // the seconds it took, or -1 on timeout
 
 }  // namespace testing_util
 }  // namespace hw

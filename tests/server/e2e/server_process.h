@@ -15,14 +15,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "testutil/temp_dir.h"
+
 namespace e2e {
 
-inline std::string MakeTempDir(const std::string& prefix) {
-  std::string tmpl = "/tmp/" + prefix + "_XXXXXX";
-  std::vector<char> buf(tmpl.begin(), tmpl.end());
-  buf.push_back('\0');
-  return std::string(mkdtemp(buf.data()));
-}
+using ::testutil::MakeTempDir;
 
 class ServerProcess {
  public:

@@ -22,6 +22,8 @@
 #include <nlohmann/json.hpp>
 
 #include "jobs/job_runner.h"
+#include "testutil/temp_dir.h"
+#include "testutil/wait_until.h"
 
 namespace server {
 namespace testing_util {
@@ -145,22 +147,7 @@ class Recorder {
   int running_ = 0, max_running_ = 0;
 };
 
-// A fresh folder under /tmp, removed at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    char tmpl[] = "/tmp/artiqn_jobs_test_XXXXXX";
-    path_ = mkdtemp(tmpl);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
+using ::testutil::TempDir;  // a fresh folder, removed at the end of the test
 
 // Writes an executable /bin/sh script; it is called as `script run-job --spec FILE [extra...]`.
 inline std::string WriteScript(const std::string& dir, const std::string& name,
@@ -174,12 +161,7 @@ inline std::string WriteScript(const std::string& dir, const std::string& name,
 // Polls pred() every 20 ms until it holds; false after timeout_s. For conditions nobody signals
 // (the state of another process).
 inline bool PollUntil(const std::function<bool()>& pred, double timeout_s = 30.0) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return true;
+  return ::testutil::WaitUntil(pred, timeout_s, /*poll_ms=*/20) >= 0.0;
 }
 
 // True when the process is gone or a zombie.

@@ -11,41 +11,15 @@
 
 #include "store/db.h"
 #include "store/migrate.h"
-
-#define ASSERT_OK(expr)                                    \
-  do {                                                     \
-    const ::engine::Status assert_ok_ = (expr);            \
-    ASSERT_TRUE(assert_ok_.ok()) << assert_ok_.ToString(); \
-  } while (0)
-#define EXPECT_OK(expr)                                    \
-  do {                                                     \
-    const ::engine::Status expect_ok_ = (expr);            \
-    EXPECT_TRUE(expect_ok_.ok()) << expect_ok_.ToString(); \
-  } while (0)
+#include "testutil/status_asserts.h"
+#include "testutil/temp_dir.h"
 
 namespace server {
 namespace testing_util {
 
 inline std::string SourceMigrationsDir() { return std::string(ARTIQN_SOURCE_DIR) + "/migrations"; }
 
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "artiqn-store-XXXXXX").string();
-    if (mkdtemp(pattern.data()) != nullptr) path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::string& path() const { return path_; }
-  std::string File(const std::string& name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
-};
+using ::testutil::TempDir;
 
 // A database file at `path` with the project's migrations applied (null on failure, reported).
 inline std::unique_ptr<Db> OpenMigrated(const std::string& path) {
