@@ -43,6 +43,7 @@ endforeach()
 # Server routes and specs without sockets, and the whole server as a process.
 artiqn_add_tests(server/api artiqn_server)
 artiqn_add_tests(server/http artiqn_server)
+artiqn_add_tests(server/app artiqn_server)
 artiqn_add_tests(server/flight artiqn_flight)
 artiqn_add_tests(server/figures artiqn_figures)
 artiqn_add_tests(server/report artiqn_report)

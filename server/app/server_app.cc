@@ -47,7 +47,7 @@ ServerApp::~ServerApp() { Stop(); }
 int ServerApp::http_port() const { return http_ ? http_->port() : 0; }
 int ServerApp::ws_port() const { return ws_ ? ws_->port() : 0; }
 
-engine::Status ServerApp::Start() {
+engine::Status ServerApp::Open() {
   started_at_unix_ = UnixNow();
   ENGINE_RETURN_IF_ERROR(options_.Finalize());
   ENGINE_RETURN_IF_ERROR(MakeDirs(options_.data_dir + "/jobs"));
@@ -99,7 +99,11 @@ engine::Status ServerApp::Start() {
   cb.on_finished = [this](int64_t job, const std::string& status, int code,
                           const std::string& err) { OnFinished(job, status, code, err); };
   runner_ = std::make_unique<JobRunner>(ro, cb);
+  return engine::Status::Ok();
+}
 
+engine::Status ServerApp::Start() {
+  ENGINE_RETURN_IF_ERROR(Open());
   HttpServerOptions ho;
   ho.host = options_.host;
   ho.port = options_.port;

@@ -31,7 +31,10 @@ class ServerApp {
   explicit ServerApp(ServerOptions options);
   ~ServerApp();
 
-  engine::Status Start();
+  engine::Status Start();  // Open(), then the HTTP and WebSocket servers
+  // The database, the store, the event ingest and the job runner, without any socket: what the
+  // routes need (ApiRoutes(this) can then be driven directly, as the route tests do).
+  engine::Status Open();
   void Stop();
   int http_port() const;
   int ws_port() const;
