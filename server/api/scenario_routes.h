@@ -1,7 +1,8 @@
 // The scenario library over HTTP (/api/v1/scenarios: list, create, read, rename or replace,
-// delete, and a check that judges a map as saving would, for editors), and how a launch names a saved scenario: POST /api/v1/jobs with "config.scenario"
-// set to a library name gets that scenario's map copied into its config, so the stored run
-// stays reproducible whatever later happens to the library.
+// delete, and a check that judges a map as saving would, for editors), and how a launch names a
+// saved scenario: POST /api/v1/jobs with "config.scenario" set to a library name gets that
+// scenario's map copied into its config, so the stored run stays reproducible whatever later
+// happens to the library.
 #pragma once
 
 #include <vector>

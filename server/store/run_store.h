@@ -65,8 +65,8 @@ struct RunQuery {
   // or a "models/NAME.model" file), when not empty; and whose config "seed" is this, when set.
   std::string model;
   std::optional<int64_t> seed;
-  int limit = 50;            // clamped to [1, 500]
-  int offset = 0;            // negative counts as 0
+  int limit = 50;  // clamped to [1, 500]
+  int offset = 0;  // negative counts as 0
 };
 
 // One event as a job emitted it; seq is per run, 1-based, strictly increasing.
