@@ -58,6 +58,7 @@ engine::StatusOr<int64_t> Integer(const json& v, const std::string& field, int64
 }
 
 engine::StatusOr<json> ValidateEval(const json& config, JobRequest* out) {
+  size_t map_obstacles = 0;  // of config.map, when given
   json norm = {{"suite", "table2"}, {"n_obs", {2, 6, 12}}, {"episodes", 100},
                {"seed", 2022},      {"preset", ""},        {"trace", true}};
   for (const auto& [key, v] : config.items()) {
@@ -102,6 +103,7 @@ engine::StatusOr<json> ValidateEval(const json& config, JobRequest* out) {
     } else if (key == "map") {
       auto world = ParseMap(v, field);
       if (!world.ok()) return world.status();
+      map_obstacles = world->obstacles.size();
       norm[key] = v;
     } else if (key == "scenario") {
       // The library name the map came from (the launch route fills in its map): a label only.
@@ -118,7 +120,7 @@ engine::StatusOr<json> ValidateEval(const json& config, JobRequest* out) {
     // A fixed map is one row per agent, labelled with its obstacle count.
     if (config.contains("n_obs"))
       return Bad("config.n_obs", "is not used with a map: its rows carry the map's obstacle count");
-    norm["n_obs"] = {ParseMap(norm["map"], "config.map")->obstacles.size()};
+    norm["n_obs"] = {map_obstacles};
   }
   if (out->iqn.empty() && out->dqn.empty())
     return Bad("config.iqn", "an evaluation needs an iqn and/or a dqn model");

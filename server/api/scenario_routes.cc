@@ -5,30 +5,13 @@
 
 #include "app/server_app.h"
 #include "engine/env/scenario.h"
+#include "flight/flight_config.h"
 
 namespace server {
 namespace {
 
 using engine::Status;
 using nlohmann::json;
-
-constexpr const char* kFlightBuiltins[] = {"representative", "ushape", "training", "room1",
-                                           "room2",          "room3",  "map"};
-
-bool IsFlightBuiltin(const std::string& name) {
-  return std::find(std::begin(kFlightBuiltins), std::end(kFlightBuiltins), name) !=
-         std::end(kFlightBuiltins);
-}
-
-// The engine's fixed worlds an evaluation can name like a saved scenario.
-engine::StatusOr<engine::World> BuiltinEvalWorld(const std::string& name) {
-  const engine::EnvConfig env;
-  if (name == "representative") return engine::MakeRepresentativeWorld(env);
-  if (name == "ushape") return engine::MakeUShapeWorld(env);
-  if (name == "room1" || name == "room2" || name == "room3")
-    return engine::MakeRoomWorld(name.back() - '0');
-  return Status::NotFound(name);
-}
 
 // A map a person saves must parse and be flyable; errors are named under "map.".
 engine::StatusOr<std::string> ValidatedMap(const json& map) {
@@ -96,12 +79,13 @@ Status ResolveScenarioName(ScenarioStore* scenarios, json* body) {
       !config["scenario"].is_string())
     return Status::Ok();
   const std::string name = config["scenario"];
-  if (kind == "flight" && IsFlightBuiltin(name)) return Status::Ok();
+  if (kind == "flight" && flight::IsFlightScenarioName(name)) return Status::Ok();
   if (config.contains("map"))
     return Status::InvalidArgument("config.map", "give a scenario name or a map, not both");
   std::string map_text;
-  if (kind == "eval" && BuiltinEvalWorld(name).ok()) {
-    map_text = engine::WorldToJson(*BuiltinEvalWorld(name));
+  engine::StatusOr<engine::World> fixed = engine::NamedFixedWorld(name, engine::EnvConfig{});
+  if (kind == "eval" && fixed.ok()) {
+    map_text = engine::WorldToJson(*fixed);
   } else {
     engine::StatusOr<ScenarioRecord> saved = scenarios->Get(name);
     if (saved.status().code() == engine::StatusCode::kNotFound)

@@ -17,6 +17,7 @@
 #include "cli/progress.h"
 #include "cli/scenario_library.h"
 #include "cli/stop_signal.h"
+#include "flight/flight_config.h"
 
 namespace cli {
 namespace {
@@ -31,12 +32,6 @@ struct FlyOptions {
   LibraryLocation library;
 };
 
-bool IsBuiltinFlightScenario(const std::string& name) {
-  for (const char* builtin : {"representative", "ushape", "training", "room1", "room2", "room3"})
-    if (name == builtin) return true;
-  return false;
-}
-
 int Fly(const FlyOptions& o) {
   InstallStopSignals();
   json config = {{"model_path", o.model}, {"drone", o.drone}, {"scenario", o.scenario},
@@ -44,7 +39,7 @@ int Fly(const FlyOptions& o) {
   if (o.alpha >= 0) config["alpha"] = o.alpha;
   if (o.eta >= 0) config["eta"] = o.eta;
   if (o.max_steps > 0) config["max_steps"] = o.max_steps;
-  if (!IsBuiltinFlightScenario(o.scenario)) {
+  if (!flight::IsFlightScenarioName(o.scenario)) {
     engine::StatusOr<std::string> map = LoadSavedMap(o.library, o.scenario);
     if (!map.ok()) {
       std::cerr << "artiqn fly: --scenario: " << map.status().ToString() << "\n";

@@ -64,14 +64,8 @@ engine::StatusOr<std::string> LoadSavedMap(const LibraryLocation& where, const s
 
 engine::StatusOr<std::string> EvalScenarioMap(const LibraryLocation& where,
                                               const std::string& name) {
-  const engine::EnvConfig env;
-  if (name == "representative") return engine::WorldToJson(engine::MakeRepresentativeWorld(env));
-  if (name == "ushape") return engine::WorldToJson(engine::MakeUShapeWorld(env));
-  if (name == "room1" || name == "room2" || name == "room3") {
-    engine::StatusOr<engine::World> room = engine::MakeRoomWorld(name.back() - '0');
-    if (!room.ok()) return room.status();
-    return engine::WorldToJson(*room);
-  }
+  engine::StatusOr<engine::World> fixed = engine::NamedFixedWorld(name, engine::EnvConfig{});
+  if (fixed.ok()) return engine::WorldToJson(*fixed);
   return LoadSavedMap(where, name);
 }
 

@@ -84,10 +84,7 @@ engine::StatusOr<FlightJobConfig> ParseFlightJobConfig(const json& config,
       c.drone = v.get<std::string>();
       ENGINE_RETURN_IF_ERROR(ParseDrone(c.drone, field));
     } else if (key == "scenario") {
-      static const char* kScenarios[] = {"representative", "ushape", "training", "room1",
-                                         "room2",          "room3",  "map"};
-      if (!v.is_string() || std::find(std::begin(kScenarios), std::end(kScenarios),
-                                      v.get<std::string>()) == std::end(kScenarios))
+      if (!v.is_string() || !IsFlightScenarioName(v.get<std::string>()))
         return Bad(field, "must be representative, ushape, training, room1, room2, room3 or map");
       c.scenario = v.get<std::string>();
     } else if (key == "map") {
@@ -143,6 +140,12 @@ engine::StatusOr<FlightJobConfig> ParseFlightJobConfig(const json& config,
         s.message());
   }
   return c;
+}
+
+bool IsFlightScenarioName(const std::string& name) {
+  static const char* kScenarios[] = {"representative", "ushape", "training", "room1",
+                                     "room2",          "room3",  "map"};
+  return std::find(std::begin(kScenarios), std::end(kScenarios), name) != std::end(kScenarios);
 }
 
 engine::StatusOr<engine::World> FlightWorld(const FlightJobConfig& c) {

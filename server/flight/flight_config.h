@@ -41,6 +41,9 @@ struct FlightJobConfig {
 engine::StatusOr<FlightJobConfig> ParseFlightJobConfig(const nlohmann::json& config,
                                                        const std::string& prefix);
 
+// True for the scenario names a flight config takes (the built-in worlds, "training", "map").
+bool IsFlightScenarioName(const std::string& name);
+
 // The world a scenario flies in (training worlds drawn from `seed`).
 engine::StatusOr<engine::World> FlightWorld(const FlightJobConfig& config);
 

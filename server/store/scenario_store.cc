@@ -19,10 +19,11 @@ ScenarioRecord FromRow(const DbRow& r) {
   return {AsInt(r[0]), AsText(r[1]), AsText(r[2]), AsText(r[3]), AsText(r[4])};
 }
 
-bool NameChar(char c) {
-  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
-         c == '_' || c == '-';
+bool AlphaNumeric(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9');
 }
+
+bool NameChar(char c) { return AlphaNumeric(c) || c == '.' || c == '_' || c == '-'; }
 
 Status ValidateMap(const std::string& map_json) {
   if (map_json.size() > kMaxScenarioMapBytes)
@@ -48,8 +49,7 @@ Status ValidateScenarioName(const std::string& name, const std::string& field) {
   if (name.empty() || static_cast<int>(name.size()) > kMaxScenarioNameChars)
     return Status::InvalidArgument(
         field, "must be 1 to " + std::to_string(kMaxScenarioNameChars) + " characters");
-  if (!NameChar(name.front()) || name.front() == '.' || name.front() == '_' ||
-      name.front() == '-' || !std::all_of(name.begin(), name.end(), NameChar))
+  if (!AlphaNumeric(name.front()) || !std::all_of(name.begin(), name.end(), NameChar))
     return Status::InvalidArgument(
         field, "must start with a letter or digit and hold only letters, digits and . _ -");
   for (const char* builtin :

@@ -249,4 +249,12 @@ Status CheckMapFlyable(const World& world, const EnvConfig& config) {
   return Status::Ok();
 }
 
+StatusOr<World> NamedFixedWorld(const std::string& name, const EnvConfig& config) {
+  if (name == "representative") return MakeRepresentativeWorld(config);
+  if (name == "ushape") return MakeUShapeWorld(config);
+  if (name == "room1" || name == "room2" || name == "room3")
+    return MakeRoomWorld(name.back() - '0');
+  return Status::NotFound("no fixed world named \"" + name + "\"");
+}
+
 }  // namespace engine

@@ -124,8 +124,9 @@ TEST_F(RoutesTest, EveryRequestGetsItsStatusAndNamesTheBadField) {
       const json body = json::parse(res.body, nullptr, false);
       ASSERT_TRUE(body.is_object() && body.contains("error")) << c.target << ": " << res.body;
       EXPECT_FALSE(body["error"]["message"].get<std::string>().empty()) << c.target;
-      if (!c.field.empty())
+      if (!c.field.empty()) {
         EXPECT_EQ(body["error"]["field"], c.field) << c.method << " " << c.target << " " << c.body;
+      }
     }
   }
 }

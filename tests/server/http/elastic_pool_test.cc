@@ -53,7 +53,10 @@ TEST(ElasticPool, TheThreadCapHoldsAndQueuedTasksRunInOrder) {
   std::this_thread::sleep_for(100ms);
   EXPECT_EQ(pool.threads(), 4);
   EXPECT_EQ(pool.peak_threads(), 4);
-  EXPECT_TRUE(order.empty());  // the four threads are held; the rest wait
+  {
+    std::lock_guard<std::mutex> lock(order_mutex);
+    EXPECT_TRUE(order.empty());  // the four threads are held; the rest wait
+  }
   release.set_value();
   pool.Shutdown();  // runs the queued tasks first
   EXPECT_LE(most.load(), 4);

@@ -43,6 +43,9 @@ World MakeRandomWorld(const EnvConfig& config, int n_obs, bool training_start, R
 // narrowing to the evaluation start's x at depth 1.
 Vec2 FarStartPoint(const EnvConfig& config, float depth, float spread);
 World MakeRepresentativeWorld(const EnvConfig& config);
+// The fixed worlds by the names jobs and the CLI give them: "representative", "ushape",
+// "room1".."room3". NotFound for any other name.
+StatusOr<World> NamedFixedWorld(const std::string& name, const EnvConfig& config);
 World MakeUShapeWorld(const EnvConfig& config);
 // Three 10 x 10 m rooms furnished like the paper's real test rooms (boxes, a slanted shelf, an
 // L-shaped counter), start (0, -3) and goal (0, 3) as in its real flights. InvalidArgument for
