@@ -493,5 +493,14 @@ TEST(MapFlyable, AStartOrGoalThatCannotBeFlownIsRefusedNamingIt) {
   EXPECT_TRUE(CheckMapFlyable(*ok, c).ok());
 }
 
+TEST(NamedFixedWorld, NamesTheFixedWorldsAndNothingElse) {
+  const EnvConfig c;
+  EXPECT_TRUE(SameWorld(NamedFixedWorld("representative", c).value(), MakeRepresentativeWorld(c)));
+  EXPECT_TRUE(SameWorld(NamedFixedWorld("ushape", c).value(), MakeUShapeWorld(c)));
+  EXPECT_TRUE(SameWorld(NamedFixedWorld("room3", c).value(), MakeRoomWorld(3).value()));
+  for (const char* other : {"training", "map", "room4", "", "Representative"})
+    EXPECT_EQ(NamedFixedWorld(other, c).status().code(), StatusCode::kNotFound) << other;
+}
+
 }  // namespace
 }  // namespace engine
