@@ -42,10 +42,17 @@ if(NOT ARTIQN_GIT_REV)
   set(ARTIQN_GIT_REV "unknown")
 endif()
 
+# Layers, each over the ones above it: engine/ (the paper's environment and learners), hw/ (the
+# Crazyflie link), server/ (the daemon: store, WebSocket, jobs, HTTP API), lab/ (flight sessions,
+# figures, Table II reports and the JSON records the CLI, the server and Python share), bench/
+# (the hot-path benchmarks behind `artiqn bench`), cli/ (the artiqn binary and its subcommands).
+# Every project include is rooted at the top folder: "server/store/db.h", "lab/flight/...".
 add_subdirectory(engine)
 add_subdirectory(hw)
-add_subdirectory(bench)
 add_subdirectory(server)
+add_subdirectory(lab)
+add_subdirectory(bench)
+add_subdirectory(cli)
 if(ARTIQN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,6 +1,14 @@
 # Hot-path benchmarks behind `artiqn bench`: each prints its figure and a ratio against a
 # baseline measured in the same run. Speed targets live here, never in timed tests.
-file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-add_library(artiqn_bench STATIC ${bench_srcs})
-target_include_directories(artiqn_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(artiqn_bench PUBLIC engine PRIVATE artiqn_flags)
+# env, nn and loop time the engine; store, ws and flight the server's store, its WebSocket
+# fan-out and the 10 Hz flight loop. ws_bench reaches Beast only through WsClient, so it
+# compiles fast.
+find_package(Boost 1.74 REQUIRED)
+add_library(artiqn_bench STATIC env_bench.cc nn_bench.cc loop_bench.cc store_bench.cc
+                                ws_bench.cc flight_bench.cc)
+target_include_directories(artiqn_bench PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(artiqn_bench PUBLIC engine artiqn_store artiqn_ws artiqn_flight
+                                   PRIVATE artiqn_flags)
+# The store benchmark's default schema: the source tree's migrations.
+set_source_files_properties(store_bench.cc PROPERTIES COMPILE_DEFINITIONS
+                            ARTIQN_MIGRATIONS_DIR="${CMAKE_SOURCE_DIR}/migrations")

@@ -18,14 +18,11 @@ endif()
 
 set(ARTIQN_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/artiqn)
 pybind11_add_module(artiqn_python_core
-  module.cc env_spec.cc env_core.cc env_binding.cc pilot_binding.cc render.cc
-  ${CMAKE_SOURCE_DIR}/server/cli/json_out.cc)
+  module.cc env_spec.cc env_core.cc env_binding.cc pilot_binding.cc render.cc)
 set_target_properties(artiqn_python_core PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${ARTIQN_PYTHON_DIR})
-# json_out.h is included as "cli/json_out.h", from server/.
-target_include_directories(artiqn_python_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-                                                      ${CMAKE_SOURCE_DIR}/server)
-target_link_libraries(artiqn_python_core PRIVATE engine artiqn_flags)
+target_include_directories(artiqn_python_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(artiqn_python_core PRIVATE engine artiqn_json artiqn_flags)
 # The static engine libraries go into a shared object.
 set_target_properties(engine_core engine_env engine_nn engine_rl PROPERTIES
                       POSITION_INDEPENDENT_CODE ON)

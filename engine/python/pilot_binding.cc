@@ -1,6 +1,6 @@
 // The pilot, model headers and the Table II suite for Python. Decisions come back as the same
 // dict `artiqn decide --json` prints and evaluation rows as `artiqn eval --json`'s rows (one JSON
-// writer for all, server/cli/json_out); rollouts as numpy arrays.
+// writer for all, lab/json/json_out); rollouts as numpy arrays.
 #include <memory>
 #include <optional>
 #include <string>
@@ -11,11 +11,11 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
-#include "cli/json_out.h"
 #include "engine/rl/evaluator.h"
 #include "engine/rl/model.h"
 #include "engine/rl/pilot.h"
 #include "env_core.h"
+#include "lab/json/json_out.h"
 
 namespace artiqn_py {
 namespace {
@@ -62,7 +62,7 @@ class PilotCore {
     for (float v : o)
       if (!std::isfinite(v)) throw py::value_error("obs: must be finite");
     ChooseAlpha(alpha);
-    return FromJson(cli::DecisionJson(pilot_.Decide(o, &rng_)).dump());
+    return FromJson(json_out::DecisionJson(pilot_.Decide(o, &rng_)).dump());
   }
 
   void Reset() { pilot_.ResetEpisode(); }
@@ -177,7 +177,8 @@ py::list Table2(std::optional<std::string> iqn_path, std::optional<std::string> 
   }();
   ThrowIfError(result.status());
   py::list rows;
-  for (const engine::EvalRow& r : result->rows) rows.append(FromJson(cli::EvalRowJson(r).dump()));
+  for (const engine::EvalRow& r : result->rows)
+    rows.append(FromJson(json_out::EvalRowJson(r).dump()));
   return rows;
 }
 

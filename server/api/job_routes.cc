@@ -6,10 +6,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "api/job_spec.h"
-#include "api/route_helpers.h"
-#include "api/scenario_routes.h"
-#include "app/server_app.h"
+#include "server/api/job_spec.h"
+#include "server/api/route_helpers.h"
+#include "server/api/scenario_routes.h"
+#include "server/app/server_app.h"
 
 namespace server {
 namespace {

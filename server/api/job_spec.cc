@@ -1,4 +1,4 @@
-#include "api/job_spec.h"
+#include "server/api/job_spec.h"
 
 #include <cmath>
 #include <regex>
@@ -6,7 +6,7 @@
 #include "engine/env/scenario.h"
 #include "engine/rl/config_json.h"
 #include "engine/rl/evaluator.h"
-#include "flight/flight_config.h"
+#include "lab/flight/flight_config.h"
 
 namespace server {
 namespace {

@@ -1,4 +1,4 @@
-#include "api/report.h"
+#include "server/api/report.h"
 
 #include <algorithm>
 #include <cmath>

@@ -7,9 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "api/job_spec.h"
 #include "engine/status.h"
-#include "store/run_store.h"
+#include "server/api/job_spec.h"
+#include "server/store/run_store.h"
 
 namespace server {
 

@@ -1,4 +1,4 @@
-#include "api/route_helpers.h"
+#include "server/api/route_helpers.h"
 
 #include <algorithm>
 #include <cerrno>

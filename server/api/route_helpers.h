@@ -10,8 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "http/http_server.h"
-#include "http/http_types.h"
+#include "server/http/http_server.h"
+#include "server/http/http_types.h"
 
 namespace server {
 

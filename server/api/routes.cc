@@ -1,8 +1,8 @@
 // The /api/v1 route table: parse -> call -> format, nothing else. Every resource has one path,
 // and its routes one file (route_helpers.h lists them).
-#include "api/route_helpers.h"
-#include "api/scenario_routes.h"
-#include "app/server_app.h"
+#include "server/api/route_helpers.h"
+#include "server/api/scenario_routes.h"
+#include "server/app/server_app.h"
 
 namespace server {
 

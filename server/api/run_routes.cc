@@ -7,9 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "api/report.h"
-#include "api/route_helpers.h"
-#include "app/server_app.h"
+#include "server/api/report.h"
+#include "server/api/route_helpers.h"
+#include "server/app/server_app.h"
 
 namespace server {
 namespace {

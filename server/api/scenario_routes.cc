@@ -1,11 +1,11 @@
-#include "api/scenario_routes.h"
+#include "server/api/scenario_routes.h"
 
 #include <algorithm>
 #include <string>
 
-#include "app/server_app.h"
 #include "engine/env/scenario.h"
-#include "flight/flight_config.h"
+#include "lab/flight/flight_config.h"
+#include "server/app/server_app.h"
 
 namespace server {
 namespace {

@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/status.h"
-#include "http/http_types.h"
-#include "store/scenario_store.h"
+#include "server/http/http_types.h"
+#include "server/store/scenario_store.h"
 
 namespace server {
 

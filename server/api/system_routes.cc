@@ -4,11 +4,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "api/openapi_doc.h"
-#include "api/report.h"
-#include "api/route_helpers.h"
-#include "app/server_app.h"
 #include "engine/version.h"
+#include "server/api/openapi_doc.h"
+#include "server/api/report.h"
+#include "server/api/route_helpers.h"
+#include "server/app/server_app.h"
 
 namespace server {
 namespace {

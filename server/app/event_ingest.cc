@@ -1,4 +1,4 @@
-#include "app/event_ingest.h"
+#include "server/app/event_ingest.h"
 
 #include <chrono>
 #include <cstdio>

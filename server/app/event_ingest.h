@@ -14,8 +14,8 @@
 #include <thread>
 #include <vector>
 
-#include "store/run_store.h"
-#include "ws/ws_hub.h"
+#include "server/store/run_store.h"
+#include "server/ws/ws_hub.h"
 
 namespace server {
 

@@ -1,4 +1,4 @@
-#include "app/server_app.h"
+#include "server/app/server_app.h"
 
 #include <chrono>
 #include <cstdio>
@@ -8,7 +8,7 @@
 
 #include "engine/blob.h"
 #include "engine/rl/model.h"
-#include "store/migrate.h"
+#include "server/store/migrate.h"
 
 namespace server {
 namespace {

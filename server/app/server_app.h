@@ -13,16 +13,16 @@
 
 #include <nlohmann/json.hpp>
 
-#include "api/job_spec.h"
-#include "app/event_ingest.h"
-#include "app/server_options.h"
-#include "http/http_server.h"
-#include "jobs/job_runner.h"
-#include "store/db.h"
-#include "store/run_store.h"
-#include "store/scenario_store.h"
-#include "ws/ws_hub.h"
-#include "ws/ws_server.h"
+#include "server/api/job_spec.h"
+#include "server/app/event_ingest.h"
+#include "server/app/server_options.h"
+#include "server/http/http_server.h"
+#include "server/jobs/job_runner.h"
+#include "server/store/db.h"
+#include "server/store/run_store.h"
+#include "server/store/scenario_store.h"
+#include "server/ws/ws_hub.h"
+#include "server/ws/ws_server.h"
 
 namespace server {
 

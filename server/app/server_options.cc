@@ -1,4 +1,4 @@
-#include "app/server_options.h"
+#include "server/app/server_options.h"
 
 #include <climits>
 

@@ -1,4 +1,4 @@
-#include "http/elastic_pool.h"
+#include "server/http/elastic_pool.h"
 
 #include <algorithm>
 #include <chrono>

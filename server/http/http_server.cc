@@ -1,4 +1,4 @@
-#include "http/http_server.h"
+#include "server/http/http_server.h"
 
 #include <chrono>
 #include <cstdio>
@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "http/elastic_pool.h"
+#include "server/http/elastic_pool.h"
 
 namespace server {
 namespace {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "engine/status.h"
-#include "http/http_types.h"
+#include "server/http/http_types.h"
 
 namespace server {
 

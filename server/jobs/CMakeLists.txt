@@ -1,5 +1,5 @@
 # The job runner: jobs as child processes (`artiqn run-job`), queued beyond max_jobs, supervised
 # for heartbeats and cancel grace. No HTTP, no SQLite: the server wires it to both.
 add_library(artiqn_jobs STATIC job_runner.cc)
-target_include_directories(artiqn_jobs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_include_directories(artiqn_jobs PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(artiqn_jobs PUBLIC engine_core Threads::Threads PRIVATE artiqn_flags)

@@ -1,6 +1,6 @@
 // The contract between the server's job runner and its children (`artiqn run-job`), in one
 // place: how a child's exit code reads. The events a child writes are described beside
-// run-job itself (server/cli/run_job_command.cc).
+// run-job itself (cli/run_job_command.cc).
 #pragma once
 
 namespace server::job_protocol {

@@ -13,7 +13,7 @@
 // - Callbacks never run under mu_, so they may call Submit, Cancel and SendCommand.
 // The child's stdin is one end of a socketpair: SendCommand uses send(MSG_NOSIGNAL), so a child
 // that died or closed its stdin can never raise SIGPIPE in the server.
-#include "jobs/job_runner.h"
+#include "server/jobs/job_runner.h"
 
 #include <algorithm>
 #include <atomic>
@@ -40,7 +40,7 @@
 #include <unistd.h>
 
 #include "engine/blob.h"
-#include "jobs/job_protocol.h"
+#include "server/jobs/job_protocol.h"
 
 namespace server {
 namespace {

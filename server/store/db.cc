@@ -1,4 +1,4 @@
-#include "store/db.h"
+#include "server/store/db.h"
 
 #include <cctype>
 #include <exception>

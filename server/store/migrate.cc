@@ -1,4 +1,4 @@
-#include "store/migrate.h"
+#include "server/store/migrate.h"
 
 #include <algorithm>
 #include <cctype>
@@ -7,7 +7,7 @@
 #include <sstream>
 #include <system_error>
 
-#include "store/run_store.h"
+#include "server/store/run_store.h"
 
 namespace server {
 

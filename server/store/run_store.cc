@@ -1,4 +1,4 @@
-#include "store/run_store.h"
+#include "server/store/run_store.h"
 
 #include <algorithm>
 #include <chrono>
@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/version.h"
-#include "store/run_store_internal.h"
+#include "server/store/run_store_internal.h"
 
 namespace server {
 

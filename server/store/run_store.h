@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "engine/status.h"
-#include "store/db.h"
+#include "server/store/db.h"
 
 namespace server {
 

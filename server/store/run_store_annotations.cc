@@ -2,8 +2,8 @@
 #include <algorithm>
 #include <set>
 
-#include "store/run_store.h"
-#include "store/run_store_internal.h"
+#include "server/store/run_store.h"
+#include "server/store/run_store_internal.h"
 
 namespace server {
 

@@ -9,8 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "store/run_store.h"
-#include "store/run_store_internal.h"
+#include "server/store/run_store.h"
+#include "server/store/run_store_internal.h"
 
 namespace server {
 

@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/status.h"
-#include "store/db.h"
-#include "store/run_store.h"
+#include "server/store/db.h"
+#include "server/store/run_store.h"
 
 namespace server {
 namespace store_internal {

@@ -1,10 +1,10 @@
-#include "store/scenario_store.h"
+#include "server/store/scenario_store.h"
 
 #include <algorithm>
 
 #include <nlohmann/json.hpp>
 
-#include "store/run_store.h"
+#include "server/store/run_store.h"
 
 namespace server {
 

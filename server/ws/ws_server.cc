@@ -3,7 +3,7 @@
 // reads the HTTP upgrade request, checks it, registers its client in the hub (on the registrar
 // thread, since a replay from the store may be slow), accepts the upgrade, then writes one hub
 // message at a time whenever the hub wakes it, while a read loop notices the peer going away.
-#include "ws/ws_server.h"
+#include "server/ws/ws_server.h"
 
 #include <chrono>
 #include <condition_variable>

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "engine/status.h"
-#include "ws/ws_hub.h"
+#include "server/ws/ws_hub.h"
 
 namespace server {
 

@@ -16,7 +16,7 @@
 #include "engine/blob.h"
 #include "engine/rl/model.h"
 #include "engine/rl/trainer.h"
-#include "testutil/temp_dir.h"
+#include "tests/testutil/temp_dir.h"
 
 namespace {
 

@@ -13,8 +13,8 @@
 #include "engine/env/env_config.h"
 #include "engine/env/scenario.h"
 #include "hw/fake_crazyflie.h"
-#include "hw/hw_test_util.h"
 #include "hw/udp_link.h"
+#include "tests/hw/hw_test_util.h"
 
 namespace hw {
 namespace {

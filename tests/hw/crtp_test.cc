@@ -14,7 +14,7 @@
 #include "hw/crtp_param.h"
 #include "hw/crtp_supervisor.h"
 #include "hw/crtp_toc.h"
-#include "hw/hw_test_util.h"
+#include "tests/hw/hw_test_util.h"
 
 namespace hw {
 namespace {

@@ -14,8 +14,8 @@
 #include "hw/crtp_commander.h"
 #include "hw/crtp_log.h"
 #include "hw/crtp_toc.h"
-#include "hw/hw_test_util.h"
 #include "hw/udp_link.h"
+#include "tests/hw/hw_test_util.h"
 
 namespace hw {
 namespace {

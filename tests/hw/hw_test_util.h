@@ -10,8 +10,8 @@
 #include <gtest/gtest.h>
 
 #include "hw/crtp.h"
-#include "testutil/status_asserts.h"
-#include "testutil/wait_until.h"
+#include "tests/testutil/status_asserts.h"
+#include "tests/testutil/wait_until.h"
 
 namespace hw {
 namespace testing_util {

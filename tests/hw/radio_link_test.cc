@@ -11,7 +11,7 @@
 
 #include "hw/crazyflie.h"
 #include "hw/crtp_commander.h"
-#include "hw/hw_test_util.h"
+#include "tests/hw/hw_test_util.h"
 
 namespace hw {
 namespace {

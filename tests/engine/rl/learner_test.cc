@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/rl/model.h"
-#include "engine/rl/tiny_config.h"
+#include "tests/engine/rl/tiny_config.h"
 
 namespace engine {
 namespace {

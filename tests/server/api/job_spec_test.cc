@@ -1,8 +1,8 @@
-#include "api/job_spec.h"
+#include "server/api/job_spec.h"
 
 #include <gtest/gtest.h>
 
-#include "api/report.h"
+#include "server/api/report.h"
 
 namespace server {
 namespace {

@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/server_app.h"
+#include "server/app/server_app.h"
 
 namespace server {
 namespace {

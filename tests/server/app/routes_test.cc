@@ -9,9 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/server_app.h"
-#include "testutil/status_asserts.h"
-#include "testutil/temp_dir.h"
+#include "server/app/server_app.h"
+#include "tests/testutil/status_asserts.h"
+#include "tests/testutil/temp_dir.h"
 
 namespace server {
 namespace {

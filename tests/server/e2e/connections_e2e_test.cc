@@ -15,8 +15,8 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include "e2e_util.h"
-#include "server_process.h"
+#include "tests/server/e2e/e2e_util.h"
+#include "tests/server/e2e/server_process.h"
 
 namespace e2e {
 namespace {

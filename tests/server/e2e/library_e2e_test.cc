@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include "e2e_util.h"
-#include "server_process.h"
+#include "tests/server/e2e/e2e_util.h"
+#include "tests/server/e2e/server_process.h"
 
 namespace e2e {
 namespace {

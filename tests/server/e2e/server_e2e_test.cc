@@ -7,9 +7,9 @@
 
 #include <gtest/gtest.h>
 
-#include "e2e_util.h"
-#include "server/ws/ws_test_client.h"
-#include "server_process.h"
+#include "tests/server/e2e/e2e_util.h"
+#include "tests/server/e2e/server_process.h"
+#include "tests/server/ws/ws_test_client.h"
 
 namespace e2e {
 namespace {

@@ -15,7 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "testutil/temp_dir.h"
+#include "tests/testutil/temp_dir.h"
 
 namespace e2e {
 

@@ -1,6 +1,6 @@
 // The HTTP workers' pool: blocked tasks never delay the next one, the cap holds, idle threads
 // end, and shutdown runs what was queued.
-#include "http/elastic_pool.h"
+#include "server/http/elastic_pool.h"
 
 #include <atomic>
 #include <chrono>

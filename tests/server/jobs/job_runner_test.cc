@@ -1,7 +1,7 @@
 // JobRunner with small shell scripts posing as `artiqn run-job`: spec and arguments, exit codes,
 // stderr in the error, hangs, grace kills, over-long lines, queueing, cancel of queued jobs,
 // commands on stdin, shutdown, and no leaked children or descriptors.
-#include "jobs/job_runner.h"
+#include "server/jobs/job_runner.h"
 
 #include <cerrno>
 #include <chrono>
@@ -16,7 +16,7 @@
 #include <signal.h>
 #include <sys/wait.h>
 
-#include "server/jobs/job_test_util.h"
+#include "tests/server/jobs/job_test_util.h"
 
 namespace server {
 namespace {

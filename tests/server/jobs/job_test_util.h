@@ -21,9 +21,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "jobs/job_runner.h"
-#include "testutil/temp_dir.h"
-#include "testutil/wait_until.h"
+#include "server/jobs/job_runner.h"
+#include "tests/testutil/temp_dir.h"
+#include "tests/testutil/wait_until.h"
 
 namespace server {
 namespace testing_util {

@@ -12,8 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "jobs/job_runner.h"
-#include "server/jobs/job_test_util.h"
+#include "server/jobs/job_runner.h"
+#include "tests/server/jobs/job_test_util.h"
 
 namespace server {
 namespace {

@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include "server/store/store_test_util.h"
-#include "store/run_store.h"
+#include "server/store/run_store.h"
+#include "tests/server/store/store_test_util.h"
 
 namespace server {
 namespace {

@@ -1,4 +1,4 @@
-#include "store/db.h"
+#include "server/store/db.h"
 
 #include <cstdint>
 #include <cstdio>
@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "server/store/store_test_util.h"
+#include "tests/server/store/store_test_util.h"
 
 namespace server {
 namespace {

@@ -1,4 +1,4 @@
-#include "store/migrate.h"
+#include "server/store/migrate.h"
 
 #include <fstream>
 #include <string>
@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "server/store/store_test_util.h"
+#include "tests/server/store/store_test_util.h"
 
 namespace server {
 namespace {

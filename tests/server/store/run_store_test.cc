@@ -1,4 +1,4 @@
-#include "store/run_store.h"
+#include "server/store/run_store.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,8 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "server/store/store_test_util.h"
-#include "store/store_bench.h"
+#include "bench/store_bench.h"
+#include "tests/server/store/store_test_util.h"
 
 namespace server {
 namespace {
@@ -846,8 +846,10 @@ TEST(StoreBench, EventIngestRuns) {
   TempDir dir;
   std::string error;
   // The default schema folder is the source tree's, where this test was built.
-  EXPECT_GT(BenchEventIngest(dir.File("full.db"), 2000, 500, "episode", "", &error), 0.0) << error;
-  EXPECT_GT(BenchEventIngest(dir.File("plain.db"), 1000, 300, "log", "", &error), 0.0) << error;
+  EXPECT_GT(bench::BenchEventIngest(dir.File("full.db"), 2000, 500, "episode", "", &error), 0.0)
+      << error;
+  EXPECT_GT(bench::BenchEventIngest(dir.File("plain.db"), 1000, 300, "log", "", &error), 0.0)
+      << error;
   // Its databases hold what it claims.
   auto count = [&dir](const std::string& file, const std::string& table) -> int64_t {
     std::unique_ptr<Db> db = testing_util::OpenMigrated(dir.File(file));
@@ -860,7 +862,8 @@ TEST(StoreBench, EventIngestRuns) {
   EXPECT_EQ(count("plain.db", "events"), 1000);
   EXPECT_EQ(count("plain.db", "episodes"), 0);
   error.clear();
-  EXPECT_LT(BenchEventIngest(dir.File("bad.db"), 10, 5, "episode", dir.File("none"), &error), 0.0);
+  EXPECT_LT(bench::BenchEventIngest(dir.File("bad.db"), 10, 5, "episode", dir.File("none"), &error),
+            0.0);
   EXPECT_FALSE(error.empty());
 }
 

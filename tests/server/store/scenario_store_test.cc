@@ -1,13 +1,13 @@
 // The scenario library's store: names checked and unique, maps kept byte for byte, rename and
 // replace in one step, and refusals that name the field and change nothing.
-#include "store/scenario_store.h"
+#include "server/store/scenario_store.h"
 
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "server/store/store_test_util.h"
+#include "tests/server/store/store_test_util.h"
 
 namespace server {
 namespace {

@@ -9,10 +9,10 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
-#include "store/db.h"
-#include "store/migrate.h"
-#include "testutil/status_asserts.h"
-#include "testutil/temp_dir.h"
+#include "server/store/db.h"
+#include "server/store/migrate.h"
+#include "tests/testutil/status_asserts.h"
+#include "tests/testutil/temp_dir.h"
 
 namespace server {
 namespace testing_util {

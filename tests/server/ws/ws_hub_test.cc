@@ -1,4 +1,4 @@
-#include "ws/ws_hub.h"
+#include "server/ws/ws_hub.h"
 
 #include <atomic>
 #include <chrono>

@@ -1,5 +1,5 @@
 // WsServer end to end: a real server on 127.0.0.1 (port 0) and real Beast clients.
-#include "ws/ws_server.h"
+#include "server/ws/ws_server.h"
 
 #include <atomic>
 #include <chrono>
@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "server/ws/ws_test_client.h"
+#include "tests/server/ws/ws_test_client.h"
 
 namespace server {
 namespace {

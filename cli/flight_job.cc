@@ -1,0 +1,237 @@
+#include "cli/flight_job.h"
+
+#include <chrono>
+#include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include <Eigen/Core>
+
+#include "cli/commands.h"
+#include "engine/env/scenario.h"
+#include "engine/rl/model.h"
+#include "lab/flight/drone_factory.h"
+#include "lab/flight/flight_config.h"
+#include "lab/flight/flight_json.h"
+#include "lab/flight/flight_session.h"
+
+namespace cli {
+namespace {
+
+using nlohmann::json;
+
+// Streams the session's states and frames from its own thread. The control loop only queues;
+// when the queue stays full (nobody reads our stdout) the controller is treated as lost.
+class FlightStream : public flight::FlightObserver {
+ public:
+  static constexpr size_t kMaxQueued = 200;  // 20 s of frames at 10 Hz
+
+  explicit FlightStream(std::function<void(const json&)> emit)
+      : emit_(std::move(emit)), thread_([this] { Loop(); }) {}
+  ~FlightStream() override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+
+  void OnState(flight::FlightState state, const std::string& reason) override {
+    // Also on stderr (the job's log file): it outlives a dead server, for the post-mortem.
+    std::fprintf(stderr, "artiqn flight: %s%s%s\n", flight::FlightStateName(state),
+                 reason.empty() ? "" : ": ", reason.c_str());
+    Push({{"type", "flight_state"}, {"state", flight::FlightStateName(state)}, {"reason", reason}},
+         /*droppable=*/false);
+  }
+
+  void OnFrame(const flight::FlightFrame& frame) override {
+    json e = flight::FrameJson(frame);
+    e["type"] = "frame";
+    steps_.push_back(flight::TrajectoryStepJson(frame));  // control thread only
+    Push(std::move(e), /*droppable=*/true);
+  }
+
+  bool reader_stalled() const { return stalled_; }
+  json TakeSteps() { return std::move(steps_); }
+
+ private:
+  void Push(json event, bool droppable) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (droppable && queue_.size() >= kMaxQueued) {
+        stalled_ = true;
+        return;
+      }
+      queue_.push_back(std::move(event));
+    }
+    cv_.notify_one();
+  }
+
+  void Loop() {
+    std::unique_lock<std::mutex> lock(mu_);
+    for (;;) {
+      cv_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stop_ and drained
+      json e = std::move(queue_.front());
+      queue_.pop_front();
+      lock.unlock();
+      emit_(e);
+      lock.lock();
+    }
+  }
+
+  std::function<void(const json&)> emit_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<json> queue_;
+  bool stop_ = false;
+  std::atomic<bool> stalled_{false};
+  json steps_ = json::array();
+  std::thread thread_;  // last: starts after the members it uses exist
+};
+
+}  // namespace
+
+int RunFlight(const json& config, const FlightIo& io) {
+  auto report = io.report_error;
+  // A dead server closes our stdout: writes must fail (and be ignored), not kill a flying job.
+  std::signal(SIGPIPE, SIG_IGN);
+  const std::string p = "config.";
+  if (!config.contains("model_path") || !config["model_path"].is_string()) {
+    report(engine::Status::InvalidArgument(p + "model_path", "is required (a string)"));
+    return kExitBadInput;
+  }
+  json rest = config;
+  rest.erase("model_path");
+  engine::StatusOr<flight::FlightJobConfig> parsed = flight::ParseFlightJobConfig(rest, p);
+  if (!parsed.ok()) {
+    report(parsed.status());
+    return kExitBadInput;
+  }
+  flight::FlightJobConfig fc = *parsed;
+  // A flight never starts without a validated model: LoadModel checks magic, sizes and CRC.
+  engine::StatusOr<engine::Model> loaded = engine::LoadModel(config["model_path"]);
+  if (!loaded.ok()) {
+    report(engine::Status::InvalidArgument(p + "model", loaded.status().message()));
+    return kExitBadInput;
+  }
+  const auto model = std::make_unique<engine::Model>(std::move(loaded.value()));
+  engine::StatusOr<engine::World> world = flight::FlightWorld(fc);
+  if (!world.ok()) {
+    report(world.status());
+    return kExitBadInput;
+  }
+
+  const engine::EnvConfig env = engine::TrainingEnvConfig(model->info);
+  fc.session.goal_radius_m = env.goal_radius_m;
+  fc.session.laser_range_m = env.laser_range_m;
+  fc.sim.laser_range_m = env.laser_range_m;
+  fc.sim.drone_radius_m = env.drone_radius_m;
+  engine::PilotConfig pc = engine::DefaultPilotConfig(model->info);
+  pc.v_max_mps = env.v_max_mps;
+  pc.with_rtv = true;
+  pc.adaptive = fc.art;
+  pc.alpha = fc.art ? 1.0f : fc.alpha;
+  if (fc.eta >= 0) pc.ewaf.eta = fc.eta;
+  // One decision is a small product: a second GEMM thread only adds the risk of waiting for a
+  // descheduled helper (tens of ms on a busy machine), which the overrun check would punish.
+  Eigen::setNbThreads(1);
+  const bool iqn = model->info.algo == engine::Algo::kIqn;
+  engine::Pilot pilot = iqn ? engine::Pilot(&model->iqn, pc) : engine::Pilot(&model->dqn, pc);
+  pilot.ResetEpisode();
+  engine::Rng policy_rng(fc.seed ^ 0x9117u);
+  flight::Policy policy = [&pilot,
+                           &policy_rng](const engine::Observation& obs) -> const engine::Decision& {
+    return pilot.Decide(obs, &policy_rng);
+  };
+
+  engine::StatusOr<std::unique_ptr<hw::Drone>> drone = flight::OpenDrone(fc.drone, *world, fc.sim);
+  if (!drone.ok()) {
+    report(engine::Status::InvalidArgument(p + "drone", drone.status().message()));
+    return kExitBadInput;
+  }
+
+  const json world_json = json::parse(engine::WorldToJson(*world));
+  json world_event = world_json;
+  world_event["type"] = "world";
+  world_event["scenario"] = fc.scenario;
+  io.emit(world_event);
+
+  auto stream = std::make_unique<FlightStream>(io.emit);
+  flight::FlightSession session(drone->get(), policy, &pilot, *world, fc.session, stream.get());
+  if (io.commands)
+    io.commands->set_handler(
+        [&session](const json& command) {
+          flight::FlightOp op;
+          if (!flight::ParseFlightOp(command["op"].get<std::string>(), &op)) return false;
+          float value = 0.0f;
+          if (command.contains("value") && command["value"].is_number())
+            value = command["value"].get<float>();
+          session.Post(op, value);
+          return true;
+        },
+        [&session] { session.Post(flight::FlightOp::kControllerLost); });
+
+  // Cancel (command or SIGTERM) and a stalled event reader become a landing.
+  std::atomic<bool> done{false};
+  std::atomic<bool> cancelled{false};
+  std::thread supervisor([&] {
+    bool lost_posted = false;
+    while (!done) {
+      if (!cancelled && io.stop && io.stop->requested()) {
+        cancelled = true;
+        session.Post(flight::FlightOp::kLand);
+      }
+      if (!lost_posted && stream->reader_stalled()) {
+        lost_posted = true;
+        session.Post(flight::FlightOp::kControllerLost);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  const flight::FlightResult result = session.Run();
+  done = true;
+  supervisor.join();
+  if (io.commands) io.commands->set_handler(nullptr, nullptr);
+  drone.value()->Disconnect();
+
+  json steps = stream->TakeSteps();
+  stream.reset();  // every frame is out before the trajectory and the end
+  io.emit({{"type", "trajectory"}, {"episode", 1}, {"world", world_json}, {"steps", steps}});
+  const bool ok = result.outcome == flight::FlightOutcome::kReached ||
+                  result.outcome == flight::FlightOutcome::kLanded ||
+                  result.outcome == flight::FlightOutcome::kTimeout;
+  const char* status = cancelled ? "cancelled" : ok ? "succeeded" : "failed";
+  std::fprintf(stderr, "artiqn flight: %s\n", flight::ResultJson(result).dump().c_str());
+  json done_event = flight::ResultJson(result);
+  done_event["type"] = "done";
+  done_event["status"] = status;
+  if (!ok && !cancelled) {
+    // A collision or an abort is how the flight ended, not a fault of the program: say so in the
+    // words a pilot would use (the server shows this message as the run's error).
+    const std::string message =
+        (result.outcome == flight::FlightOutcome::kCollision ? "the flight ended in a collision: "
+                                                             : "the flight was aborted: ") +
+        result.reason;
+    io.emit({{"type", "error"}, {"message", message}, {"field", ""}});
+    std::fprintf(stderr, "artiqn flight: %s\n", message.c_str());
+  }
+  io.emit(done_event);
+  return cancelled ? kExitCancelled : ok ? kExitOk : kExitFailure;
+}
+
+int RunFlightJob(const json& config, EventWriter* out, StopFlag* stop, CommandReader* commands) {
+  FlightIo io;
+  io.emit = [out](const json& e) { out->Write(e); };
+  io.report_error = [out](const engine::Status& s) { ReportError(out, s); };
+  io.commands = commands;
+  io.stop = stop;
+  return RunFlight(config, io);
+}
+
+}  // namespace cli
