@@ -32,6 +32,8 @@ void AddTuneEwafCommand(CLI::App* app, int* exit_code);
 void AddTable2ReportCommand(CLI::App* app, int* exit_code);
 // model-info MODEL: the header of a model file as JSON (model_info_command.cc).
 void AddModelInfoCommand(CLI::App* app, int* exit_code);
+// openapi: the REST API's document with its limits, as `GET /api/v1/openapi.json` serves it.
+void AddOpenApiCommand(CLI::App* app, int* exit_code);
 // scenarios list|show: the saved scenario library; AddScenariosCommand is declared in
 // scenario_library.h beside the library readers eval and fly share.
 

@@ -1,5 +1,6 @@
 // artiqn eval: the paper's Table II (or any agents x n_obs x episodes suite) on identical seeded
 // environments; JSON report on stdout with --json, a readable table otherwise.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -13,12 +14,23 @@
 #include "cli/scenario_library.h"
 #include "engine/env/env_config.h"
 #include "engine/env/scenario.h"
+#include "engine/rl/eval_spec.h"
 #include "engine/rl/evaluator.h"
 #include "engine/rl/model.h"
 #include "lab/json/json_out.h"
 
 namespace cli {
 namespace {
+
+// The flag a suite field comes from: "n_obs[1]" -> "--n-obs".
+std::string FlagOf(const std::string& field) {
+  std::string flag = "--" + field.substr(0, field.find('['));
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  return flag;
+}
+
+struct EvalOptions;
+engine::Status CheckSuite(const EvalOptions& o, const engine::EvalConfig& config);
 
 struct EvalOptions {
   std::string iqn, dqn;
@@ -42,6 +54,23 @@ struct EvalOptions {
   LibraryLocation library;
   bool n_obs_given = false;
 };
+
+// The flags held to the limits of the API's and run-job's eval configs (engine::EvalSpec).
+engine::Status CheckSuite(const EvalOptions& o, const engine::EvalConfig& config) {
+  if (o.seed < 0) return engine::Status::InvalidArgument("--seed", "must be >= 0");
+  engine::EvalSpec spec;
+  spec.n_obs = config.n_obs;
+  spec.episodes = config.episodes;
+  spec.seed = config.seed;
+  spec.preset = o.preset;
+  spec.eta = static_cast<float>(o.eta);
+  spec.threads = config.threads;
+  spec.trace = config.trace;
+  spec.map_json = config.map_json;
+  engine::Status s = spec.Validate();
+  if (s.ok()) return s;
+  return engine::Status::InvalidArgument(FlagOf(s.field()), s.message());
+}
 
 // The map JSON of --scenario or --map; "" when neither is given.
 engine::StatusOr<std::string> FixedMap(const EvalOptions& o) {
@@ -194,6 +223,10 @@ int RunEval(const EvalOptions& o) {
   config.seed = static_cast<uint64_t>(o.seed);
   config.threads = o.threads;
   config.trace = !o.trace.empty();
+  if (engine::Status s = CheckSuite(o, config); !s.ok()) {
+    std::cerr << "artiqn eval: " << s.ToString() << "\n";
+    return kExitBadInput;
+  }
 
   engine::PilotConfig base = reference_model != nullptr
                                  ? engine::DefaultPilotConfig(reference_model->info)
@@ -206,6 +239,10 @@ int RunEval(const EvalOptions& o) {
   }
   if (o.eta >= 0) base.ewaf.eta = static_cast<float>(o.eta);
   if (o.b >= 0) base.ewaf.b = static_cast<float>(o.b);
+  if (engine::Status s = base.ewaf.Validate(); !s.ok()) {
+    std::cerr << "artiqn eval: --" << s.field() << ": " << s.message() << "\n";
+    return kExitBadInput;
+  }
   std::vector<engine::AgentSpec> agents = engine::Table2Agents(iqn.get(), dqn.get(), base);
   if (!o.agents.empty()) {
     engine::StatusOr<std::vector<engine::AgentSpec>> kept = KeepAgents(agents, o.agents);
@@ -302,16 +339,15 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
       ->check(CLI::ExistingFile)
       ->excludes(scenario);
   AddLibraryOptions(cmd, &o->library);
-  cmd->add_option("--episodes", o->episodes, "environments per n_obs")
-      ->check(CLI::Range(1, 100000));
-  cmd->add_option("--seed", o->seed, "suite seed")->check(CLI::NonNegativeNumber);
+  // Ranges are checked with the API's own limits (CheckSuite, EwafConfig::Validate).
+  cmd->add_option("--episodes", o->episodes, "environments per n_obs");
+  cmd->add_option("--seed", o->seed, "suite seed");
   cmd->add_option("--trace", o->trace, "write per-step JSON lines to FILE");
   cmd->add_option("--preset", o->preset, "environment preset (default: the model's)")
       ->check(CLI::IsMember({"paper", "reference"}));
-  cmd->add_option("--threads", o->threads, "worker threads")->check(CLI::Range(1, 64));
-  cmd->add_option("--eta", o->eta, "EWAF step size for ART-IQN")->check(CLI::Range(0.0, 100.0));
-  cmd->add_option("--b", o->b, "EWAF b for ART-IQN (alpha in (1/(b+1), 1))")
-      ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--threads", o->threads, "worker threads");
+  cmd->add_option("--eta", o->eta, "EWAF step size for ART-IQN, in (0, 100]");
+  cmd->add_option("--b", o->b, "EWAF b for ART-IQN (alpha in (1/(b+1), 1)), in (0, 1000]");
   cmd->add_option("--ewaf-variant", o->ewaf_variant,
                   "EWAF for ART-IQN: paper (Algorithm 1) or reference (windowed)")
       ->check(CLI::IsMember({"paper", "reference"}));

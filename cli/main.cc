@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   cli::AddTable2ReportCommand(&app, &exit_code);
   cli::AddModelInfoCommand(&app, &exit_code);
   cli::AddScenariosCommand(&app, &exit_code);
+  cli::AddOpenApiCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

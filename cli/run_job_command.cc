@@ -10,13 +10,9 @@
 //                                    config is used, "config" is then ignored)
 //    "out_dir": "path",              checkpoints and the model go here (default: the spec's folder)
 //    "heartbeat_s": 1.0}             seconds between heartbeats, in (0, 3600]
-// Eval config: {"iqn_model": path, "dqn_model": path (at least one of the two),
-//   "n_obs": [ints in 0..64] (default [2, 6, 12]), "episodes": int (default 100),
-//   "seed": int (default 2022), "preset": "" | "paper" | "reference" (default "": the environment
-//   the model was trained in), "eta": number (ART-IQN's EWAF step size; default: the model's),
-//   "threads": int (default 2), "trace": bool (default true), "trace_quantiles": bool (default
-//   false: with it every trajectory step also carries q, taus and quantiles), "map": {map JSON}
-//   (every episode flies this fixed map; one row per agent labelled with its obstacle count)}
+// Eval config: {"iqn_model": path, "dqn_model": path (at least one of the two), and the keys of
+//   engine::EvalSpec (engine/rl/eval_spec.h: n_obs, episodes, seed, preset, eta, threads, trace,
+//   trace_quantiles, map), read by its one reader with its limits}
 //
 // stdout: JSON lines, one object per line, written whole by one writer under a mutex (there is
 // no buffering to flush). Any other output of the process goes to stderr: fd 1 is pointed at
@@ -72,6 +68,7 @@
 #include "engine/env/env_config.h"
 #include "engine/env/scenario.h"
 #include "engine/rl/config_json.h"
+#include "engine/rl/eval_spec.h"
 #include "engine/rl/evaluator.h"
 #include "engine/rl/model.h"
 #include "engine/rl/trainer.h"
@@ -217,75 +214,26 @@ int RunTrainJob(const JobSpec& spec, EventWriter* out, const StopFlag& stop) {
 
 // ---- eval ----
 
-struct EvalSpec {
+// The eval job: the models to load, and the suite in the engine's one reader (EvalSpec).
+struct EvalJob {
   std::string iqn_model, dqn_model;
-  std::vector<int> n_obs = {2, 6, 12};
-  int64_t episodes = 100;
-  int64_t seed = 2022;
-  std::string preset;
-  double eta = -1.0;  // < 0: the model's
-  int64_t threads = 2;
-  bool trace = true;
-  bool trace_quantiles = false;
-  std::string map_json;  // a fixed map for every episode, when given
+  engine::EvalSpec suite;
 };
 
-engine::StatusOr<EvalSpec> ParseEvalSpec(const json& c) {
+engine::StatusOr<EvalJob> ParseEvalJob(const json& c) {
   const std::string p = "config.";
-  ENGINE_RETURN_IF_ERROR(CheckKeys(c,
-                                   {"iqn_model", "dqn_model", "n_obs", "episodes", "seed", "preset",
-                                    "eta", "threads", "trace", "trace_quantiles", "map"},
-                                   p));
-  EvalSpec e;
-  ENGINE_RETURN_IF_ERROR(ReadString(c, "iqn_model", p, &e.iqn_model));
-  ENGINE_RETURN_IF_ERROR(ReadString(c, "dqn_model", p, &e.dqn_model));
-  if (e.iqn_model.empty() && e.dqn_model.empty())
+  EvalJob job;
+  ENGINE_RETURN_IF_ERROR(ReadString(c, "iqn_model", p, &job.iqn_model));
+  ENGINE_RETURN_IF_ERROR(ReadString(c, "dqn_model", p, &job.dqn_model));
+  if (job.iqn_model.empty() && job.dqn_model.empty())
     return engine::Status::InvalidArgument(p + "iqn_model", "give iqn_model and/or dqn_model");
-  if (c.contains("n_obs")) {
-    const json& list = c["n_obs"];
-    if (!list.is_array() || list.empty())
-      return engine::Status::InvalidArgument(p + "n_obs", "must be a non-empty array of integers");
-    e.n_obs.clear();
-    for (const json& v : list) {
-      if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<int64_t>() > 64)
-        return engine::Status::InvalidArgument(p + "n_obs", "must hold integers in [0, 64]");
-      e.n_obs.push_back(v.get<int>());
-    }
-  }
-  ENGINE_RETURN_IF_ERROR(ReadInt(c, "episodes", p, 1, 100000, &e.episodes));
-  ENGINE_RETURN_IF_ERROR(ReadInt(c, "seed", p, 0, int64_t{1} << 62, &e.seed));
-  ENGINE_RETURN_IF_ERROR(ReadString(c, "preset", p, &e.preset));
-  if (!e.preset.empty() && e.preset != "paper" && e.preset != "reference")
-    return engine::Status::InvalidArgument(p + "preset",
-                                           "must be \"\", \"paper\" or \"reference\"");
-  if (c.contains("eta")) {
-    if (!c["eta"].is_number())
-      return engine::Status::InvalidArgument(p + "eta", "must be a number");
-    e.eta = c["eta"].get<double>();
-    if (!(e.eta >= 0.0 && e.eta <= 100.0))
-      return engine::Status::InvalidArgument(p + "eta", "must be in [0, 100]");
-  }
-  ENGINE_RETURN_IF_ERROR(ReadInt(c, "threads", p, 1, 64, &e.threads));
-  if (c.contains("trace")) {
-    if (!c["trace"].is_boolean())
-      return engine::Status::InvalidArgument(p + "trace", "must be true or false");
-    e.trace = c["trace"].get<bool>();
-  }
-  if (c.contains("trace_quantiles")) {
-    if (!c["trace_quantiles"].is_boolean())
-      return engine::Status::InvalidArgument(p + "trace_quantiles", "must be true or false");
-    e.trace_quantiles = c["trace_quantiles"].get<bool>();
-  }
-  if (c.contains("map")) {
-    if (!c["map"].is_object())
-      return engine::Status::InvalidArgument(p + "map", "must be a map object");
-    e.map_json = c["map"].dump();
-    engine::StatusOr<engine::World> world = engine::ParseMapJson(e.map_json);
-    if (!world.ok())
-      return engine::Status::InvalidArgument(p + "map." + world.status().field(),
-                                             world.status().message());
-  }
-  return e;
+  json suite = c;
+  suite.erase("iqn_model");
+  suite.erase("dqn_model");
+  engine::StatusOr<engine::EvalSpec> parsed = engine::EvalSpecFromJson(suite.dump(), p);
+  if (!parsed.ok()) return parsed.status();
+  job.suite = *parsed;
+  return job;
 }
 
 json TrajectoryJson(const engine::EpisodeRecord& e, const std::string& agent) {
@@ -320,16 +268,17 @@ json TrajectoryJson(const engine::EpisodeRecord& e, const std::string& agent) {
 }
 
 int RunEvalJob(const JobSpec& spec, EventWriter* out, const StopFlag& stop) {
-  engine::StatusOr<EvalSpec> parsed = ParseEvalSpec(spec.config);
+  engine::StatusOr<EvalJob> parsed = ParseEvalJob(spec.config);
   if (!parsed.ok()) {
     ReportError(out, parsed.status());
     return kExitBadInput;
   }
-  const EvalSpec& e = *parsed;
+  const EvalJob& job = *parsed;
+  const engine::EvalSpec& e = job.suite;
   std::unique_ptr<engine::Model> iqn, dqn;
   for (auto [path, slot, field, want] :
-       {std::tuple{&e.iqn_model, &iqn, "config.iqn_model", engine::Algo::kIqn},
-        std::tuple{&e.dqn_model, &dqn, "config.dqn_model", engine::Algo::kDqn}}) {
+       {std::tuple{&job.iqn_model, &iqn, "config.iqn_model", engine::Algo::kIqn},
+        std::tuple{&job.dqn_model, &dqn, "config.dqn_model", engine::Algo::kDqn}}) {
     if (path->empty()) continue;
     engine::StatusOr<engine::Model> m = engine::LoadModel(*path);
     if (!m.ok()) {
@@ -356,16 +305,16 @@ int RunEvalJob(const JobSpec& spec, EventWriter* out, const StopFlag& stop) {
     config.env = *env;
   }
   config.n_obs = e.n_obs;
-  config.episodes = static_cast<int>(e.episodes);
-  config.seed = static_cast<uint64_t>(e.seed);
-  config.threads = static_cast<int>(e.threads);
+  config.episodes = e.episodes;
+  config.seed = e.seed;
+  config.threads = e.threads;
   config.trace = e.trace;
   config.trace_quantiles = e.trace_quantiles;
   config.map_json = e.map_json;
 
   engine::PilotConfig base = engine::DefaultPilotConfig(reference_model.info);
   base.v_max_mps = config.env.v_max_mps;
-  if (e.eta >= 0) base.ewaf.eta = static_cast<float>(e.eta);
+  if (e.eta >= 0) base.ewaf.eta = e.eta;
   const std::vector<engine::AgentSpec> agents = engine::Table2Agents(iqn.get(), dqn.get(), base);
 
   if (stop.requested()) {

@@ -86,7 +86,8 @@ set_tests_properties(web_dashboard PROPERTIES LABELS web TIMEOUT 300 RUN_SERIAL 
 if(NODE_EXECUTABLE)
   add_test(NAME web_validate COMMAND ${NODE_EXECUTABLE} --test
                                      ${CMAKE_CURRENT_SOURCE_DIR}/web/validate.test.mjs)
-  set_tests_properties(web_validate PROPERTIES LABELS web TIMEOUT 60)
+  set_tests_properties(web_validate PROPERTIES LABELS web TIMEOUT 60
+                       ENVIRONMENT "ARTIQN_BINARY=$<TARGET_FILE:artiqn>")
 endif()
 
 # The Python module (engine/python) from Debian's python3 with pytest: Gymnasium's own

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <thread>
 
@@ -16,16 +17,28 @@ double WallNow() {
 
 }  // namespace
 
-const char* ValidateSimDroneConfig(const SimDroneConfig& c) {
-  auto bad = [](float v, float lo, float hi) { return !std::isfinite(v) || v < lo || v > hi; };
-  if (bad(c.command_latency_s, 0.0f, 1.0f)) return "latency_s must be in [0, 1]";
-  if (bad(c.velocity_tau_s, 0.0f, 2.0f)) return "tau_s must be in [0, 2]";
-  if (bad(c.range_noise_sd_m, 0.0f, 1.0f)) return "range_noise_sd_m must be in [0, 1]";
-  if (bad(c.range_dropout_prob, 0.0f, 1.0f)) return "range_dropout must be in [0, 1]";
-  if (bad(c.position_noise_sd_m, 0.0f, 1.0f)) return "position_noise_sd_m must be in [0, 1]";
-  if (!std::isfinite(c.time_scale) || c.time_scale < 0.1 || c.time_scale > 20.0)
-    return "time_scale must be in [0.1, 20]";
-  return nullptr;
+engine::Status ValidateSimDroneConfig(const SimDroneConfig& c) {
+  struct Knob {
+    const char* field;
+    double value, lo, hi;
+  };
+  const Knob knobs[] = {
+      {"latency_s", c.command_latency_s, 0.0, kSimMaxLatency_s},
+      {"tau_s", c.velocity_tau_s, 0.0, kSimMaxVelocityTau_s},
+      {"range_noise_sd_m", c.range_noise_sd_m, 0.0, kSimMaxNoiseSd_m},
+      {"range_dropout", c.range_dropout_prob, 0.0, 1.0},
+      {"position_noise_sd_m", c.position_noise_sd_m, 0.0, kSimMaxNoiseSd_m},
+      {"battery_v", c.battery_v, 0.0, kSimMaxBattery_v},
+      {"time_scale", c.time_scale, kSimMinTimeScale, kSimMaxTimeScale},
+  };
+  for (const Knob& k : knobs) {
+    if (!std::isfinite(k.value) || k.value < k.lo || k.value > k.hi) {
+      char range[64];
+      std::snprintf(range, sizeof(range), "must be in [%g, %g]", k.lo, k.hi);
+      return engine::Status::InvalidArgument(k.field, range);
+    }
+  }
+  return engine::Status::Ok();
 }
 
 SimDrone::SimDrone(const engine::World& world, const SimDroneConfig& config)

@@ -5,30 +5,28 @@
 
 #include "engine/env/env_config.h"
 #include "engine/env/scenario.h"
+#include "engine/json/field_table.h"
+#include "engine/rl/eval_spec.h"
+#include "engine/rl/risk.h"
 #include "engine/rng.h"
 
 namespace flight {
 namespace {
 
 using engine::Status;
+using engine::json_fields::ApplyFields;
+using engine::json_fields::Bool;
+using engine::json_fields::BoolAt;
+using engine::json_fields::Enum;
+using engine::json_fields::Field;
+using engine::json_fields::Number;
+using engine::json_fields::NumberAt;
+using engine::json_fields::ObjectSchema;
+using engine::json_fields::WriteFields;
 using nlohmann::json;
 
 Status Bad(const std::string& field, const std::string& message) {
   return Status::InvalidArgument(field, message);
-}
-
-// A finite number in [lo, hi] into *out.
-Status Number(const json& v, const std::string& field, double lo, double hi, float* out) {
-  if (!v.is_number() || !std::isfinite(v.get<double>()))
-    return Bad(field, "must be a finite number");
-  const double x = v.get<double>();
-  if (x < lo || x > hi) {
-    char buf[96];
-    std::snprintf(buf, sizeof(buf), "must be in [%g, %g]", lo, hi);
-    return Bad(field, buf);
-  }
-  *out = static_cast<float>(x);
-  return Status::Ok();
 }
 
 Status ParseDrone(const std::string& uri, const std::string& field) {
@@ -45,85 +43,119 @@ Status ParseDrone(const std::string& uri, const std::string& field) {
   return Bad(field, "must be \"sim\", \"udp://HOST:PORT\" or \"radio://0/80/2M/E7E7E7E7E7\"");
 }
 
-Status ParseSim(const json& sim, const std::string& p, hw::SimDroneConfig* out) {
-  if (!sim.is_object()) return Bad(p, "must be an object");
-  for (const auto& [key, v] : sim.items()) {
-    std::string field = p;
-    field += '.';
-    field += key;
-    if (key == "latency_s") {
-      ENGINE_RETURN_IF_ERROR(Number(v, field, 0, 1, &out->command_latency_s));
-    } else if (key == "tau_s") {
-      ENGINE_RETURN_IF_ERROR(Number(v, field, 0, 2, &out->velocity_tau_s));
-    } else if (key == "range_noise_sd_m") {
-      ENGINE_RETURN_IF_ERROR(Number(v, field, 0, 1, &out->range_noise_sd_m));
-    } else if (key == "range_dropout") {
-      ENGINE_RETURN_IF_ERROR(Number(v, field, 0, 1, &out->range_dropout_prob));
-    } else if (key == "position_noise_sd_m") {
-      ENGINE_RETURN_IF_ERROR(Number(v, field, 0, 1, &out->position_noise_sd_m));
-    } else if (key == "battery_v") {
-      ENGINE_RETURN_IF_ERROR(Number(v, field, 0, 5, &out->battery_v));
-    } else {
-      return Bad(field, "unknown field");
-    }
-  }
-  return Status::Ok();
+using Fields = std::vector<Field<FlightJobConfig>>;
+
+// The simulated drone's knobs (hw::SimDroneConfig), under "sim".
+const std::vector<Field<hw::SimDroneConfig>>& SimFields() {
+  using hw::SimDroneConfig;
+  static const std::vector<Field<SimDroneConfig>> kFields = {
+      Number("latency_s", &SimDroneConfig::command_latency_s, 0, hw::kSimMaxLatency_s),
+      Number("tau_s", &SimDroneConfig::velocity_tau_s, 0, hw::kSimMaxVelocityTau_s),
+      Number("range_noise_sd_m", &SimDroneConfig::range_noise_sd_m, 0, hw::kSimMaxNoiseSd_m),
+      Number("range_dropout", &SimDroneConfig::range_dropout_prob, 0, 1),
+      Number("position_noise_sd_m", &SimDroneConfig::position_noise_sd_m, 0, hw::kSimMaxNoiseSd_m),
+      Number("battery_v", &SimDroneConfig::battery_v, 0, hw::kSimMaxBattery_v),
+  };
+  return kFields;
+}
+
+Field<FlightJobConfig> DroneField() {
+  Field<FlightJobConfig> f;
+  f.name = "drone";
+  f.schema = {
+      {"type", "string"},
+      {"pattern", "^(sim|udp://[A-Za-z0-9.-]{1,253}:[0-9]{1,5}|radio://.+)$"},
+      {"description", "sim, udp://HOST:PORT (port 1 to 65535) or radio://0/80/2M/E7E7E7E7E7"}};
+  f.read = [](const json& v, FlightJobConfig* c, const std::string& path) -> Status {
+    if (!v.is_string()) return Bad(path, "must be a string");
+    ENGINE_RETURN_IF_ERROR(ParseDrone(v.get<std::string>(), path));
+    c->drone = v.get<std::string>();
+    return Status::Ok();
+  };
+  f.write = [](const FlightJobConfig& c, json* out) { (*out)["drone"] = c.drone; };
+  return f;
+}
+
+Field<FlightJobConfig> MapField() {
+  Field<FlightJobConfig> f;
+  f.name = "map";
+  f.schema = {{"type", "object"}, {"description", "the engine's map JSON, with scenario \"map\""}};
+  f.read = [](const json& v, FlightJobConfig* c, const std::string& path) -> Status {
+    if (!v.is_object()) return Bad(path, "must be a map object");
+    c->map_json = v.dump();
+    return Status::Ok();
+  };
+  f.write = [](const FlightJobConfig& c, json* out) {
+    if (!c.map_json.empty()) (*out)["map"] = json::parse(c.map_json);
+  };
+  return f;
+}
+
+Field<FlightJobConfig> SimField() {
+  Field<FlightJobConfig> f;
+  f.name = "sim";
+  f.schema = ObjectSchema(SimFields());
+  f.read = [](const json& v, FlightJobConfig* c, const std::string& path) -> Status {
+    if (!v.is_object()) return Bad(path, "must be an object");
+    return ApplyFields(v, SimFields(), path + ".", &c->sim);
+  };
+  f.write = [](const FlightJobConfig& c, json* out) {
+    (*out)["sim"] = WriteFields(c.sim, SimFields());
+  };
+  return f;
+}
+
+const Fields& FlightFields() {
+  using C = FlightJobConfig;
+  static const Fields kFields = {
+      DroneField(),
+      Enum("scenario", &C::scenario,
+           std::vector<std::pair<std::string, std::string>>{{"representative", "representative"},
+                                                            {"ushape", "ushape"},
+                                                            {"training", "training"},
+                                                            {"room1", "room1"},
+                                                            {"room2", "room2"},
+                                                            {"room3", "room3"},
+                                                            {"map", "map"}}),
+      MapField(),
+      Number("seed", &C::seed, 0, static_cast<double>(engine::kMaxJsonSeed)),
+      Bool("art", &C::art),
+      Number("alpha", &C::alpha, kMinFlightAlpha, 1),
+      Number("eta", &C::eta, 0, engine::kEwafEtaMax, /*lo_open=*/true,
+             [](const C& c) { return c.eta >= 0.0f; }),
+      NumberAt<C, float>(
+          "height_m", [](auto& c) -> auto& { return c.session.height_m; }, 0.2, 2),
+      NumberAt<C, int>(
+          "max_steps", [](auto& c) -> auto& { return c.session.limits.max_steps; }, 1, 100000),
+      NumberAt<C, float>(
+          "lease_s", [](auto& c) -> auto& { return c.session.limits.lease_s; }, 0, 60),
+      NumberAt<C, double>(
+          "time_scale", [](auto& c) -> auto& { return c.session.time_scale; }, hw::kSimMinTimeScale,
+          hw::kSimMaxTimeScale),
+      BoolAt<C>(
+          "require_decks", [](auto& c) -> auto& { return c.session.require_decks; }),
+      SimField(),
+  };
+  return kFields;
 }
 
 }  // namespace
+
+nlohmann::json FlightJobConfigSchema() {
+  json schema = ObjectSchema(FlightFields());
+  schema["properties"]["lease_s"]["description"] = "0 (no lease) or in [0.2, 60]";
+  schema["properties"]["time_scale"]["description"] = "sim only: a real drone flies in real time";
+  return schema;
+}
 
 engine::StatusOr<FlightJobConfig> ParseFlightJobConfig(const json& config,
                                                        const std::string& prefix) {
   if (!config.is_object()) return Bad(prefix.empty() ? "config" : prefix, "must be an object");
   FlightJobConfig c;
   const std::string& p = prefix;
-  for (const auto& [key, v] : config.items()) {
-    const std::string field = p + key;
-    if (key == "drone") {
-      if (!v.is_string()) return Bad(field, "must be a string");
-      c.drone = v.get<std::string>();
-      ENGINE_RETURN_IF_ERROR(ParseDrone(c.drone, field));
-    } else if (key == "scenario") {
-      if (!v.is_string() || !IsFlightScenarioName(v.get<std::string>()))
-        return Bad(field, "must be representative, ushape, training, room1, room2, room3 or map");
-      c.scenario = v.get<std::string>();
-    } else if (key == "map") {
-      if (!v.is_object()) return Bad(field, "must be a map object");
-      c.map_json = v.dump();
-    } else if (key == "seed") {
-      if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<int64_t>() > (int64_t{1} << 53))
-        return Bad(field, "must be an integer in [0, 2^53]");
-      c.seed = v.get<uint64_t>();
-    } else if (key == "art") {
-      if (!v.is_boolean()) return Bad(field, "must be true or false");
-      c.art = v.get<bool>();
-    } else if (key == "alpha") {
-      ENGINE_RETURN_IF_ERROR(Number(v, field, 0.01, 1, &c.alpha));
-    } else if (key == "eta") {
-      ENGINE_RETURN_IF_ERROR(Number(v, field, 0, 100, &c.eta));
-    } else if (key == "height_m") {
-      ENGINE_RETURN_IF_ERROR(Number(v, field, 0.2, 2, &c.session.height_m));
-    } else if (key == "max_steps") {
-      if (!v.is_number_integer() || v.get<int64_t>() < 1 || v.get<int64_t>() > 100000)
-        return Bad(field, "must be an integer in [1, 100000]");
-      c.session.limits.max_steps = v.get<int>();
-    } else if (key == "lease_s") {
-      ENGINE_RETURN_IF_ERROR(Number(v, field, 0, 60, &c.session.limits.lease_s));
-      if (c.session.limits.lease_s > 0 && c.session.limits.lease_s < 0.2f)
-        return Bad(field, "must be 0 (no lease) or in [0.2, 60]");
-    } else if (key == "time_scale") {
-      float scale = 1.0f;
-      ENGINE_RETURN_IF_ERROR(Number(v, field, 0.1, 20, &scale));
-      c.session.time_scale = scale;
-    } else if (key == "require_decks") {
-      if (!v.is_boolean()) return Bad(field, "must be true or false");
-      c.session.require_decks = v.get<bool>();
-    } else if (key == "sim") {
-      ENGINE_RETURN_IF_ERROR(ParseSim(v, field, &c.sim));
-    } else {
-      return Bad(field, "unknown field");
-    }
-  }
+  ENGINE_RETURN_IF_ERROR(ApplyFields(config, FlightFields(), p, &c));
+  if (c.session.limits.lease_s > 0 && c.session.limits.lease_s < 0.2f)
+    return Bad(p + "lease_s", "must be 0 (no lease) or in [0.2, 60]");
   if (c.scenario == "map" && c.map_json.empty())
     return Bad(p + "map", "is required with scenario \"map\"");
   if (c.scenario != "map" && !c.map_json.empty())
@@ -143,9 +175,11 @@ engine::StatusOr<FlightJobConfig> ParseFlightJobConfig(const json& config,
 }
 
 bool IsFlightScenarioName(const std::string& name) {
-  static const char* kScenarios[] = {"representative", "ushape", "training", "room1",
-                                     "room2",          "room3",  "map"};
-  return std::find(std::begin(kScenarios), std::end(kScenarios), name) != std::end(kScenarios);
+  // Held in a local: a range-for over a member of a temporary would read freed memory.
+  static const json kNames = FlightJobConfigSchema()["properties"]["scenario"]["enum"];
+  for (const json& known : kNames)
+    if (known == name) return true;
+  return false;
 }
 
 engine::StatusOr<engine::World> FlightWorld(const FlightJobConfig& c) {

@@ -25,6 +25,10 @@
 
 namespace flight {
 
+// The smallest fixed CVaR alpha a flight takes (at launch and by set_alpha); eta's limits are
+// EWAF's (engine::kEwafEtaMax).
+inline constexpr float kMinFlightAlpha = 0.01f;
+
 struct FlightJobConfig {
   std::string drone = "sim";
   std::string scenario = "representative";
@@ -40,6 +44,9 @@ struct FlightJobConfig {
 // Field names in errors are prefixed with `prefix` (e.g. "config.").
 engine::StatusOr<FlightJobConfig> ParseFlightJobConfig(const nlohmann::json& config,
                                                        const std::string& prefix);
+
+// JSON Schema (OpenAPI 3.0) of ParseFlightJobConfig's input, from the parser's own field table.
+nlohmann::json FlightJobConfigSchema();
 
 // True for the scenario names a flight config takes (the built-in worlds, "training", "map").
 bool IsFlightScenarioName(const std::string& name);

@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/json/field_table.h"
+#include "lab/flight/flight_config.h"
 #include "server/api/job_spec.h"
 #include "server/api/route_helpers.h"
 #include "server/api/scenario_routes.h"
@@ -107,14 +109,19 @@ std::vector<Route> JobRoutes(ServerApp* app) {
         if (std::find(std::begin(kOps), std::end(kOps), op) == std::end(kOps))
           return WriteError(res, 400, "invalid_argument", "unknown op \"" + op + "\"", "op");
         if (op == "set_alpha" || op == "set_eta") {
-          const double lo = op == "set_alpha" ? 0.01 : 0.0, hi = op == "set_alpha" ? 1.0 : 100.0;
-          if (!cmd.contains("value") || !cmd["value"].is_number() ||
-              !std::isfinite(cmd["value"].get<double>()) || cmd["value"].get<double>() < lo ||
-              cmd["value"].get<double>() > hi)
-            return WriteError(res, 400, "invalid_argument",
-                              op + " needs a number value in [" +
-                                  (op == "set_alpha" ? "0.01, 1" : "0, 100") + "]",
-                              "value");
+          // The flight config's own limits for alpha and eta (FlightJobConfigSchema).
+          const json range = flight::FlightJobConfigSchema()["properties"][op.substr(4)];
+          const double lo = range["minimum"], hi = range["maximum"];
+          const bool lo_open = range.value("exclusiveMinimum", false);
+          const bool ok =
+              cmd.contains("value") && cmd["value"].is_number() &&
+              std::isfinite(cmd["value"].get<double>()) && cmd["value"].get<double>() <= hi &&
+              (lo_open ? cmd["value"].get<double>() > lo : cmd["value"].get<double>() >= lo);
+          if (!ok)
+            return WriteError(
+                res, 400, "invalid_argument",
+                op + " needs a number value in " + engine::json_fields::RangeText(lo, hi, lo_open),
+                "value");
         }
         const Status s = app->Command(id, cmd);
         if (!s.ok()) return WriteStatus(res, s);

@@ -1,12 +1,15 @@
 #include "server/api/job_spec.h"
 
+#include <algorithm>
 #include <cmath>
 #include <regex>
 
 #include "engine/env/scenario.h"
 #include "engine/rl/config_json.h"
+#include "engine/rl/eval_spec.h"
 #include "engine/rl/evaluator.h"
 #include "lab/flight/flight_config.h"
+#include "server/jobs/job_protocol.h"
 
 namespace server {
 namespace {
@@ -27,7 +30,7 @@ engine::StatusOr<ModelRef> ParseModelRef(const json& v, const std::string& field
   }
   if (v.is_string()) {
     // Only plain file names inside models/: no traversal, no absolute paths.
-    static const std::regex kModelFile(R"(^models/[A-Za-z0-9][A-Za-z0-9._-]{0,120}\.model$)");
+    static const std::regex kModelFile(kModelFilePattern);
     const std::string s = v.get<std::string>();
     if (!std::regex_match(s, kModelFile) || s.find("..") != std::string::npos)
       return Bad(field, "must be a run id or \"models/NAME.model\"");
@@ -35,18 +38,6 @@ engine::StatusOr<ModelRef> ParseModelRef(const json& v, const std::string& field
     return ref;
   }
   return Bad(field, "must be a run id (integer) or \"models/NAME.model\"");
-}
-
-// A map document (engine/env/scenario.h), its errors named under `field` ("config.map.start").
-engine::StatusOr<engine::World> ParseMap(const json& v, const std::string& field) {
-  if (!v.is_object()) return Bad(field, "must be a map object (start, goal, obstacles)");
-  engine::StatusOr<engine::World> world = engine::ParseMapJson(v.dump());
-  if (!world.ok()) {
-    const std::string inner = world.status().field();
-    return Bad(inner.empty() || inner == "map_json" ? field : field + "." + inner,
-               world.status().message());
-  }
-  return world;
 }
 
 engine::StatusOr<int64_t> Integer(const json& v, const std::string& field, int64_t lo, int64_t hi) {
@@ -57,13 +48,19 @@ engine::StatusOr<int64_t> Integer(const json& v, const std::string& field, int64
   return x;
 }
 
+// The keys of an eval job beyond the engine's EvalSpec: the models, the suite's name, the
+// pass/fail rules and the library name of the map.
+const char* const kEvalJobKeys[] = {"iqn", "dqn", "suite", "thresholds", "scenario"};
+
 engine::StatusOr<json> ValidateEval(const json& config, JobRequest* out) {
-  size_t map_obstacles = 0;  // of config.map, when given
-  json norm = {{"suite", "table2"}, {"n_obs", {2, 6, 12}}, {"episodes", 100},
-               {"seed", 2022},      {"preset", ""},        {"trace", true}};
+  json suite = json::object();  // the engine's part, read by its one reader
+  json norm = {{"suite", "table2"}};
   for (const auto& [key, v] : config.items()) {
     const std::string field = "config." + key;
-    if (key == "iqn" || key == "dqn") {
+    if (std::find(std::begin(kEvalJobKeys), std::end(kEvalJobKeys), key) ==
+        std::end(kEvalJobKeys)) {
+      suite[key] = v;
+    } else if (key == "iqn" || key == "dqn") {
       auto ref = ParseModelRef(v, field);
       if (!ref.ok()) return ref.status();
       (key == "iqn" ? out->iqn : out->dqn) = *ref;
@@ -71,63 +68,37 @@ engine::StatusOr<json> ValidateEval(const json& config, JobRequest* out) {
     } else if (key == "suite") {
       if (!v.is_string() || v.get<std::string>() != "table2")
         return Bad(field, "must be \"table2\"");
-    } else if (key == "n_obs") {
-      if (!v.is_array() || v.empty() || v.size() > 8) return Bad(field, "must be 1 to 8 integers");
-      for (size_t i = 0; i < v.size(); ++i) {
-        auto n = Integer(v[i], field + "[" + std::to_string(i) + "]", 0, 64);
-        if (!n.ok()) return n.status();
-      }
-      norm[key] = v;
-    } else if (key == "episodes") {
-      auto n = Integer(v, field, 1, 1000);
-      if (!n.ok()) return n.status();
-      norm[key] = *n;
-    } else if (key == "seed") {
-      auto n = Integer(v, field, 0, (int64_t{1} << 53));
-      if (!n.ok()) return n.status();
-      norm[key] = *n;
-    } else if (key == "preset") {
-      if (!v.is_string() || (v != "" && v != "paper" && v != "reference"))
-        return Bad(field, "must be \"paper\" or \"reference\"");
-      norm[key] = v;
-    } else if (key == "eta") {
-      if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < 0 ||
-          v.get<double>() > 100)
-        return Bad(field, "must be a number in [0, 100]");
-      norm[key] = v;
-    } else if (key == "trace" || key == "trace_quantiles") {
-      if (!v.is_boolean()) return Bad(field, "must be true or false");
-      norm[key] = v;
     } else if (key == "thresholds") {
-      norm[key] = v;
-    } else if (key == "map") {
-      auto world = ParseMap(v, field);
-      if (!world.ok()) return world.status();
-      map_obstacles = world->obstacles.size();
       norm[key] = v;
     } else if (key == "scenario") {
       // The library name the map came from (the launch route fills in its map): a label only.
-      if (!v.is_string() || v.get<std::string>().empty() || v.get<std::string>().size() > 64)
+      if (!v.is_string() || v.get<std::string>().empty() ||
+          v.get<std::string>().size() > kMaxScenarioLabelChars)
         return Bad(field, "must be a scenario name");
       norm[key] = v;
-    } else {
-      return Bad(field, "unknown field");
     }
   }
+  engine::StatusOr<engine::EvalSpec> spec = engine::EvalSpecFromJson(suite.dump(), "config.");
+  if (!spec.ok()) return spec.status();
+  norm.update(json::parse(engine::EvalSpecToJson(*spec)));
   if (norm.contains("scenario") && !norm.contains("map"))
     return Bad("config.scenario", "needs its map (POST /api/v1/jobs fills it in from the library)");
   if (norm.contains("map")) {
     // A fixed map is one row per agent, labelled with its obstacle count.
     if (config.contains("n_obs"))
       return Bad("config.n_obs", "is not used with a map: its rows carry the map's obstacle count");
-    norm["n_obs"] = {map_obstacles};
+    engine::StatusOr<engine::World> world = engine::ParseMapJson(spec->map_json);
+    if (!world.ok()) return Bad("config.map", world.status().message());
+    norm["n_obs"] = {world->obstacles.size()};
   }
   if (out->iqn.empty() && out->dqn.empty())
     return Bad("config.iqn", "an evaluation needs an iqn and/or a dqn model");
   if (norm.value("trace_quantiles", false) &&
-      norm["episodes"].get<int64_t>() * static_cast<int64_t>(norm["n_obs"].size()) > 60)
-    return Bad("config.trace_quantiles",
-               "is for small evaluations: at most 60 episodes per agent (episodes x n_obs)");
+      norm["episodes"].get<int64_t>() * static_cast<int64_t>(norm["n_obs"].size()) >
+          engine::kMaxTraceQuantileEpisodes)
+    return Bad("config.trace_quantiles", "is for small evaluations: at most " +
+                                             std::to_string(engine::kMaxTraceQuantileEpisodes) +
+                                             " episodes per agent (episodes x n_obs)");
   if (norm.value("trace_quantiles", false) && !norm.value("trace", true))
     return Bad("config.trace_quantiles", "needs trace");
   auto thresholds = ParseThresholds(norm);
@@ -173,7 +144,8 @@ engine::StatusOr<json> ValidateFlight(const json& config, JobRequest* out) {
   if (rest.contains("scenario_name")) {
     // The library name the map came from (the launch route fills in its map): a label only.
     const json& v = rest["scenario_name"];
-    if (!v.is_string() || v.get<std::string>().empty() || v.get<std::string>().size() > 64)
+    if (!v.is_string() || v.get<std::string>().empty() ||
+        v.get<std::string>().size() > kMaxScenarioLabelChars)
       return Bad("config.scenario_name", "must be a scenario name");
     rest.erase("scenario_name");
   }
@@ -188,8 +160,9 @@ engine::StatusOr<std::vector<Threshold>> ParseThresholds(const json& config) {
   std::vector<Threshold> out;
   if (!config.contains("thresholds")) return out;
   const json& list = config["thresholds"];
-  if (!list.is_array() || list.size() > 64)
-    return Bad("config.thresholds", "must be a list of at most 64 rules");
+  if (!list.is_array() || list.size() > kMaxThresholds)
+    return Bad("config.thresholds",
+               "must be a list of at most " + std::to_string(kMaxThresholds) + " rules");
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string base = "config.thresholds[" + std::to_string(i) + "]";
     const json& rule = list[i];
@@ -199,16 +172,18 @@ engine::StatusOr<std::vector<Threshold>> ParseThresholds(const json& config) {
     for (const auto& [key, v] : rule.items()) {
       const std::string field = base + "." + key;
       if (key == "agent") {
-        if (!v.is_string() || v.get<std::string>().empty() || v.get<std::string>().size() > 32)
+        if (!v.is_string() || v.get<std::string>().empty() ||
+            v.get<std::string>().size() > kMaxAgentNameChars)
           return Bad(field, "must be an agent name such as \"ART-IQN\"");
         t.agent = v.get<std::string>();
       } else if (key == "n_obs") {
-        auto n = Integer(v, field, 0, 64);
+        auto n = Integer(v, field, 0, engine::kMaxObstacleCount);
         if (!n.ok()) return n.status();
         t.n_obs = static_cast<int>(*n);
       } else if (key == "metric") {
-        if (!v.is_string() || (v != "success_rate" && v != "collision_rate" &&
-                               v != "timeout_rate" && v != "return_mean"))
+        const auto& metrics = kThresholdMetrics;
+        if (!v.is_string() || std::find(std::begin(metrics), std::end(metrics),
+                                        v.get<std::string>()) == std::end(metrics))
           return Bad(field, "must be success_rate, collision_rate, timeout_rate or return_mean");
         t.metric = v.get<std::string>();
       } else if (key == "min" || key == "max") {
@@ -246,7 +221,8 @@ engine::StatusOr<JobRequest> ParseJobRequest(const std::string& body) {
     } else if (key == "name") {
       if (!v.is_string()) return Bad("name", "must be a string");
       req.name = v.get<std::string>();
-      if (req.name.size() > 200) return Bad("name", "must be at most 200 characters");
+      if (req.name.size() > kMaxJobNameChars)
+        return Bad("name", "must be at most " + std::to_string(kMaxJobNameChars) + " characters");
       for (unsigned char c : req.name)
         if (c < 0x20 || c == 0x7F) return Bad("name", "must not contain control characters");
     } else if (key == "config") {
@@ -263,7 +239,6 @@ engine::StatusOr<JobRequest> ParseJobRequest(const std::string& body) {
       const Status& s = tc.status();
       return Bad("config." + s.field(), s.message());
     }
-    if (tc->frames > 10000000) return Bad("config.frames", "must be <= 10000000");
     // Store what will run: the full config, preset resolved, defaults made explicit.
     req.config = json::parse(engine::TrainConfigToJson(*tc));
   } else if (req.kind == "eval") {
@@ -294,6 +269,55 @@ json EvalWorkerConfig(const JobRequest& request, const std::string& iqn_path,
   if (!iqn_path.empty()) c["iqn_model"] = iqn_path;
   if (!dqn_path.empty()) c["dqn_model"] = dqn_path;
   return c;
+}
+
+json JobConfigSchemas() {
+  const json model_ref = {
+      {"oneOf",
+       {{{"type", "integer"}, {"minimum", 1}, {"description", "a training run's id"}},
+        {{"type", "string"}, {"pattern", kModelFilePattern}}}}};
+  const json label = {{"type", "string"}, {"minLength", 1}, {"maxLength", kMaxScenarioLabelChars}};
+
+  json eval = json::parse(engine::EvalSpecJsonSchema());
+  eval["properties"]["threads"]["description"] = "worker threads of the evaluation";
+  eval["properties"]["iqn"] = model_ref;
+  eval["properties"]["dqn"] = model_ref;
+  eval["properties"]["suite"] = {{"type", "string"}, {"enum", {"table2"}}};
+  eval["properties"]["scenario"] = label;
+  eval["properties"]["scenario"]["description"] =
+      "a saved scenario or a fixed world (x-fixed-worlds); its map is copied in";
+  eval["properties"]["scenario"]["x-fixed-worlds"] = engine::FixedWorldNames();
+  json agents = json::array();
+  for (const std::string& a : engine::Table2AgentNames(true, true)) agents.push_back(a);
+  eval["properties"]["thresholds"] = {
+      {"type", "array"},
+      {"maxItems", kMaxThresholds},
+      {"items",
+       {{"type", "object"},
+        {"additionalProperties", false},
+        {"required", {"agent", "n_obs", "metric"}},
+        {"properties",
+         {{"agent", {{"type", "string"}, {"maxLength", kMaxAgentNameChars}, {"enum", agents}}},
+          {"n_obs", {{"type", "integer"}, {"minimum", 0}, {"maximum", engine::kMaxObstacleCount}}},
+          {"metric", {{"type", "string"}, {"enum", kThresholdMetrics}}},
+          {"min", {{"type", "number"}}},
+          {"max", {{"type", "number"}}}}}}}};
+
+  json flight = flight::FlightJobConfigSchema();
+  flight["properties"]["model"] = model_ref;
+  flight["properties"]["scenario_name"] = label;
+  flight["required"] = {"model"};
+
+  json statuses = json::array(), terminal = json::array();
+  for (job_protocol::JobStatus s : job_protocol::kAllJobStatuses) {
+    statuses.push_back(job_protocol::JobStatusName(s));
+    if (job_protocol::IsTerminal(s)) terminal.push_back(job_protocol::JobStatusName(s));
+  }
+  return {{"TrainConfig", json::parse(engine::TrainConfigJsonSchema())},
+          {"EvalConfig", eval},
+          {"FlightConfig", flight},
+          {"RunStatus", {{"type", "string"}, {"enum", statuses}, {"x-terminal", terminal}}},
+          {"RunKind", {{"type", "string"}, {"enum", job_protocol::kJobKinds}}}};
 }
 
 json FlightWorkerConfig(const JobRequest& request, const std::string& model_path) {

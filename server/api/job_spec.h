@@ -12,6 +12,17 @@
 
 namespace server {
 
+// The limits of a job request beyond the engine's configs, published in openapi.json.
+inline constexpr size_t kMaxJobNameChars = 200;
+inline constexpr size_t kMaxAgentNameChars = 32;
+inline constexpr size_t kMaxThresholds = 64;
+inline constexpr size_t kMaxScenarioLabelChars = 64;
+// A model file the API may name: a plain file inside models/ (no traversal, no absolute path).
+inline constexpr const char* kModelFilePattern =
+    R"(^models/[A-Za-z0-9][A-Za-z0-9._-]{0,120}\.model$)";
+inline constexpr const char* kThresholdMetrics[] = {"success_rate", "collision_rate",
+                                                    "timeout_rate", "return_mean"};
+
 // One pass/fail rule of an evaluation report, judged on the confidence bound that makes it hard
 // to pass by luck: a "min" on the lower bound of the 95% interval, a "max" on the upper bound.
 struct Threshold {
@@ -47,5 +58,10 @@ nlohmann::json EvalWorkerConfig(const JobRequest& request, const std::string& iq
 // The flight config as the run-job worker reads it: "model" replaced by "model_path".
 nlohmann::json FlightWorkerConfig(const JobRequest& request, const std::string& model_path);
 engine::StatusOr<std::vector<Threshold>> ParseThresholds(const nlohmann::json& config);
+
+// JSON Schema (OpenAPI 3.0) of each kind's config as ParseJobRequest reads it, from the same
+// limits: {"TrainConfig", "EvalConfig", "FlightConfig", "RunStatus", "RunKind"}, for
+// components.schemas of openapi.json.
+nlohmann::json JobConfigSchemas();
 
 }  // namespace server

@@ -10,6 +10,7 @@
 #include "server/api/report.h"
 #include "server/api/route_helpers.h"
 #include "server/app/server_app.h"
+#include "server/jobs/job_protocol.h"
 
 namespace server {
 namespace {
@@ -47,61 +48,61 @@ std::vector<Route> RunRoutes(ServerApp* app) {
   RunStore* store = app->store();
   auto runs_cache = std::make_shared<RunsListCache>();
   RouteList list;
-  list.Add(
-      "GET", "/api/v1/runs", false,
-      "List runs (filter by kind, status, name, tag, model, seed; paging)",
-      [store, runs_cache](const HttpRequest& req, HttpResponse* res) {
-        RunQuery q;
-        q.kind = req.Query("kind");
-        q.status = req.Query("status");
-        q.name = req.Query("name");
-        q.tag = req.Query("tag");
-        static const char* kKinds[] = {"", "train", "eval", "flight"};
-        static const char* kStatuses[] = {"",       "queued",    "running",    "succeeded",
-                                          "failed", "cancelled", "interrupted"};
-        if (std::find(std::begin(kKinds), std::end(kKinds), q.kind) == std::end(kKinds))
-          return WriteError(res, 400, "invalid_argument", "kind must be train, eval or flight",
-                            "kind");
-        if (std::find(std::begin(kStatuses), std::end(kStatuses), q.status) == std::end(kStatuses))
-          return WriteError(res, 400, "invalid_argument", "unknown status", "status");
-        if (q.name.size() > 200)
-          return WriteError(res, 400, "invalid_argument", "name is too long", "name");
-        if (q.tag.size() > static_cast<size_t>(kMaxTagChars))
-          return WriteError(res, 400, "invalid_argument", "tag is too long", "tag");
-        q.model = req.Query("model");
-        if (q.model.size() > 200)
-          return WriteError(res, 400, "invalid_argument", "model is too long", "model");
-        if (req.HasQuery("seed")) {
-          int64_t seed;
-          if (!QueryInt(req, "seed", 0, int64_t{1} << 62, 0, &seed, res)) return;
-          q.seed = seed;
-        }
-        int64_t limit, offset;
-        if (!QueryInt(req, "limit", 1, 500, 50, &limit, res)) return;
-        if (!QueryInt(req, "offset", 0, 1000000000, 0, &offset, res)) return;
-        q.limit = static_cast<int>(limit);
-        q.offset = static_cast<int>(offset);
-        // Read the version before the listing: a change committed meanwhile bumps it past this
-        // entry, so a cached answer is never older than the version it is served for.
-        const uint64_t version = store->version();
-        const std::string key = q.kind + '\n' + q.status + '\n' + q.name + '\n' + q.tag + '\n' +
-                                q.model + '\n' + (q.seed ? std::to_string(*q.seed) : "-") + '\n' +
-                                std::to_string(limit) + '\n' + std::to_string(offset);
-        if (RunsListCache::Body cached = runs_cache->Get(key, version))
-          return WriteJson(res, 200, *cached);
-        auto runs = store->ListRuns(q);
-        if (!runs.ok()) return WriteStatus(res, runs.status());
-        std::string body = "{\"runs\":[";
-        for (size_t i = 0; i < runs->first.size(); ++i) {
-          if (i > 0) body += ',';
-          body += RunListItemJson(runs->first[i]);
-        }
-        body += "],\"total\":" + std::to_string(runs->second) +
-                ",\"limit\":" + std::to_string(limit) + ",\"offset\":" + std::to_string(offset) +
-                "}";
-        runs_cache->Put(key, version, std::make_shared<const std::string>(body));
-        WriteJson(res, 200, body);
-      });
+  list.Add("GET", "/api/v1/runs", false,
+           "List runs (filter by kind, status, name, tag, model, seed; paging)",
+           [store, runs_cache](const HttpRequest& req, HttpResponse* res) {
+             RunQuery q;
+             q.kind = req.Query("kind");
+             q.status = req.Query("status");
+             q.name = req.Query("name");
+             q.tag = req.Query("tag");
+             const auto& kinds = job_protocol::kJobKinds;
+             job_protocol::JobStatus status;
+             if (!q.kind.empty() &&
+                 std::find(std::begin(kinds), std::end(kinds), q.kind) == std::end(kinds))
+               return WriteError(res, 400, "invalid_argument", "kind must be train, eval or flight",
+                                 "kind");
+             if (!q.status.empty() && !job_protocol::ParseJobStatus(q.status, &status))
+               return WriteError(res, 400, "invalid_argument", "unknown status", "status");
+             if (q.name.size() > 200)
+               return WriteError(res, 400, "invalid_argument", "name is too long", "name");
+             if (q.tag.size() > static_cast<size_t>(kMaxTagChars))
+               return WriteError(res, 400, "invalid_argument", "tag is too long", "tag");
+             q.model = req.Query("model");
+             if (q.model.size() > 200)
+               return WriteError(res, 400, "invalid_argument", "model is too long", "model");
+             if (req.HasQuery("seed")) {
+               int64_t seed;
+               if (!QueryInt(req, "seed", 0, int64_t{1} << 62, 0, &seed, res)) return;
+               q.seed = seed;
+             }
+             int64_t limit, offset;
+             if (!QueryInt(req, "limit", 1, 500, 50, &limit, res)) return;
+             if (!QueryInt(req, "offset", 0, 1000000000, 0, &offset, res)) return;
+             q.limit = static_cast<int>(limit);
+             q.offset = static_cast<int>(offset);
+             // Read the version before the listing: a change committed meanwhile bumps it past this
+             // entry, so a cached answer is never older than the version it is served for.
+             const uint64_t version = store->version();
+             const std::string key = q.kind + '\n' + q.status + '\n' + q.name + '\n' + q.tag +
+                                     '\n' + q.model + '\n' +
+                                     (q.seed ? std::to_string(*q.seed) : "-") + '\n' +
+                                     std::to_string(limit) + '\n' + std::to_string(offset);
+             if (RunsListCache::Body cached = runs_cache->Get(key, version))
+               return WriteJson(res, 200, *cached);
+             auto runs = store->ListRuns(q);
+             if (!runs.ok()) return WriteStatus(res, runs.status());
+             std::string body = "{\"runs\":[";
+             for (size_t i = 0; i < runs->first.size(); ++i) {
+               if (i > 0) body += ',';
+               body += RunListItemJson(runs->first[i]);
+             }
+             body += "],\"total\":" + std::to_string(runs->second) +
+                     ",\"limit\":" + std::to_string(limit) +
+                     ",\"offset\":" + std::to_string(offset) + "}";
+             runs_cache->Put(key, version, std::make_shared<const std::string>(body));
+             WriteJson(res, 200, body);
+           });
   list.Add("GET", "/api/v1/runs/{id}", false, "One run: config, status, summary",
            [store](const HttpRequest& req, HttpResponse* res) {
              int64_t id;

@@ -55,7 +55,7 @@ std::vector<Route> SystemRoutes(ServerApp* app) {
   list.Add("GET", "/api/v1/openapi.json", false, "This API as an OpenAPI 3 document",
            [app](const HttpRequest&, HttpResponse* res) {
              (void)app;
-             WriteJson(res, 200, OpenApiDocument());
+             WriteJson(res, 200, OpenApiJson());
            });
   return list.Take();
 }

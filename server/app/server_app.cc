@@ -8,6 +8,7 @@
 
 #include "engine/blob.h"
 #include "engine/rl/model.h"
+#include "server/jobs/job_protocol.h"
 #include "server/store/migrate.h"
 
 namespace server {
@@ -33,10 +34,7 @@ engine::Status MakeDirs(const std::string& path) {
   return engine::Status::Ok();
 }
 
-bool IsTerminal(const std::string& status) {
-  return status == "succeeded" || status == "failed" || status == "cancelled" ||
-         status == "interrupted";
-}
+bool IsTerminal(const std::string& status) { return job_protocol::IsTerminalStatusName(status); }
 
 }  // namespace
 

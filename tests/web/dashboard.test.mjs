@@ -155,7 +155,10 @@ step('the launch form names a bad field, from its own checks and from the API', 
   await page.fill('input[name=frames]', '0');
   await page.click('[data-testid=submit]');
   const own = page.locator('[data-error-for="config.frames"]');
-  await assert.doesNotReject(own.filter({ hasText: 'must be in [1, 10,000,000]' }).waitFor());
+  // The form's message carries the API's published limit (openapi.json), not a copy.
+  const frames = (await api('/openapi.json')).body.components.schemas.TrainConfig.properties.frames;
+  const limit = `must be in [${frames.minimum}, ${frames.maximum.toLocaleString('en-US')}]`;
+  await assert.doesNotReject(own.filter({ hasText: limit }).waitFor());
   assert.equal((await api('/runs')).body.total, 0, 'a refused form must not launch anything');
   await page.fill('input[name=frames]', '12.5');
   await page.click('[data-testid=submit]');

@@ -1,10 +1,21 @@
 // The launch forms' own checks (web/js/validate.js) under node's test runner: good forms become
-// the API's bodies, bad ones name the field the API would name.
-//   node --test tests/web/validate.test.mjs
+// the API's bodies, bad ones name the field the API would name. The limits come from the API's
+// document as `artiqn openapi` prints it (the one the server serves), and a test proves the
+// dashboard holds no copy of them: change the document and the forms follow.
+//   ARTIQN_BINARY=build/artiqn node --test tests/web/validate.test.mjs
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { validateTrain, validateEval, validateFlight, modelRef, parseInteger, parseNumber, LIMITS }
+import { execFileSync } from 'node:child_process';
+import { readFileSync, readdirSync } from 'node:fs';
+import { join } from 'node:path';
+import { validateTrain, validateEval, validateFlight, modelRef, parseInteger, parseNumber }
   from '../../web/js/validate.js';
+import { useApiDocument, limits } from '../../web/js/api_schema.js';
+
+const binary = process.env.ARTIQN_BINARY;
+if (!binary) throw new Error('set ARTIQN_BINARY to the artiqn binary');
+const served = JSON.parse(execFileSync(binary, ['openapi'], { encoding: 'utf8' }));
+useApiDocument(served);
 
 const fields = (r) => r.errors.map((e) => e.field);
 
@@ -37,7 +48,7 @@ test('a training form becomes the API body, and every bad field is named', () =>
   assert.deepEqual(ok.errors, []);
   assert.deepEqual(ok.body, { kind: 'train', name: 'a', config: { threads: 1, preset: 'paper', algo: 'iqn', frames: 1000, seed: 1 } });
   assert.deepEqual(fields(train({ preset: 'moon' })), ['config.preset']);
-  assert.deepEqual(fields(train({ frames: String(LIMITS.frames[1] + 1) })), ['config.frames']);
+  assert.deepEqual(fields(train({ frames: String(limits().frames.max + 1) })), ['config.frames']);
   assert.deepEqual(fields(train({ seed: '-1' })), ['config.seed']);
   assert.deepEqual(fields(train({ advanced: '{"frames": 5}' })), ['config']);  // has its own field
   assert.deepEqual(fields(train({ advanced: '[1]' })), ['config']);
@@ -50,8 +61,9 @@ test('an evaluation names its bad n_obs, episodes, eta and each pass rule\'s fie
   assert.deepEqual(fields(evaluation({ iqn: '' })), ['config.iqn']);
   assert.deepEqual(fields(evaluation({ n_obs: '2, 65' })), ['config.n_obs']);
   assert.deepEqual(fields(evaluation({ n_obs: '1,2,3,4,5,6,7,8,9' })), ['config.n_obs']);
-  assert.deepEqual(fields(evaluation({ episodes: '1001' })), ['config.episodes']);
+  assert.deepEqual(fields(evaluation({ episodes: '100001' })), ['config.episodes']);
   assert.deepEqual(fields(evaluation({ eta: '101' })), ['config.eta']);
+  assert.deepEqual(fields(evaluation({ eta: '0' })), ['config.eta']);  // eta = 0 freezes alpha
   assert.deepEqual(fields(evaluation({ trace: false, trace_quantiles: true })), ['config.trace_quantiles']);
   assert.deepEqual(fields(evaluation({ episodes: '30', trace_quantiles: true })), ['config.trace_quantiles']);  // 30 x 3 > 60
   const rules = [
@@ -84,4 +96,49 @@ test('a flight names a bad drone address, alpha, scenario or a duplicated extra 
   assert.deepEqual(flight({ scenario: 'saved-one', savedScenarios: ['saved-one'] }).errors, []);
   assert.deepEqual(fields(flight({ advanced: '{"alpha": 0.5}' })), ['config']);
   assert.deepEqual(flight({ advanced: '{"max_steps": 600}' }).body.config.max_steps, 600);
+});
+
+test('the forms follow the API document: no limit, list or status is copied in the dashboard', () => {
+  const changed = structuredClone(served);
+  const s = changed.components.schemas;
+  s.TrainConfig.properties.frames.maximum = 500;
+  s.EvalConfig.properties.episodes.maximum = 7;
+  s.EvalConfig.properties.n_obs.items.maximum = 3;
+  s.EvalConfig.properties.thresholds.items.properties.metric.enum = ['success_rate'];
+  s.EvalConfig.properties.scenario['x-fixed-worlds'] = ['ushape'];
+  s.FlightConfig.properties.alpha.minimum = 0.5;
+  s.FlightConfig.properties.scenario.enum = ['room1', 'map'];
+  s.JobRequest.properties.name.maxLength = 3;
+  useApiDocument(changed);
+  try {
+    assert.deepEqual(fields(train({ frames: '501' })), ['config.frames']);
+    assert.deepEqual(fields(train({ name: 'abcd', frames: '100' })), ['name']);
+    const small = (over) => evaluation({ n_obs: '2', episodes: '5', ...over });
+    assert.deepEqual(small({}).errors, []);
+    assert.deepEqual(fields(small({ episodes: '8' })), ['config.episodes']);
+    assert.deepEqual(fields(small({ n_obs: '2, 4' })), ['config.n_obs']);
+    assert.deepEqual(fields(small({ scenario: 'room2' })), ['config.scenario']);
+    const rule = { agent: 'ART-IQN', n_obs: '2', metric: 'collision_rate', bound: 'max', value: '0.1' };
+    assert.deepEqual(fields(small({ thresholds: [rule] })), ['config.thresholds[0].metric']);
+    assert.deepEqual(fields(flight({ scenario: 'room1', alpha: '0.4' })), ['config.alpha']);
+    assert.deepEqual(fields(flight({ scenario: 'representative' })), ['config.scenario']);
+    assert.deepEqual(flight({ scenario: 'room1' }).errors, []);
+  } finally {
+    useApiDocument(served);
+  }
+  // And no copy lies about in the source: the status list and the enums live only in the API.
+  const dir = new URL('../../web/js/', import.meta.url).pathname;
+  const sources = [];
+  const walk = (d) => {
+    for (const e of readdirSync(d, { withFileTypes: true })) {
+      if (e.isDirectory()) walk(join(d, e.name));
+      else if (e.name.endsWith('.js')) sources.push([join(d, e.name), readFileSync(join(d, e.name), 'utf8')]);
+    }
+  };
+  walk(dir);
+  for (const [file, text] of sources) {
+    assert.doesNotMatch(text, /'succeeded',\s*'failed',\s*'cancelled'/, `${file} lists the statuses`);
+    assert.doesNotMatch(text, /'room1',\s*'room2',\s*'room3'/, `${file} lists the scenarios`);
+    assert.doesNotMatch(text, /\bLIMITS\b|2 \*\* 53|10_000_000/, `${file} holds a limit`);
+  }
 });

@@ -1,4 +1,5 @@
 // Number, time and status formatting shared by the views.
+import { isTerminalStatus } from './api_schema.js';
 import { h } from './dom.js';
 
 export function num(v, digits = 2) {
@@ -39,7 +40,8 @@ export function when(text) {
   return d.toLocaleString('en-GB', { dateStyle: 'short', timeStyle: 'medium' });
 }
 
-export const TERMINAL = new Set(['succeeded', 'failed', 'cancelled', 'interrupted']);
+// A run that will change no more: the API's own list (RunStatus x-terminal in openapi.json).
+export const TERMINAL = { has: (status) => isTerminalStatus(status) };
 
 export function statusBadge(status) {
   return h('span', { class: `badge ${status}`, 'data-status': status }, status);

@@ -7,6 +7,7 @@ import { mountRun } from './views/run.js';
 import { mountReplay } from './views/replay.js';
 import { mountCompare } from './views/compare.js';
 import { mountScenarios } from './views/scenarios.js';
+import { loadApiSchema } from './api_schema.js';
 
 const id = (s) => (/^[1-9][0-9]{0,17}$/.test(s) ? Number(s) : null);
 
@@ -33,4 +34,10 @@ document.getElementById('token-button').addEventListener('click', () => {
   if (value !== null) setToken(value.trim());
 });
 
-startRouter(routes, document.getElementById('view'), (name) => highlightNav(name));
+// The forms' limits, enums and statuses come from the API's own document: load it before the
+// first view mounts.
+loadApiSchema()
+  .then(() => startRouter(routes, document.getElementById('view'), (name) => highlightNav(name)))
+  .catch((err) => {
+    document.getElementById('view').textContent = `Cannot reach the API: ${err.message}`;
+  });

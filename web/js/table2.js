@@ -8,7 +8,7 @@
 // a success-vs-n_obs plot, and runningRow(): a cell's figures from the episodes seen so far, the
 // same definitions as the evaluator's (engine/src/rl/evaluator.cc), for a live table.
 import { h } from './dom.js';
-import { AGENTS } from './validate.js';
+import { limits } from './api_schema.js';
 import { makePlot } from './plots.js';
 import { num, pct, color } from './format.js';
 
@@ -107,8 +107,9 @@ export function separatedBest(cells, better) {
 }
 
 const agentOrder = (a) => {
-  const i = AGENTS.indexOf(a);
-  return i < 0 ? AGENTS.length : i;
+  const agents = limits().agents;
+  const i = agents.indexOf(a);
+  return i < 0 ? agents.length : i;
 };
 
 // [{run, rows}] -> the table's rows: one per (run, agent), cells by n_obs.

@@ -1,29 +1,14 @@
-// Client-side checks with the limits the API enforces (server/api/job_spec.cc,
-// engine/rl/config_json.cc), so most mistakes are named before a request is sent. The server
-// still has the last word: its {"error": {"field"}} lands next to the same field.
+// Client-side checks with the limits the API enforces, read from the API's own openapi.json
+// (api_schema.js), so most mistakes are named before a request is sent and no limit is copied
+// here. The server still has the last word: its {"error": {"field"}} lands next to the same field.
 // Each validator takes the form's raw strings and returns {body, errors: [{field, message}]}.
+import { limits } from './api_schema.js';
 
-export const LIMITS = {
-  name: 200,
-  frames: [1, 10_000_000],
-  seed: [0, 2 ** 53],
-  episodes: [1, 1000],
-  nObs: [0, 64],
-  nObsCount: 8,
-  eta: [0, 100],
-  alpha: [0.01, 1],
-  thresholds: 64,
-};
-
-export const AGENTS = ['DQN', 'IQN(0.1)', 'IQN(0.25)', 'IQN(0.5)', 'IQN(0.75)', 'IQN(1.0)', 'ART-IQN', 'Oracle', 'Reactive'];
-export const METRICS = ['success_rate', 'collision_rate', 'timeout_rate', 'return_mean'];
-export const SCENARIOS = ['representative', 'ushape', 'training', 'room1', 'room2', 'room3'];
-// The engine's fixed worlds an evaluation can fly in every episode (besides saved scenarios).
-export const EVAL_WORLDS = ['representative', 'ushape', 'room1', 'room2', 'room3'];
-
-const MODEL_FILE = /^models\/[A-Za-z0-9][A-Za-z0-9._-]{0,120}\.model$/;
 const UDP_URI = /^udp:\/\/([A-Za-z0-9.-]{1,253}):(\d{1,5})$/;
 const RADIO_URI = /^radio:\/\/[0-9A-Za-z]{1,32}(\/[0-9]{1,3}(\/(250K|1M|2M)(\/[0-9A-Fa-f]{1,10})?)?)?(\?.*)?$/;
+
+const rangeText = ({ min, max, open }) => `${open ? '(' : '['}${min}, ${max.toLocaleString('en-US')}]`;
+const inRange = (v, { min, max, open }) => v <= max && (open ? v > min : v >= min);
 
 // A whole integer written in decimal (no exponent, no fraction), or NaN.
 export function parseInteger(text) {
@@ -38,15 +23,22 @@ export function parseNumber(text) {
   return Number(t);
 }
 
-function intIn(errors, field, text, [lo, hi], label = 'an integer') {
+function intIn(errors, field, text, range, label = 'an integer') {
   const v = parseInteger(text);
   if (!Number.isInteger(v)) errors.push({ field, message: `must be ${label}` });
-  else if (v < lo || v > hi) errors.push({ field, message: `must be in [${lo}, ${hi.toLocaleString('en-US')}]` });
+  else if (!inRange(v, range)) errors.push({ field, message: `must be in ${rangeText(range)}` });
+  return v;
+}
+
+function numberIn(errors, field, text, range) {
+  const v = parseNumber(text);
+  if (!Number.isFinite(v) || !inRange(v, range)) errors.push({ field, message: `must be a number in ${rangeText(range)}` });
   return v;
 }
 
 function checkName(errors, name) {
-  if (name.length > LIMITS.name) errors.push({ field: 'name', message: `must be at most ${LIMITS.name} characters` });
+  const max = limits().name;
+  if (name.length > max) errors.push({ field: 'name', message: `must be at most ${max} characters` });
   // eslint-disable-next-line no-control-regex
   if (/[\u0000-\u001f\u007f]/.test(name)) errors.push({ field: 'name', message: 'must not contain control characters' });
 }
@@ -59,7 +51,7 @@ export function modelRef(text) {
     const n = Number(t);
     return n > 0 && Number.isSafeInteger(n) ? { value: n } : { error: 'must be a positive run id' };
   }
-  if (MODEL_FILE.test(t) && !t.includes('..')) return { value: t };
+  if (limits().modelFile.test(t) && !t.includes('..')) return { value: t };
   return { error: 'must be a run id or "models/NAME.model"' };
 }
 
@@ -85,23 +77,25 @@ function parseExtra(errors, text, ownFields) {
 }
 
 export function validateTrain(v) {
+  const L = limits();
   const errors = [];
   checkName(errors, v.name);
   const config = {};
   const extra = parseExtra(errors, v.advanced, ['preset', 'algo', 'frames', 'seed']);
   Object.assign(config, extra);
-  if (!['paper', 'reference', 'lab'].includes(v.preset)) errors.push({ field: 'config.preset', message: 'must be "paper", "reference" or "lab"' });
-  if (!['iqn', 'dqn'].includes(v.algo)) errors.push({ field: 'config.algo', message: 'must be iqn or dqn' });
+  if (!L.presets.includes(v.preset)) errors.push({ field: 'config.preset', message: `must be one of ${L.presets.join(', ')}` });
+  if (!L.algos.includes(v.algo)) errors.push({ field: 'config.algo', message: `must be one of ${L.algos.join(', ')}` });
   config.preset = v.preset;
   config.algo = v.algo;
-  config.frames = intIn(errors, 'config.frames', v.frames, LIMITS.frames);
-  config.seed = intIn(errors, 'config.seed', v.seed, LIMITS.seed);
+  config.frames = intIn(errors, 'config.frames', v.frames, L.frames);
+  config.seed = intIn(errors, 'config.seed', v.seed, L.seed);
   const body = { kind: 'train', config };
   if (v.name.trim()) body.name = v.name.trim();
   return { body, errors };
 }
 
 export function validateEval(v) {
+  const L = limits();
   const errors = [];
   checkName(errors, v.name);
   const config = { suite: 'table2' };
@@ -118,44 +112,40 @@ export function validateEval(v) {
   // A fixed world (built-in or saved): one row per agent at its obstacle count, so no n_obs.
   const saved = v.savedScenarios || [];
   if (v.scenario) {
-    if (!EVAL_WORLDS.includes(v.scenario) && !saved.includes(v.scenario)) {
-      errors.push({ field: 'config.scenario', message: `must be one of ${[...EVAL_WORLDS, ...saved].join(', ')}` });
+    if (!L.evalWorlds.includes(v.scenario) && !saved.includes(v.scenario)) {
+      errors.push({ field: 'config.scenario', message: `must be one of ${[...L.evalWorlds, ...saved].join(', ')}` });
     }
     config.scenario = v.scenario;
-  } else if (parts.length < 1 || parts.length > LIMITS.nObsCount) {
-    errors.push({ field: 'config.n_obs', message: `must be 1 to ${LIMITS.nObsCount} integers` });
+  } else if (parts.length < 1 || parts.length > L.nObsCount) {
+    errors.push({ field: 'config.n_obs', message: `must be 1 to ${L.nObsCount} integers` });
   } else {
     const list = parts.map(parseInteger);
-    const bad = list.findIndex((n) => !Number.isInteger(n) || n < LIMITS.nObs[0] || n > LIMITS.nObs[1]);
-    if (bad >= 0) errors.push({ field: 'config.n_obs', message: `"${parts[bad]}" is not an integer in [0, 64]` });
+    const bad = list.findIndex((n) => !Number.isInteger(n) || !inRange(n, L.nObs));
+    if (bad >= 0) errors.push({ field: 'config.n_obs', message: `"${parts[bad]}" is not an integer in ${rangeText(L.nObs)}` });
     config.n_obs = list;
   }
-  config.episodes = intIn(errors, 'config.episodes', v.episodes, LIMITS.episodes);
-  config.seed = intIn(errors, 'config.seed', v.seed, LIMITS.seed);
-  if (!['', 'paper', 'reference'].includes(v.preset)) errors.push({ field: 'config.preset', message: 'must be "paper" or "reference"' });
+  config.episodes = intIn(errors, 'config.episodes', v.episodes, L.episodes);
+  config.seed = intIn(errors, 'config.seed', v.seed, L.seed);
+  if (!L.evalPresets.includes(v.preset)) errors.push({ field: 'config.preset', message: `must be one of ${L.evalPresets.filter(Boolean).join(', ')}` });
   if (v.preset) config.preset = v.preset;
-  if (String(v.eta).trim() !== '') {
-    const eta = parseNumber(v.eta);
-    if (!Number.isFinite(eta) || eta < LIMITS.eta[0] || eta > LIMITS.eta[1]) errors.push({ field: 'config.eta', message: 'must be a number in [0, 100]' });
-    else config.eta = eta;
-  }
+  if (String(v.eta).trim() !== '') config.eta = numberIn(errors, 'config.eta', v.eta, L.eta);
   config.trace = Boolean(v.trace);
   if (v.trace_quantiles) {
     // The API's limits: every step's distribution is ~10x the trace.
     if (!config.trace) errors.push({ field: 'config.trace_quantiles', message: 'needs trajectories' });
-    else if (Array.isArray(config.n_obs) && Number.isInteger(config.episodes) && config.episodes * config.n_obs.length > 60)
-      errors.push({ field: 'config.trace_quantiles', message: 'is for small evaluations: at most 60 episodes per agent (episodes x n_obs)' });
+    else if (Array.isArray(config.n_obs) && Number.isInteger(config.episodes) && config.episodes * config.n_obs.length > L.quantileEpisodes)
+      errors.push({ field: 'config.trace_quantiles', message: `is for small evaluations: at most ${L.quantileEpisodes} episodes per agent (episodes x n_obs)` });
     config.trace_quantiles = true;
   }
-  if (v.thresholds.length > LIMITS.thresholds) errors.push({ field: 'config.thresholds', message: `at most ${LIMITS.thresholds} rules` });
+  if (v.thresholds.length > L.thresholds) errors.push({ field: 'config.thresholds', message: `at most ${L.thresholds} rules` });
   const rules = [];
   v.thresholds.forEach((r, i) => {
     const base = `config.thresholds[${i}]`;
     const rule = {};
-    if (!r.agent || r.agent.length > 32) errors.push({ field: `${base}.agent`, message: 'must be an agent name such as "ART-IQN"' });
+    if (!r.agent || r.agent.length > L.agentName) errors.push({ field: `${base}.agent`, message: 'must be an agent name such as "ART-IQN"' });
     rule.agent = r.agent;
-    rule.n_obs = intIn(errors, `${base}.n_obs`, r.n_obs, LIMITS.nObs);
-    if (!METRICS.includes(r.metric)) errors.push({ field: `${base}.metric`, message: `must be one of ${METRICS.join(', ')}` });
+    rule.n_obs = intIn(errors, `${base}.n_obs`, r.n_obs, L.nObs);
+    if (!L.metrics.includes(r.metric)) errors.push({ field: `${base}.metric`, message: `must be one of ${L.metrics.join(', ')}` });
     rule.metric = r.metric;
     const value = parseNumber(r.value);
     if (!Number.isFinite(value)) errors.push({ field: `${base}.${r.bound}`, message: 'must be a finite number' });
@@ -169,6 +159,7 @@ export function validateEval(v) {
 }
 
 export function validateFlight(v) {
+  const L = limits();
   const errors = [];
   checkName(errors, v.name);
   const extra = parseExtra(errors, v.advanced, ['model', 'drone', 'scenario', 'art', 'alpha', 'eta']);
@@ -192,19 +183,13 @@ export function validateFlight(v) {
   }
   config.drone = drone;
   const saved = v.savedScenarios || [];
-  if (!SCENARIOS.includes(v.scenario) && !saved.includes(v.scenario)) {
-    errors.push({ field: 'config.scenario', message: `must be one of ${[...SCENARIOS, ...saved].join(', ')}` });
+  if (!L.flightScenarios.includes(v.scenario) && !saved.includes(v.scenario)) {
+    errors.push({ field: 'config.scenario', message: `must be one of ${[...L.flightScenarios, ...saved].join(', ')}` });
   }
   config.scenario = v.scenario;
   config.art = Boolean(v.art);
-  const alpha = parseNumber(v.alpha);
-  if (!Number.isFinite(alpha) || alpha < LIMITS.alpha[0] || alpha > LIMITS.alpha[1]) errors.push({ field: 'config.alpha', message: 'must be a number in [0.01, 1]' });
-  else config.alpha = alpha;
-  if (String(v.eta).trim() !== '') {
-    const eta = parseNumber(v.eta);
-    if (!Number.isFinite(eta) || eta < LIMITS.eta[0] || eta > LIMITS.eta[1]) errors.push({ field: 'config.eta', message: 'must be a number in [0, 100]' });
-    else config.eta = eta;
-  }
+  config.alpha = numberIn(errors, 'config.alpha', v.alpha, L.alpha);
+  if (String(v.eta).trim() !== '') config.eta = numberIn(errors, 'config.eta', v.eta, L.flightEta);
   const body = { kind: 'flight', config };
   if (v.name.trim()) body.name = v.name.trim();
   return { body, errors };

@@ -249,6 +249,10 @@ Status CheckMapFlyable(const World& world, const EnvConfig& config) {
   return Status::Ok();
 }
 
+std::vector<std::string> FixedWorldNames() {
+  return {"representative", "ushape", "room1", "room2", "room3"};
+}
+
 StatusOr<World> NamedFixedWorld(const std::string& name, const EnvConfig& config) {
   if (name == "representative") return MakeRepresentativeWorld(config);
   if (name == "ushape") return MakeUShapeWorld(config);

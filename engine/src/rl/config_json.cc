@@ -9,81 +9,19 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/json/field_table.h"
 #include "engine/rl/obs_history.h"
 
 namespace engine {
 namespace {
 
+using json_fields::ApplyFields;
+using json_fields::Bool;
+using json_fields::Enum;
+using json_fields::Field;
+using json_fields::Number;
+using json_fields::WriteFields;
 using nlohmann::json;
-
-// One JSON key bound to one struct member, with its own type and range check.
-template <class S>
-struct Field {
-  std::string name;
-  std::function<Status(const json&, S*, const std::string& path)> read;
-  std::function<void(const S&, json*)> write;
-};
-
-template <class S, class T>
-Field<S> Number(const char* name, T S::*member, double lo, double hi) {
-  return {name,
-          [=](const json& v, S* s, const std::string& path) -> Status {
-            const bool integral = std::is_integral<T>::value;
-            if (!v.is_number() || (integral && !v.is_number_integer()))
-              return Status::InvalidArgument(path,
-                                             integral ? "must be an integer" : "must be a number");
-            const double d = v.get<double>();
-            if (!std::isfinite(d) || d < lo || d > hi)
-              return Status::InvalidArgument(path, "must be in [" + json(lo).dump() + ", " +
-                                                       json(hi).dump() + "], got " + v.dump());
-            if constexpr (std::is_same<T, uint64_t>::value) {
-              s->*member = v.get<uint64_t>();
-            } else if constexpr (std::is_integral<T>::value) {
-              s->*member = static_cast<T>(v.get<int64_t>());
-            } else {
-              s->*member = static_cast<T>(d);
-            }
-            return Status::Ok();
-          },
-          [=](const S& s, json* out) {
-            if constexpr (std::is_floating_point<T>::value) {
-              (*out)[name] = ShortestDecimal(s.*member);
-            } else {
-              (*out)[name] = s.*member;
-            }
-          }};
-}
-
-template <class S>
-Field<S> Bool(const char* name, bool S::*member) {
-  return {name,
-          [=](const json& v, S* s, const std::string& path) -> Status {
-            if (!v.is_boolean()) return Status::InvalidArgument(path, "must be true or false");
-            s->*member = v.get<bool>();
-            return Status::Ok();
-          },
-          [=](const S& s, json* out) { (*out)[name] = s.*member; }};
-}
-
-template <class S, class E>
-Field<S> Enum(const char* name, E S::*member, std::vector<std::pair<std::string, E>> names) {
-  return {name,
-          [=](const json& v, S* s, const std::string& path) -> Status {
-            std::string allowed;
-            for (const auto& [text, value] : names) {
-              if (v.is_string() && v.get<std::string>() == text) {
-                s->*member = value;
-                return Status::Ok();
-              }
-              allowed += (allowed.empty() ? "\"" : ", \"") + text + "\"";
-            }
-            return Status::InvalidArgument(path, "must be one of " + allowed + ", got " + v.dump());
-          },
-          [=](const S& s, json* out) {
-            for (const auto& [text, value] : names)
-              if (s.*member == value) (*out)[name] = text;
-          }};
-}
 
 const std::vector<Field<EnvConfig>>& EnvFields() {
   static const std::vector<Field<EnvConfig>> kFields = {
@@ -196,26 +134,6 @@ const std::vector<Field<TrainConfig>>& TrainFields() {
   return kFields;
 }
 
-template <class S>
-Status ApplyFields(const json& object, const std::vector<Field<S>>& fields,
-                   const std::string& prefix, S* out) {
-  for (const auto& [key, value] : object.items()) {
-    const Field<S>* field = nullptr;
-    for (const auto& f : fields)
-      if (f.name == key) field = &f;
-    if (field == nullptr) return Status::InvalidArgument(prefix + key, "unknown field");
-    ENGINE_RETURN_IF_ERROR(field->read(value, out, prefix + key));
-  }
-  return Status::Ok();
-}
-
-template <class S>
-json WriteFields(const S& s, const std::vector<Field<S>>& fields) {
-  json out = json::object();
-  for (const auto& f : fields) f.write(s, &out);
-  return out;
-}
-
 StatusOr<json> ParseObject(const std::string& text) {
   json doc = json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded()) return Status::InvalidArgument("config", "is not valid JSON");
@@ -242,15 +160,6 @@ Status ApplyTrainObject(const json& doc, TrainConfig* config) {
 }
 
 }  // namespace
-
-double ShortestDecimal(float value) {
-  char buf[32];
-  for (int precision = 6; precision <= 9; ++precision) {
-    std::snprintf(buf, sizeof(buf), "%.*g", precision, static_cast<double>(value));
-    if (std::strtof(buf, nullptr) == value) break;
-  }
-  return std::strtod(buf, nullptr);
-}
 
 StatusOr<TrainConfig> TrainConfigFromJson(const std::string& json_text) {
   StatusOr<json> doc = ParseObject(json_text);
@@ -281,6 +190,17 @@ std::string TrainConfigToJson(const TrainConfig& config) {
   out["net"] = WriteFields(config.net, NetFields());
   out["adam"] = WriteFields(config.adam, AdamFields());
   return out.dump();
+}
+
+std::string TrainConfigJsonSchema() {
+  json schema = json_fields::ObjectSchema(TrainFields());
+  schema["properties"]["preset"] = {{"type", "string"},
+                                    {"enum", {"paper", "reference", "lab"}},
+                                    {"description", "the preset the other keys override"}};
+  schema["properties"]["env"] = json_fields::ObjectSchema(EnvFields());
+  schema["properties"]["net"] = json_fields::ObjectSchema(NetFields());
+  schema["properties"]["adam"] = json_fields::ObjectSchema(AdamFields());
+  return schema.dump();
 }
 
 StatusOr<EnvConfig> EnvConfigFromJson(const std::string& json_text) {

@@ -249,11 +249,10 @@ EnvConfig TrainingEnvConfig(const ModelInfo& info) {
 }
 
 Status ValidateTunedEwaf(float eta, float b) {
-  // The same bounds the CLI's --eta and --b accept: eta = 0 would freeze alpha, b <= 0 leaves
-  // alpha's range (1/(b+1), 1) empty of risk aversion.
-  if (!(eta > 0.0f && eta <= 100.0f)) return Status::InvalidArgument("eta", "must be in (0, 100]");
-  if (!(b > 0.0f && b <= 1000.0f)) return Status::InvalidArgument("b", "must be in (0, 1000]");
-  return Status::Ok();
+  EwafConfig ewaf;
+  ewaf.eta = eta;
+  ewaf.b = b;
+  return ewaf.Validate();
 }
 
 std::string ModelHeaderJson(const ModelInfo& info, int indent) {

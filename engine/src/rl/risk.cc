@@ -1,7 +1,9 @@
 #include "engine/rl/risk.h"
 
 #include <cmath>
+#include <cstdio>
 #include <numeric>
+#include <string>
 
 namespace engine {
 
@@ -44,6 +46,28 @@ float EwafAdapter::AlphaFromLogits(float w1, float w2, float b) {
   const float e1 = std::exp(w1 - m);
   const float e2 = std::exp(w2 - m);
   return ((b + 1.0f) * e1 + e2) / ((b + 1.0f) * (e1 + e2));
+}
+
+namespace {
+
+std::string OpenRange(double hi) {
+  char buf[48];
+  std::snprintf(buf, sizeof(buf), "must be in (0, %g]", hi);
+  return buf;
+}
+
+}  // namespace
+
+Status EwafConfig::Validate() const {
+  if (!(eta > 0.0f && eta <= kEwafEtaMax))
+    return Status::InvalidArgument("eta", OpenRange(kEwafEtaMax));
+  if (!(b > 0.0f && b <= kEwafBMax)) return Status::InvalidArgument("b", OpenRange(kEwafBMax));
+  if (window < 1 || window > kEwafWindowMax)
+    return Status::InvalidArgument("window",
+                                   "must be in [1, " + std::to_string(kEwafWindowMax) + "]");
+  if (!std::isfinite(w1_init)) return Status::InvalidArgument("w1_init", "must be finite");
+  if (!std::isfinite(w2_init)) return Status::InvalidArgument("w2_init", "must be finite");
+  return Status::Ok();
 }
 
 void SelectEwafVariant(EwafConfig* config, EwafVariant variant) {

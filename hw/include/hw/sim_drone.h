@@ -13,6 +13,7 @@
 
 #include "engine/env/world.h"
 #include "engine/rng.h"
+#include "engine/status.h"
 #include "hw/drone.h"
 
 namespace hw {
@@ -33,7 +34,15 @@ struct SimDroneConfig {
   bool flow_deck = true;
   uint64_t seed = 1;
 };
-const char* ValidateSimDroneConfig(const SimDroneConfig& config);  // nullptr when fine
+// The knobs' limits, read by ValidateSimDroneConfig and by the flight config's JSON reader.
+inline constexpr float kSimMaxLatency_s = 1.0f;
+inline constexpr float kSimMaxVelocityTau_s = 2.0f;
+inline constexpr float kSimMaxNoiseSd_m = 1.0f;  // ranges and position
+inline constexpr float kSimMaxBattery_v = 5.0f;
+inline constexpr double kSimMinTimeScale = 0.1;
+inline constexpr double kSimMaxTimeScale = 20.0;
+// InvalidArgument naming the knob as the flight config spells it ("latency_s", "time_scale").
+engine::Status ValidateSimDroneConfig(const SimDroneConfig& config);
 
 class SimDrone : public Drone {
  public:

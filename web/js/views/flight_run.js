@@ -9,6 +9,7 @@ import { subscribe, openedOrTimeout } from '../ws.js';
 import { createRiskPanel } from '../riskpanel.js';
 import { parseNumber } from '../validate.js';
 import { TERMINAL } from '../format.js';
+import { limits } from '../api_schema.js';
 
 const MAX_PLOT_POINTS = 6000;  // ten minutes at 10 Hz; older points leave the time plots
 
@@ -135,12 +136,14 @@ export async function mountFlightRun(container, run, header) {
   resumeArt.addEventListener('click', () => send('resume_art', undefined, resumeArt));
   setAlpha.addEventListener('click', () => {
     const v = parseNumber(alphaIn.value);
-    if (!(v >= 0.01 && v <= 1)) return toast('alpha must be a number in [0.01, 1]', { error: true });
+    const r = limits().alpha;
+    if (!(v >= r.min && v <= r.max)) return toast(`alpha must be a number in [${r.min}, ${r.max}]`, { error: true });
     send('set_alpha', v, setAlpha);
   });
   setEta.addEventListener('click', () => {
     const v = parseNumber(etaIn.value);
-    if (!(v >= 0 && v <= 100)) return toast('eta must be a number in [0, 100]', { error: true });
+    const r = limits().flightEta;
+    if (!(v > r.min && v <= r.max)) return toast(`eta must be a number in (${r.min}, ${r.max}]`, { error: true });
     send('set_eta', v, setEta);
   });
   const onKey = (ev) => {

@@ -3,7 +3,8 @@
 // to that field. On success the browser goes to the new run's page.
 import { h, toast } from '../dom.js';
 import { api, ApiError } from '../api.js';
-import { validateTrain, validateEval, validateFlight, AGENTS, METRICS, SCENARIOS, EVAL_WORLDS, LIMITS } from '../validate.js';
+import { validateTrain, validateEval, validateFlight } from '../validate.js';
+import { limits } from '../api_schema.js';
 
 const KINDS = ['train', 'eval', 'flight'];
 
@@ -100,7 +101,7 @@ function modelControl(key, models, { allowNone = true, want = null, initial = ''
 }
 
 function trainForm(prefill) {
-  const name = h('input', { type: 'text', name: 'name', maxlength: String(LIMITS.name + 50), value: prefill.get('name') || '' });
+  const name = h('input', { type: 'text', name: 'name', maxlength: String(limits().name + 50), value: prefill.get('name') || '' });
   const preset = h('select', { name: 'preset', 'data-input-for': 'config.preset' },
     h('option', { value: 'paper' }, 'paper'), h('option', { value: 'reference' }, 'reference (authors\' code)'),
     h('option', { value: 'lab' }, 'lab (reference + the ablation\'s levers)'));
@@ -112,7 +113,7 @@ function trainForm(prefill) {
     field('Name', 'name', name, 'Optional; shown in the runs list.'),
     field('Preset', 'config.preset', preset),
     field('Algorithm', 'config.algo', algo),
-    field('Frames', 'config.frames', frames, `Environment steps, ${LIMITS.frames[0]} to ${LIMITS.frames[1].toLocaleString('en-US')}. 100,000 is the paper's budget.`),
+    field('Frames', 'config.frames', frames, `Environment steps, ${limits().frames.min} to ${limits().frames.max.toLocaleString('en-US')}. 100,000 is the paper's budget.`),
     field('Seed', 'config.seed', seed, 'Integer ≥ 0.'),
     field('Extra settings', 'config', advanced, 'Optional JSON object of TrainConfig keys (threads, net, adam, env, ...).'),
     actions('Start training'));
@@ -128,9 +129,9 @@ function trainForm(prefill) {
 function thresholdRow(list, onRemove) {
   const i = list.children.length;
   const base = `config.thresholds[${i}]`;
-  const agent = h('select', { 'aria-label': 'agent', 'data-input-for': `${base}.agent` }, AGENTS.map((a) => h('option', { value: a, selected: a === 'ART-IQN' }, a)));
+  const agent = h('select', { 'aria-label': 'agent', 'data-input-for': `${base}.agent` }, limits().agents.map((a) => h('option', { value: a, selected: a === 'ART-IQN' }, a)));
   const nObs = h('input', { type: 'text', size: 3, value: '6', 'aria-label': 'n_obs', 'data-input-for': `${base}.n_obs` });
-  const metric = h('select', { 'aria-label': 'metric', 'data-input-for': `${base}.metric` }, METRICS.map((m) => h('option', { value: m }, m)));
+  const metric = h('select', { 'aria-label': 'metric', 'data-input-for': `${base}.metric` }, limits().metrics.map((m) => h('option', { value: m }, m)));
   const bound = h('select', { 'aria-label': 'bound' }, h('option', { value: 'min' }, '≥ min'), h('option', { value: 'max' }, '≤ max'));
   const value = h('input', { type: 'text', size: 5, value: '0.5', 'aria-label': 'value', 'data-input-for': `${base}.min` });
   const remove = h('button', { type: 'button', class: 'small' }, 'remove');
@@ -159,7 +160,7 @@ function evalForm(prefill, models, saved) {
   const dqn = modelControl('config.dqn', models, { want: 'dqn', initial: prefill.get('dqn') || '' });
   const suite = h('select', { name: 'suite', 'data-input-for': 'config.suite' }, h('option', { value: 'table2' }, 'table2 (DQN, IQN at 5 alphas, ART-IQN)'));
   const nObs = h('input', { type: 'text', name: 'n_obs', value: '2, 6, 12', 'data-input-for': 'config.n_obs' });
-  const world = scenarioSelect('config.scenario', EVAL_WORLDS, saved, prefill.get('scenario') || '', ['', 'random worlds at each n_obs (Table II)']);
+  const world = scenarioSelect('config.scenario', limits().evalWorlds, saved, prefill.get('scenario') || '', ['', 'random worlds at each n_obs (Table II)']);
   const syncWorld = () => { nObs.disabled = world.value !== ''; };
   world.addEventListener('change', syncWorld);
   syncWorld();
@@ -222,7 +223,7 @@ function flightForm(prefill, models, saved) {
     uri.hidden = drone.value === 'sim';
     uri.placeholder = drone.value === 'radio' ? 'radio://0/80/2M/E7E7E7E7E7' : 'udp://127.0.0.1:19850';
   });
-  const scenario = scenarioSelect('config.scenario', SCENARIOS, saved, prefill.get('scenario') || 'representative');
+  const scenario = scenarioSelect('config.scenario', limits().flightScenarios, saved, prefill.get('scenario') || 'representative');
   const art = h('input', { type: 'checkbox', name: 'art', checked: true });
   const alpha = h('input', { type: 'text', name: 'alpha', value: '1.0', 'data-input-for': 'config.alpha' });
   const eta = h('input', { type: 'text', name: 'eta', placeholder: 'the model\'s default', 'data-input-for': 'config.eta' });

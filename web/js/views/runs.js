@@ -6,9 +6,9 @@ import { h, toast } from '../dom.js';
 import { api, ApiError } from '../api.js';
 import { subscribe } from '../ws.js';
 import { num, pct, int, when, statusBadge, progressBar, TERMINAL } from '../format.js';
+import { runStatuses } from '../api_schema.js';
 
 const KINDS = ['', 'train', 'eval', 'flight'];
-const STATUSES = ['', 'queued', 'running', 'succeeded', 'failed', 'cancelled', 'interrupted'];
 const GROUPS = [['', 'no grouping'], ['tag', 'group by tag'], ['kind', 'group by kind'], ['model', 'group by model'], ['seed', 'group by seed']];
 
 // The groups a run falls in: one per tag (untagged runs together), else one.
@@ -24,7 +24,7 @@ const evalFigures = new Map();  // run id -> text; finished evaluations do not c
 export async function mountRuns(container, { query }) {
   const state = {
     kind: KINDS.includes(query.get('kind')) ? query.get('kind') : '',
-    status: STATUSES.includes(query.get('status')) ? query.get('status') : '',
+    status: runStatuses().includes(query.get('status')) ? query.get('status') : '',
     q: (query.get('q') || '').slice(0, 200),
     tag: (query.get('tag') || '').slice(0, 40),
     model: (query.get('model') || '').slice(0, 200),
@@ -40,7 +40,7 @@ export async function mountRuns(container, { query }) {
   const kindSel = h('select', { 'aria-label': 'kind', 'data-testid': 'filter-kind' },
     KINDS.map((k) => h('option', { value: k, selected: k === state.kind }, k || 'all kinds')));
   const statusSel = h('select', { 'aria-label': 'status', 'data-testid': 'filter-status' },
-    STATUSES.map((s) => h('option', { value: s, selected: s === state.status }, s || 'any status')));
+    ['', ...runStatuses()].map((s) => h('option', { value: s, selected: s === state.status }, s || 'any status')));
   const search = h('input', { type: 'search', placeholder: 'search names', value: state.q, 'data-testid': 'search', 'aria-label': 'search names' });
   const tagSel = h('select', { 'aria-label': 'tag', 'data-testid': 'filter-tag' }, h('option', { value: '' }, 'any tag'));
   const modelSel = h('select', { 'aria-label': 'model', 'data-testid': 'filter-model' }, h('option', { value: '' }, 'any model'));

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "engine/env/env_config.h"
 #include "engine/env/world.h"
@@ -46,6 +47,7 @@ World MakeRepresentativeWorld(const EnvConfig& config);
 // The fixed worlds by the names jobs and the CLI give them: "representative", "ushape",
 // "room1".."room3". NotFound for any other name.
 StatusOr<World> NamedFixedWorld(const std::string& name, const EnvConfig& config);
+std::vector<std::string> FixedWorldNames();  // the names NamedFixedWorld knows
 World MakeUShapeWorld(const EnvConfig& config);
 // Three 10 x 10 m rooms furnished like the paper's real test rooms (boxes, a slanted shelf, an
 // L-shaped counter), start (0, -3) and goal (0, 3) as in its real flights. InvalidArgument for

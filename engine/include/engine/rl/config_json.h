@@ -15,6 +15,9 @@ StatusOr<TrainConfig> TrainConfigFromJson(const std::string& json_text);
 // Applies the keys of `json_text` (an object) on top of `base`; "preset" is not allowed here.
 Status ApplyTrainConfigJson(const std::string& json_text, TrainConfig* base);
 std::string TrainConfigToJson(const TrainConfig& config);
+// JSON Schema (OpenAPI 3.0) of TrainConfigFromJson's input, from the reader's own field tables:
+// every key with its type and limits, env / net / adam as nested objects.
+std::string TrainConfigJsonSchema();
 
 // The shortest decimal that reads back as the same float, so 0.1f is written as 0.1 rather than
 // 0.10000000149011612: how every float parameter appears in the project's JSON.

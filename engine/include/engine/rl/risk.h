@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "engine/rng.h"
+#include "engine/status.h"
 
 namespace engine {
 
@@ -29,6 +30,13 @@ enum class EwafVariant {
   kReference = 1,  // the reference's windowed forecaster (sum of last 5 RTVs, mean of 5 feedbacks)
 };
 
+// EWAF's limits: eta = 0 would freeze alpha; b <= 0 leaves alpha's range (1/(b+1), 1) empty of
+// risk aversion. Every reader of an eta or b (CLI flags, job configs, tuned model headers) checks
+// these.
+inline constexpr float kEwafEtaMax = 100.0f;  // eta in (0, kEwafEtaMax]
+inline constexpr float kEwafBMax = 1000.0f;   // b in (0, kEwafBMax]
+inline constexpr int kEwafWindowMax = 1000;
+
 struct EwafConfig {
   EwafVariant variant = EwafVariant::kPaper;
   float eta = 0.5f;      // step size (paper Table I); the reference uses 2
@@ -36,6 +44,7 @@ struct EwafConfig {
   int window = 5;        // kReference only
   float w1_init = 3.0f;  // starts risk-neutral: alpha ~ 0.998
   float w2_init = -3.0f;
+  Status Validate() const;  // InvalidArgument naming "eta", "b", "window" or "w1_init"/"w2_init"
 };
 
 // Switches `config` to `variant`; a switch also takes that variant's own step size (the paper's
