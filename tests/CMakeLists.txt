@@ -50,6 +50,8 @@ artiqn_add_tests(server/report artiqn_report)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(Boost 1.74 REQUIRED)
+# The dashboard's static files are checked over a real socket, with httplib's client.
+target_link_libraries(static_files_test PRIVATE PkgConfig::HTTPLIB)
 foreach(t server_e2e_test flight_e2e_test library_e2e_test connections_e2e_test)
   add_executable(${t} server/e2e/${t}.cc)
   target_link_libraries(${t} PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json

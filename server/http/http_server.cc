@@ -2,7 +2,10 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <regex>
+#include <sstream>
 #include <thread>
 
 #include <httplib.h>
@@ -84,6 +87,51 @@ class PoolTaskQueue : public httplib::TaskQueue {
  private:
   ElasticPool* pool_;
 };
+
+// What the dashboard loads, as (URL prefix, folder under web_dir). web_dir also holds
+// package.json, the README and the dev-only npm packages (playwright-core, the browser tests'
+// driver): mounting the whole folder served all of them.
+struct DashboardMount {
+  const char* url_prefix;
+  const char* sub_dir;
+};
+constexpr DashboardMount kDashboardMounts[] = {
+    {"/css/", "/css"},
+    {"/js/", "/js"},
+    {"/node_modules/uplot/dist/", "/node_modules/uplot/dist"},
+};
+
+bool ReadWholeFile(const std::string& path, std::string* out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in.is_open()) return false;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  *out = ss.str();
+  return true;
+}
+
+engine::Status MountDashboard(httplib::Server* svr, const std::string& web_dir) {
+  if (!std::filesystem::is_directory(web_dir))
+    return engine::Status::InvalidArgument("web_dir", "cannot serve " + web_dir);
+  for (const DashboardMount& m : kDashboardMounts) {
+    const std::string dir = web_dir + m.sub_dir;
+    // A checkout without `npm ci` in web/ still serves the API; the plots alone are missing.
+    if (!svr->set_mount_point(m.url_prefix, dir))
+      std::fprintf(stderr, "artiqn serve: %s is missing; the dashboard will not load fully\n",
+                   dir.c_str());
+  }
+  // Read per request, so an edited page shows on reload, as the mounted folders do.
+  const std::string index = web_dir + "/index.html";
+  svr->Get(R"(/(index\.html)?)", [index](const httplib::Request&, httplib::Response& res) {
+    std::string body;
+    if (!ReadWholeFile(index, &body)) {
+      res.status = 404;
+      return;
+    }
+    res.set_content(body, "text/html");
+  });
+  return engine::Status::Ok();
+}
 
 }  // namespace
 
@@ -178,8 +226,9 @@ engine::Status HttpServer::Start() {
       svr.Patch(regex, handler);
     }
   }
-  if (!impl->options.web_dir.empty() && !svr.set_mount_point("/", impl->options.web_dir)) {
-    return engine::Status::InvalidArgument("web_dir", "cannot serve " + impl->options.web_dir);
+  if (!impl->options.web_dir.empty()) {
+    const engine::Status mounted = MountDashboard(&svr, impl->options.web_dir);
+    if (!mounted.ok()) return mounted;
   }
   // Unknown paths and methods, and httplib's own refusals (413, 400), get the JSON error shape.
   svr.set_error_handler([](const httplib::Request& req, httplib::Response& res) {

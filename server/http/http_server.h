@@ -1,7 +1,8 @@
 // HttpServer: the REST API and the static dashboard on cpp-httplib (http_server.cc is the only
 // includer of httplib.h). Routes come as one table; every handler runs inside a guard that turns
-// a leaked exception into a logged 500 JSON error. Static files are served from web_dir with
-// path traversal refused. Bodies above max_body_bytes get 413. Thread-safe after Start().
+// a leaked exception into a logged 500 JSON error. Of web_dir, only what the dashboard loads is
+// served (index.html, css/, js/, node_modules/uplot/dist/), with path traversal refused. Bodies
+// above max_body_bytes get 413. Thread-safe after Start().
 #pragma once
 
 #include <atomic>
@@ -17,7 +18,7 @@ namespace server {
 struct HttpServerOptions {
   std::string host = "127.0.0.1";
   int port = 8080;      // 0 = pick a free port
-  std::string web_dir;  // served at "/" (index.html); empty = no static files
+  std::string web_dir;  // the dashboard's folder, "/" = its index.html; empty = no static files
   std::string token;    // when set, mutating routes need "Authorization: Bearer <token>"
   size_t max_body_bytes = 1 << 20;
 };

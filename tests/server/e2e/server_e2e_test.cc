@@ -3,6 +3,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -43,6 +44,17 @@ TEST_F(ServerTest, HealthOpenApiAndDashboard) {
   ASSERT_TRUE(page);
   EXPECT_EQ(page->status, 200);
   EXPECT_NE(page->body.find("<html"), std::string::npos);
+  // The source tree's web/ after scripts/setup: uPlot is served, the browser tests' driver and
+  // the package files beside the dashboard are not.
+  for (const auto& [path, status] :
+       std::vector<std::pair<std::string, int>>{{"/node_modules/uplot/dist/uPlot.esm.js", 200},
+                                                {"/css/app.css", 200},
+                                                {"/node_modules/playwright-core/package.json", 404},
+                                                {"/package.json", 404}}) {
+    httplib::Result r = client_->Get(path);
+    ASSERT_TRUE(r) << path;
+    EXPECT_EQ(r->status, status) << path;
+  }
   Reply m = Call(*client_, "GET", "/api/v1/metrics");
   EXPECT_EQ(m.status, 200);
   EXPECT_NE(m.text.find("artiqn_jobs{state=\"running\"}"), std::string::npos);
