@@ -38,6 +38,10 @@ endif()
 # Build revision stamped into model files.
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                 OUTPUT_VARIABLE ARTIQN_GIT_REV OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+# A build without .git (the container image's context) is told the revision from outside.
+if(NOT ARTIQN_GIT_REV AND DEFINED ENV{ARTIQN_GIT_REV})
+  set(ARTIQN_GIT_REV "$ENV{ARTIQN_GIT_REV}")
+endif()
 if(NOT ARTIQN_GIT_REV)
   set(ARTIQN_GIT_REV "unknown")
 endif()
