@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "http/http_server.h"
+#include "server/http/http_server.h"
 #include "testutil/temp_dir.h"
 
 namespace server {
