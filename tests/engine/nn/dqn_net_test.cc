@@ -8,6 +8,7 @@
 #include "engine/nn/net_spec.h"
 #include "engine/nn/tensor.h"
 #include "engine/rng.h"
+#include "tests/testutil/finite_diff.h"
 
 namespace engine {
 namespace {
@@ -84,21 +85,11 @@ TEST(DqnNet, ForwardAndBackwardMatchScalarReference) {
   ReferenceLoss(p, states, c, &expected_q);
   EXPECT_TRUE(ws.q.isApprox(expected_q, 1e-5f));
 
-  const double h = 1e-6;
+  auto loss = [&] { return ReferenceLoss(p, states, c); };
   for (size_t s = 0; s < p.size(); ++s) {
-    double largest = 0.0;
-    for (size_t i = 0; i < p[s].size(); ++i) {
-      const double saved = p[s][i];
-      p[s][i] = saved + h;
-      const double plus = ReferenceLoss(p, states, c);
-      p[s][i] = saved - h;
-      const double minus = ReferenceLoss(p, states, c);
-      p[s][i] = saved;
-      const double numeric = (plus - minus) / (2.0 * h);
-      largest = std::max(largest, std::abs(numeric));
-      EXPECT_NEAR(params[s].grad[i], numeric, 1e-5 + 1e-4 * std::abs(numeric))
-          << "span " << s << " element " << i;
-    }
+    const double largest = testutil::ExpectGradientMatches(
+        p[s].data(), params[s].grad, static_cast<int64_t>(p[s].size()), /*h=*/1e-6, loss,
+        {/*abs=*/1e-5, /*rel=*/1e-4}, "span " + std::to_string(s));
     EXPECT_GT(largest, 1e-3) << "span " << s << ": an all-zero gradient would check nothing";
   }
 }

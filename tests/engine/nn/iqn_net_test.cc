@@ -8,6 +8,7 @@
 #include "engine/nn/net_spec.h"
 #include "engine/nn/tensor.h"
 #include "engine/rng.h"
+#include "tests/testutil/finite_diff.h"
 
 namespace engine {
 namespace {
@@ -122,22 +123,11 @@ TEST(IqnNet, BackwardMatchesFiniteDifferencesOfEveryLayer) {
   Params64 p = ToDouble(params);
   const char* names[] = {"state_head.W", "state_head.b", "tau_head.W", "tau_head.b", "fc1.W",
                          "fc1.b",        "fc2.W",        "fc2.b",      "out.W",      "out.b"};
-  const double h = 1e-6;
+  auto loss = [&] { return ReferenceLoss(spec, p, states, taus, c); };
   for (size_t s = 0; s < p.size(); ++s) {
-    double largest = 0.0;
-    for (size_t i = 0; i < p[s].size(); ++i) {
-      const double saved = p[s][i];
-      p[s][i] = saved + h;
-      const double plus = ReferenceLoss(spec, p, states, taus, c);
-      p[s][i] = saved - h;
-      const double minus = ReferenceLoss(spec, p, states, taus, c);
-      p[s][i] = saved;
-      const double numeric = (plus - minus) / (2.0 * h);
-      const double analytic = params[s].grad[i];
-      largest = std::max(largest, std::abs(numeric));
-      EXPECT_NEAR(analytic, numeric, 1e-5 + 1e-4 * std::abs(numeric))
-          << names[s] << "[" << i << "]";
-    }
+    const double largest = testutil::ExpectGradientMatches(
+        p[s].data(), params[s].grad, static_cast<int64_t>(p[s].size()), /*h=*/1e-6, loss,
+        {/*abs=*/1e-5, /*rel=*/1e-4}, names[s]);
     EXPECT_GT(largest, 1e-3) << names[s] << ": an all-zero gradient would check nothing";
   }
 }

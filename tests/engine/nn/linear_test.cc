@@ -7,6 +7,7 @@
 
 #include "engine/nn/tensor.h"
 #include "engine/rng.h"
+#include "tests/testutil/finite_diff.h"
 
 namespace engine {
 namespace {
@@ -27,22 +28,13 @@ double Functional(const Matrix& y, const Matrix& c) {
   return sum;
 }
 
-// Central difference of `loss` w.r.t. every element of `values`, checked against `analytic`.
+// The layer computes in float, so a coarse step keeps float rounding small against the
+// difference quotient; the losses here are linear in each element, so the step costs nothing.
 template <class Loss>
 void ExpectGradientMatches(float* values, const float* analytic, Eigen::Index size, Loss loss,
                            const char* what) {
-  const float h = 1e-2f;
-  for (Eigen::Index i = 0; i < size; ++i) {
-    const float saved = values[i];
-    values[i] = saved + h;
-    const double plus = loss();
-    values[i] = saved - h;
-    const double minus = loss();
-    values[i] = saved;
-    const double numeric = (plus - minus) / (2.0 * static_cast<double>(h));
-    const double a = static_cast<double>(analytic[i]);
-    EXPECT_NEAR(a, numeric, 1e-3 + 1e-3 * std::abs(numeric)) << what << " element " << i;
-  }
+  testutil::ExpectGradientMatches(values, analytic, size, /*h=*/1e-2f, loss,
+                                  {/*abs=*/1e-3, /*rel=*/1e-3}, what);
 }
 
 TEST(Linear, ForwardMatchesScalarLoop) {

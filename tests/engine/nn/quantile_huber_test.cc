@@ -6,6 +6,7 @@
 
 #include "engine/nn/tensor.h"
 #include "engine/rng.h"
+#include "tests/testutil/finite_diff.h"
 
 namespace engine {
 namespace {
@@ -99,17 +100,10 @@ void CheckGradientByFiniteDifferences(LossNorm norm, float kappa) {
 
   Matrix d_pred;
   QuantileHuberLoss(pred, target, taus, kappa, norm, &d_pred);
-  const float h = 1e-3f;
-  for (Eigen::Index k = 0; k < pred.size(); ++k) {
-    const float saved = pred.data()[k];
-    pred.data()[k] = saved + h;
-    const double plus = QuantileHuberLoss(pred, target, taus, kappa, norm, nullptr);
-    pred.data()[k] = saved - h;
-    const double minus = QuantileHuberLoss(pred, target, taus, kappa, norm, nullptr);
-    pred.data()[k] = saved;
-    const double numeric = (plus - minus) / (2.0 * double{h});
-    EXPECT_NEAR(d_pred.data()[k], numeric, 2e-4 + 2e-3 * std::abs(numeric)) << "element " << k;
-  }
+  testutil::ExpectGradientMatches(
+      pred.data(), d_pred.data(), pred.size(), /*h=*/1e-3f,
+      [&] { return QuantileHuberLoss(pred, target, taus, kappa, norm, nullptr); },
+      {/*abs=*/2e-4, /*rel=*/2e-3}, "d_pred");
 }
 
 TEST(QuantileHuberLoss, GradientMatchesFiniteDifferencesPaperNorm) {
