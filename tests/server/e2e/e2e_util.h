@@ -2,15 +2,15 @@
 // waiting for a job, polling a resource.
 #pragma once
 
-#include <chrono>
 #include <cstdio>
 #include <functional>
 #include <string>
-#include <thread>
 
 #include <httplib.h>
 
 #include <nlohmann/json.hpp>
+
+#include "tests/testutil/wait_until.h"
 
 namespace e2e {
 
@@ -70,11 +70,12 @@ inline json WaitJob(httplib::Client& c, int64_t job, int seconds = 120) {
 inline json PollUntil(httplib::Client& c, const std::string& path,
                       const std::function<bool(const json&)>& pred, int seconds = 60) {
   json last;
-  for (int i = 0; i < seconds * 20; ++i) {
-    last = Call(c, "GET", path).body;
-    if (pred(last)) return last;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  testutil::WaitUntil(
+      [&] {
+        last = Call(c, "GET", path).body;
+        return pred(last);
+      },
+      seconds, /*poll_ms=*/50);
   return last;
 }
 

@@ -1,11 +1,9 @@
 // A real `artiqn serve` child process on ephemeral loopback ports, for end-to-end tests.
 #pragma once
 
-#include <chrono>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <httplib.h>
@@ -16,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/testutil/temp_dir.h"
+#include "tests/testutil/wait_until.h"
 
 namespace e2e {
 
@@ -44,26 +43,28 @@ class ServerProcess {
       execv(argv[0], argv.data());
       _exit(127);
     }
-    for (int i = 0; i < 200; ++i) {  // up to 20 s (a cold start migrates the database)
-      std::ifstream in(port_file);
-      if (in) {
-        std::stringstream ss;
-        ss << in.rdbuf();
-        const nlohmann::json ports = nlohmann::json::parse(ss.str(), nullptr, false);
-        if (ports.is_object()) {
-          http_port_ = ports["http_port"];
-          ws_port_ = ports["ws_port"];
+    bool ready = false;
+    testutil::WaitUntil(
+        [&] {
+          std::ifstream in(port_file);
+          if (in) {
+            std::stringstream ss;
+            ss << in.rdbuf();
+            const nlohmann::json ports = nlohmann::json::parse(ss.str(), nullptr, false);
+            if (ports.is_object()) {
+              http_port_ = ports["http_port"];
+              ws_port_ = ports["ws_port"];
+              ready = true;
+              return true;
+            }
+          }
+          int status = 0;
+          if (waitpid(pid_, &status, WNOHANG) != pid_) return false;
+          pid_ = -1;  // it died before it was ready
           return true;
-        }
-      }
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return false;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    return false;
+        },
+        /*timeout_s=*/20.0, /*poll_ms=*/100);  // a cold start migrates the database
+    return ready;
   }
 
   // Sends `sig` and waits for the process (SIGTERM: a clean stop; SIGKILL: a crash).

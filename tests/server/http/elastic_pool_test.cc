@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/testutil/wait_until.h"
+
 namespace server {
 namespace {
 
@@ -75,10 +77,10 @@ TEST(ElasticPool, IdleThreadsEndDownToTheMinimum) {
       std::this_thread::sleep_for(20ms);
       ++done;
     });
-  for (int i = 0; i < 200 && done < 20; ++i) std::this_thread::sleep_for(10ms);
+  testutil::WaitUntil([&] { return done == 20; }, /*timeout_s=*/5.0, /*poll_ms=*/10);
   ASSERT_EQ(done.load(), 20);
   EXPECT_GE(pool.peak_threads(), 10);
-  for (int i = 0; i < 200 && pool.threads() > 1; ++i) std::this_thread::sleep_for(10ms);
+  testutil::WaitUntil([&] { return pool.threads() <= 1; }, /*timeout_s=*/5.0, /*poll_ms=*/10);
   EXPECT_EQ(pool.threads(), 1);
   std::promise<void> ran;  // the one left still works
   pool.Submit([&] { ran.set_value(); });

@@ -17,6 +17,7 @@
 #include <sys/wait.h>
 
 #include "tests/server/jobs/job_test_util.h"
+#include "tests/testutil/process.h"
 
 namespace server {
 namespace {
@@ -122,7 +123,7 @@ wait)"));
   const std::vector<std::string> lines = rec_.lines(1);
   ASSERT_EQ(lines.size(), 2u);
   const int sleeper = nlohmann::json::parse(lines[1])["sleeper"].get<int>();
-  EXPECT_TRUE(testing_util::PollUntil([&] { return testing_util::ProcessDead(sleeper); }))
+  EXPECT_TRUE(testing_util::PollUntil([&] { return testutil::ProcessGone(sleeper); }))
       << "the background sleep " << sleeper << " outlived its job";
 }
 

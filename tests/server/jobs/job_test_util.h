@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/jobs/job_runner.h"
+#include "tests/testutil/process.h"
 #include "tests/testutil/temp_dir.h"
 #include "tests/testutil/wait_until.h"
 
@@ -162,15 +163,6 @@ inline std::string WriteScript(const std::string& dir, const std::string& name,
 // (the state of another process).
 inline bool PollUntil(const std::function<bool()>& pred, double timeout_s = 30.0) {
   return ::testutil::WaitUntil(pred, timeout_s, /*poll_ms=*/20) >= 0.0;
-}
-
-// True when the process is gone or a zombie.
-inline bool ProcessDead(int pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  if (!in) return true;
-  std::string pid_field, comm, state;
-  in >> pid_field >> comm >> state;
-  return state.empty() || state == "Z" || state == "X";
 }
 
 inline int CountOpenFds() {

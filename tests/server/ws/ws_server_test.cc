@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/server/ws/ws_test_client.h"
+#include "tests/testutil/wait_until.h"
 
 namespace server {
 namespace {
@@ -34,14 +35,10 @@ std::string FrameData(int64_t seq) {
   return R"({"i":)" + std::to_string(seq) + R"(,"pad":")" + std::string(1000, 'x') + "\"}";
 }
 
+// The server's own threads close connections and drop clients: nothing signals the test.
 template <class Pred>
-bool WaitFor(Pred pred, Ms timeout = Ms(3000)) {
-  const auto deadline = Clock::now() + timeout;
-  while (Clock::now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(Ms(2));
-  }
-  return pred();
+bool WaitFor(Pred pred) {
+  return testutil::WaitUntil(pred, /*timeout_s=*/3.0, /*poll_ms=*/2) >= 0.0;
 }
 
 class WsServerTest : public ::testing::Test {
