@@ -1,18 +1,12 @@
 #include "hw/sim_drone.h"
 
-#include <chrono>
 #include <cmath>
 #include <limits>
-#include <thread>
 
 namespace hw {
 namespace {
 
 constexpr double kSubStepS = 0.005;  // physics sub-step: 5 ms, far below the 100 ms period
-
-double WallNow() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 }  // namespace
 
@@ -28,18 +22,20 @@ const char* ValidateSimDroneConfig(const SimDroneConfig& c) {
   return nullptr;
 }
 
-SimDrone::SimDrone(const engine::World& world, const SimDroneConfig& config)
-    : world_(world), config_(config), start_wall_s_(WallNow()), rng_(config.seed) {
+SimDrone::SimDrone(const engine::World& world, const SimDroneConfig& config, Clock* clock)
+    : world_(world),
+      config_(config),
+      clock_(clock),
+      start_clock_s_(clock->Now()),
+      rng_(config.seed) {
   x_ = world.start.x;
   y_ = world.start.y;
   last_sensed_.range_age_s.fill(std::numeric_limits<float>::infinity());
 }
 
-double SimDrone::SimNow() const { return (WallNow() - start_wall_s_) * config_.time_scale; }
+double SimDrone::SimNow() const { return (clock_->Now() - start_clock_s_) * config_.time_scale; }
 
-void SimDrone::SleepSim(double sim_s) const {
-  std::this_thread::sleep_for(std::chrono::duration<double>(sim_s / config_.time_scale));
-}
+void SimDrone::SleepSim(double sim_s) const { clock_->SleepFor(sim_s / config_.time_scale); }
 
 void SimDrone::AdvanceLocked(double to_s) {
   while (sim_s_ + kSubStepS <= to_s) {

@@ -1,22 +1,12 @@
 #include "lab/flight/flight_session.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <thread>
 
 namespace flight {
 namespace {
-
-double WallNow() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-void SleepUntilWall(double t_s) {
-  const double dt = t_s - WallNow();
-  if (dt > 0) std::this_thread::sleep_for(std::chrono::duration<double>(dt));
-}
 
 // `value` with `decimals` digits after the point.
 std::string Fixed(double value, int decimals = 2) {
@@ -83,13 +73,14 @@ bool ParseFlightOp(const std::string& name, FlightOp* op) {
 
 FlightSession::FlightSession(hw::Drone* drone, Policy policy, engine::Pilot* pilot,
                              const engine::World& world, const FlightConfig& config,
-                             FlightObserver* observer)
+                             FlightObserver* observer, hw::Clock* clock)
     : drone_(drone),
       policy_(std::move(policy)),
       pilot_(pilot),
       world_(world),
       config_(config),
-      observer_(observer) {}
+      observer_(observer),
+      clock_(clock) {}
 
 void FlightSession::SetState(FlightState state, const std::string& reason) {
   observer_->OnState(state, reason);
@@ -102,7 +93,7 @@ void FlightSession::TripOnce(FlightOutcome outcome, const std::string& reason, b
   trip_.outcome = outcome;
   trip_.reason = reason;
   trip_.land = land;
-  trip_.detected_wall_s = WallNow();
+  trip_.detected_s = clock_->Now();
 }
 
 void FlightSession::Post(FlightOp op, float value) {
@@ -111,12 +102,12 @@ void FlightSession::Post(FlightOp op, float value) {
     TripOnce(FlightOutcome::kAborted, "emergency stop by the operator", /*land=*/false);
     drone_->EmergencyStop();
     double expected = 0.0;
-    safe_command_wall_s_.compare_exchange_strong(expected, WallNow());
+    safe_command_s_.compare_exchange_strong(expected, clock_->Now());
     estopped_ = true;
     return;
   }
   if (op == FlightOp::kKeepalive) {
-    last_keepalive_wall_s_ = WallNow();
+    last_keepalive_s_ = clock_->Now();
     return;
   }
   std::lock_guard<std::mutex> lock(mutex_);
@@ -152,7 +143,7 @@ void FlightSession::ApplyCommands() {
     }
   }
   if (config_.limits.lease_s > 0 &&
-      WallNow() - last_keepalive_wall_s_.load() > static_cast<double>(config_.limits.lease_s)) {
+      clock_->Now() - last_keepalive_s_.load() > static_cast<double>(config_.limits.lease_s)) {
     TripOnce(FlightOutcome::kAborted,
              "the controlling client sent no keepalive for " +
                  Fixed(static_cast<double>(config_.limits.lease_s)) + " s",
@@ -222,20 +213,21 @@ bool FlightSession::CheckState(const hw::DroneState& s, int step) {
 
 void FlightSession::Watchdog() {
   // Drone time runs time_scale times faster in a sped-up simulation, compute does not: the
-  // limit shrinks with the scale but never below 100 ms of wall-clock time.
+  // limit shrinks with the scale but never below 100 ms on the clock (wall-clock time in a real
+  // flight).
   const double stall_s =
       std::max(0.1, static_cast<double>(config_.limits.stall_s) / config_.time_scale);
   while (!finished_) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    clock_->SleepFor(0.01);
     if (!armed_) continue;
-    const double quiet = WallNow() - last_tick_wall_s_.load();
+    const double quiet = clock_->Now() - last_tick_s_.load();
     if (quiet > stall_s) {
       // The loop cannot land the drone while it is stuck: cut the motors from here.
       TripOnce(FlightOutcome::kAborted, "control loop stalled for " + Fixed(quiet) + " s",
                /*land=*/false);
       drone_->EmergencyStop();
       double expected = 0.0;
-      safe_command_wall_s_.compare_exchange_strong(expected, WallNow());
+      safe_command_s_.compare_exchange_strong(expected, clock_->Now());
       estopped_ = true;
       armed_ = false;
       return;
@@ -251,7 +243,7 @@ void FlightSession::SafeStop(FlightResult* result) {
   }
   auto mark_safe = [this] {
     double expected = 0.0;
-    safe_command_wall_s_.compare_exchange_strong(expected, WallNow());
+    safe_command_s_.compare_exchange_strong(expected, clock_->Now());
   };
   if (!estopped_) {
     if (trip.land) {
@@ -276,12 +268,14 @@ void FlightSession::SafeStop(FlightResult* result) {
   }
   result->outcome = trip.outcome;
   result->reason = trip.reason;
-  if (safe_command_wall_s_.load() > 0.0)
-    result->safe_command_latency_ms = (safe_command_wall_s_.load() - trip.detected_wall_s) * 1e3;
+  if (safe_command_s_.load() > 0.0)
+    result->safe_command_latency_ms = (safe_command_s_.load() - trip.detected_s) * 1e3;
   SetState(result->final_state, trip.reason);
 }
 
 FlightResult FlightSession::Run() {
+  // This thread sleeps on the clock (take-off, ticks, landing) while the watchdog does too.
+  hw::ClockParticipation control_thread(clock_);
   FlightResult result;
   auto fail = [&](const std::string& reason) {
     result.outcome = FlightOutcome::kAborted;
@@ -328,12 +322,15 @@ FlightResult FlightSession::Run() {
   }
 
   SetState(FlightState::kFlying);
-  last_keepalive_wall_s_ = WallNow();  // the lease runs while airborne under our control
-  std::thread watchdog([this] { Watchdog(); });
-  const double period_wall_s =
-      static_cast<double>(config_.limits.control_period_s) / config_.time_scale;
-  double next_tick = WallNow();
-  last_tick_wall_s_ = next_tick;
+  last_keepalive_s_ = clock_->Now();  // the lease runs while airborne under our control
+  clock_->AddParticipant();           // the watchdog's, counted before it can first sleep
+  std::thread watchdog([this] {
+    Watchdog();
+    clock_->RemoveParticipant();
+  });
+  const double period_s = static_cast<double>(config_.limits.control_period_s) / config_.time_scale;
+  double next_tick = clock_->Now();
+  last_tick_s_ = next_tick;
   armed_ = true;
   double t0_drone_s = -1.0;
   FlightFrame frame;
@@ -365,9 +362,9 @@ FlightResult FlightSession::Run() {
       frame.lasers_m[i] = std::clamp(r, 0.0f, config_.laser_range_m);
       obs[3 + i] = frame.lasers_m[i];
     }
-    const double decide_start = WallNow();
+    const double decide_start = clock_->Now();
     const engine::Decision& d = policy_(obs);
-    const double decide_s = WallNow() - decide_start;
+    const double decide_s = clock_->Now() - decide_start;
     if (!d.finite || !std::isfinite(d.velocity_mps.x) || !std::isfinite(d.velocity_mps.y)) {
       TripOnce(FlightOutcome::kAborted, "the policy produced a non-finite value", true);
       break;
@@ -394,16 +391,17 @@ FlightResult FlightSession::Run() {
     frame.decide_ms = static_cast<float>(decide_s * 1e3);
     observer_->OnFrame(frame);
     result.flight_time_s = frame.t_s;
-    last_tick_wall_s_ = WallNow();
-    next_tick += period_wall_s;
+    last_tick_s_ = clock_->Now();
+    next_tick += period_s;
     // A late tick starts the schedule afresh rather than firing a burst to catch up.
-    if (next_tick < WallNow()) next_tick = WallNow();
-    SleepUntilWall(next_tick);
+    if (next_tick < clock_->Now()) next_tick = clock_->Now();
+    clock_->SleepUntil(next_tick);
   }
   armed_ = false;
   result.steps = step;
   SafeStop(&result);
   finished_ = true;
+  control_thread.Leave();  // the watchdog's last sleep must end for the join to return
   watchdog.join();
   return result;
 }

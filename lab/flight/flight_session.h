@@ -4,8 +4,9 @@
 // position, link loss, a geofence breach, low battery, a lost controlling client (lease) or an
 // operator command ends the flight with a safe command (land, or an emergency stop where landing
 // is impossible) and a reason. Reaching the goal hovers and lands.
-// The session owns no I/O: the drone, the policy and the observer are handed in, so tests can
-// drive every safety path with fakes and measure how fast the safe command goes out.
+// The session owns no I/O: the drone, the policy, the observer and the clock are handed in, so
+// tests can drive every safety path with fakes, in simulated time, and measure how fast the safe
+// command goes out.
 #pragma once
 
 #include <array>
@@ -17,6 +18,7 @@
 
 #include "engine/env/world.h"
 #include "engine/rl/pilot.h"
+#include "hw/clock.h"
 #include "hw/drone.h"
 
 namespace flight {
@@ -68,8 +70,9 @@ struct FlightResult {
   std::string reason;
   int steps = 0;
   double flight_time_s = 0.0;
-  // Wall-clock milliseconds from the moment a trip was detected to the first safe command
-  // (land, hover or emergency stop) leaving the session; < 0 when no trip happened.
+  // Milliseconds on the session's clock (wall-clock time in a real flight) from the moment a
+  // trip was detected to the first safe command (land, hover or emergency stop) leaving the
+  // session; < 0 when no trip happened.
   double safe_command_latency_ms = -1.0;
 };
 
@@ -91,9 +94,12 @@ bool ParseFlightOp(const std::string& name, FlightOp* op);
 class FlightSession {
  public:
   // `pilot` may be null (tests with a bare policy): then set_alpha/set_eta/resume_art are
-  // acknowledged but change nothing. Nothing is owned; all must outlive Run().
+  // acknowledged but change nothing. The control period, the watchdog and every time limit run
+  // on `clock`, which should be the drone's too when the drone is simulated. Nothing is owned;
+  // all must outlive Run().
   FlightSession(hw::Drone* drone, Policy policy, engine::Pilot* pilot, const engine::World& world,
-                const FlightConfig& config, FlightObserver* observer);
+                const FlightConfig& config, FlightObserver* observer,
+                hw::Clock* clock = hw::RealClock());
 
   // Blocks for the whole flight: connect, pre-flight, take-off, fly, land.
   FlightResult Run();
@@ -107,8 +113,8 @@ class FlightSession {
     bool tripped = false;
     FlightOutcome outcome = FlightOutcome::kAborted;
     std::string reason;
-    bool land = true;  // false: emergency stop
-    double detected_wall_s = 0.0;
+    bool land = true;         // false: emergency stop
+    double detected_s = 0.0;  // on clock_
   };
   void TripOnce(FlightOutcome outcome, const std::string& reason, bool land);
   bool CheckState(const hw::DroneState& s, int step);
@@ -123,16 +129,17 @@ class FlightSession {
   engine::World world_;
   FlightConfig config_;
   FlightObserver* observer_;
+  hw::Clock* clock_;
 
   std::mutex mutex_;  // guards commands_ and trip_
   std::vector<std::pair<FlightOp, float>> commands_;
   Trip trip_;
-  std::atomic<double> last_tick_wall_s_{0.0};
-  std::atomic<double> last_keepalive_wall_s_{0.0};
+  std::atomic<double> last_tick_s_{0.0};  // times on clock_
+  std::atomic<double> last_keepalive_s_{0.0};
   std::atomic<bool> armed_{false};  // the stall watchdog watches only while flying
   std::atomic<bool> finished_{false};
   std::atomic<bool> estopped_{false};
-  std::atomic<double> safe_command_wall_s_{0.0};
+  std::atomic<double> safe_command_s_{0.0};  // 0: none yet
 };
 
 }  // namespace flight

@@ -1,10 +1,11 @@
-// SimDrone: a Drone flying in real time (or `time_scale` times faster, for tests) in an engine
-// World. The sim-to-real gap is a set of knobs: command latency, a first-order velocity response,
-// ranger noise and dropouts, position noise. Like the Crazyflie firmware it has a setpoint
-// watchdog (no command for 0.5 s: hold still; 2 s: motors off), so a dead controller cannot fly
-// it into a wall. Physics advances lazily on every call, in fixed sub-steps, so the result does
-// not depend on how often it is polled. Failure knobs (link down, frozen sensors) let tests
-// prove the flight session's safety paths.
+// SimDrone: a Drone flying in real time (or `time_scale` times faster) in an engine World, on
+// the clock it is given (tests give it simulated time, see hw/clock.h). The sim-to-real gap is a
+// set of knobs: command latency, a first-order velocity response, ranger noise and dropouts,
+// position noise. Like the Crazyflie firmware it has a setpoint watchdog (no command for 0.5 s:
+// hold still; 2 s: motors off), so a dead controller cannot fly it into a wall. Physics advances
+// lazily on every call, in fixed sub-steps, so the result does not depend on how often it is
+// polled. Failure knobs (link down, frozen sensors) let tests prove the flight session's safety
+// paths.
 #pragma once
 
 #include <atomic>
@@ -13,6 +14,7 @@
 
 #include "engine/env/world.h"
 #include "engine/rng.h"
+#include "hw/clock.h"
 #include "hw/drone.h"
 
 namespace hw {
@@ -27,7 +29,7 @@ struct SimDroneConfig {
   float drone_radius_m = 0.05f;  // touching an obstacle with this disc is a crash
   float watchdog_hold_s = 0.5f;  // firmware: no setpoint for this long -> zero velocity
   float watchdog_off_s = 2.0f;   // ... and for this long -> motors off
-  double time_scale = 1.0;       // simulated seconds per wall-clock second
+  double time_scale = 1.0;       // simulated seconds per second of the clock
   float battery_v = 4.0f;
   bool multiranger_deck = true;
   bool flow_deck = true;
@@ -37,7 +39,8 @@ const char* ValidateSimDroneConfig(const SimDroneConfig& config);  // nullptr wh
 
 class SimDrone : public Drone {
  public:
-  SimDrone(const engine::World& world, const SimDroneConfig& config);
+  // `clock` is not owned and must outlive the drone.
+  SimDrone(const engine::World& world, const SimDroneConfig& config, Clock* clock = RealClock());
 
   std::string Describe() const override { return "sim"; }
   Status Connect() override;
@@ -70,7 +73,8 @@ class SimDrone : public Drone {
 
   const engine::World world_;
   const SimDroneConfig config_;
-  const double start_wall_s_;
+  Clock* const clock_;
+  const double start_clock_s_;
   mutable std::mutex mutex_;
   engine::Rng rng_;
   double sim_s_ = 0.0;  // physics time

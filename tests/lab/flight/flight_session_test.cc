@@ -1,9 +1,11 @@
-// The flight session's safety paths, each driven on a real SimDrone in real time. A recording
-// wrapper timestamps every call the session makes, so "the first safe command within 200 ms" is
-// measured from outside the session, from the moment the test breaks something.
+// The flight session's safety paths, each driven on a real SimDrone in simulated time: drone,
+// session and test share one hw::SimClock, so the control period, the watchdog's polls and every
+// limit fall at the same simulated instants on every run, however loaded the machine. A policy
+// that is slow or stuck sleeps on that clock for as long as it takes. A recording wrapper
+// timestamps every call the session makes, so "the first safe command within 200 ms" is measured
+// from outside the session, from the moment the test breaks something.
 #include "lab/flight/flight_session.h"
 
-#include <chrono>
 #include <cmath>
 #include <mutex>
 #include <thread>
@@ -13,14 +15,11 @@
 #include "engine/env/geometry.h"
 #include "engine/nn/iqn_net.h"
 #include "engine/rl/pilot.h"
+#include "hw/clock.h"
 #include "hw/sim_drone.h"
 
 namespace flight {
 namespace {
-
-double WallNow() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 engine::World OpenWorld() {
   engine::World w;
@@ -31,11 +30,11 @@ engine::World OpenWorld() {
   return w;
 }
 
-// The SimDrone, with the wall-clock time of the first safe command after `armed_at`.
+// The SimDrone, with the time (on its clock) of the first safe command.
 class RecordingDrone : public hw::Drone {
  public:
-  RecordingDrone(const engine::World& world, const hw::SimDroneConfig& config)
-      : sim(world, config) {}
+  RecordingDrone(const engine::World& world, const hw::SimDroneConfig& config, hw::Clock* clock)
+      : sim(world, config, clock), clock_(clock) {}
   std::string Describe() const override { return "recording sim"; }
   hw::Status Connect() override { return sim.Connect(); }
   hw::StatusOr<hw::PreflightInfo> Preflight() override { return sim.Preflight(); }
@@ -62,10 +61,10 @@ class RecordingDrone : public hw::Drone {
   hw::LinkStatus link() const override { return sim.link(); }
   void Disconnect() override { sim.Disconnect(); }
 
-  // Milliseconds from `since_wall_s` to the first safe command (-1 when none came).
-  double SafeLatencyMs(double since_wall_s) {
+  // Milliseconds from `since_s` to the first safe command (-1 when none came).
+  double SafeLatencyMs(double since_s) {
     std::lock_guard<std::mutex> lock(mu);
-    return first_safe_wall_s < 0 ? -1.0 : (first_safe_wall_s - since_wall_s) * 1e3;
+    return first_safe_s < 0 ? -1.0 : (first_safe_s - since_s) * 1e3;
   }
   std::string first_safe_kind() {
     std::lock_guard<std::mutex> lock(mu);
@@ -79,13 +78,14 @@ class RecordingDrone : public hw::Drone {
  private:
   void MarkSafe(const char* kind) {
     std::lock_guard<std::mutex> lock(mu);
-    if (first_safe_wall_s < 0) {
-      first_safe_wall_s = WallNow();
+    if (first_safe_s < 0) {
+      first_safe_s = clock_->Now();
       first_safe = kind;
     }
   }
+  hw::Clock* clock_;
   std::mutex mu;
-  double first_safe_wall_s = -1.0;
+  double first_safe_s = -1.0;
   std::string first_safe;
 };
 
@@ -136,13 +136,14 @@ FlightConfig FastConfig() {
 struct Flight {
   explicit Flight(engine::World w = OpenWorld(), hw::SimDroneConfig sim = {},
                   FlightConfig config = FastConfig())
-      : world(std::move(w)), drone(world, sim), cfg(config) {}
+      : world(std::move(w)), drone(world, sim, &clock), cfg(config) {}
   FlightResult Run(engine::Pilot* pilot = nullptr) {
-    session =
-        std::make_unique<FlightSession>(&drone, script.AsPolicy(), pilot, world, cfg, &observer);
+    session = std::make_unique<FlightSession>(&drone, script.AsPolicy(), pilot, world, cfg,
+                                              &observer, &clock);
     return session->Run();
   }
   engine::World world;
+  hw::SimClock clock;
   RecordingDrone drone;
   FlightConfig cfg;
   Script script;
@@ -172,7 +173,7 @@ TEST(FlightSessionTest, NonFinitePolicyOutputLandsWithoutSendingIt) {
   double broke_at = 0;
   f.script.at_step = [&](int step, engine::Decision* d) {
     if (step == 10) {
-      broke_at = WallNow();
+      broke_at = f.clock.Now();
       d->velocity_mps.x = std::numeric_limits<float>::quiet_NaN();
       d->finite = false;
     }
@@ -191,8 +192,8 @@ TEST(FlightSessionTest, PolicyOverrunLands) {
   double broke_at = 0;
   f.script.at_step = [&](int step, engine::Decision*) {
     if (step == 5) {
-      broke_at = WallNow();
-      std::this_thread::sleep_for(std::chrono::milliseconds(80));  // > max_decide_s = 50 ms
+      broke_at = f.clock.Now();
+      f.clock.SleepFor(0.08);  // > max_decide_s = 50 ms
     }
   };
   const FlightResult r = f.Run();
@@ -208,7 +209,7 @@ TEST(FlightSessionTest, ASlowFirstDecisionIsPaidOnTheGround) {
   Flight f;
   f.cfg.limits.max_steps = 5;
   f.script.at_step = [&](int step, engine::Decision*) {
-    if (step == -1) std::this_thread::sleep_for(std::chrono::milliseconds(80));
+    if (step == -1) f.clock.SleepFor(0.08);
   };
   const FlightResult r = f.Run();
   EXPECT_EQ(r.outcome, FlightOutcome::kTimeout) << r.reason;
@@ -220,8 +221,8 @@ TEST(FlightSessionTest, StalledLoopCutsTheMotorsFromTheWatchdog) {
   double broke_at = 0;
   f.script.at_step = [&](int step, engine::Decision*) {
     if (step == 5) {
-      broke_at = WallNow();
-      std::this_thread::sleep_for(std::chrono::milliseconds(700));  // the loop is stuck
+      broke_at = f.clock.Now();
+      f.clock.SleepFor(0.7);  // the loop is stuck
     }
   };
   const FlightResult r = f.Run();
@@ -239,7 +240,7 @@ TEST(FlightSessionTest, StaleRangesLand) {
   double broke_at = 0;
   f.script.at_step = [&](int step, engine::Decision*) {
     if (step == 8) {
-      broke_at = WallNow();
+      broke_at = f.clock.Now();
       f.drone.sim.set_ranges_frozen(true);
     }
   };
@@ -258,7 +259,7 @@ TEST(FlightSessionTest, StalePositionLands) {
   double broke_at = 0;
   f.script.at_step = [&](int step, engine::Decision*) {
     if (step == 8) {
-      broke_at = WallNow();
+      broke_at = f.clock.Now();
       f.drone.sim.set_position_frozen(true);
     }
   };
@@ -275,7 +276,7 @@ TEST(FlightSessionTest, LinkLossStopsAndTheDroneHoldsStillOnItsOwn) {
   double broke_at = 0;
   f.script.at_step = [&](int step, engine::Decision*) {
     if (step == 10) {
-      broke_at = WallNow();
+      broke_at = f.clock.Now();
       f.drone.sim.set_link_up(false);
     }
   };
@@ -290,16 +291,17 @@ TEST(FlightSessionTest, LinkLossStopsAndTheDroneHoldsStillOnItsOwn) {
 
 TEST(FlightSessionTest, DroneWatchdogStopsItWhenNoCommandsArrive) {
   // The last line of defence when the whole controller dies: the drone's own watchdog.
-  hw::SimDrone sim(OpenWorld(), {});
+  hw::SimClock clock;
+  hw::SimDrone sim(OpenWorld(), {}, &clock);
   ASSERT_TRUE(sim.Connect().ok());
   ASSERT_TRUE(sim.TakeOff(0.5f, 0.2f).ok());
   ASSERT_TRUE(sim.CommandVelocity(0.0f, 0.8f).ok());
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  clock.SleepFor(0.3);
   EXPECT_GT(sim.Truth().vy_mps, 0.5f);  // flying at the commanded speed
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  clock.SleepFor(0.7);
   EXPECT_LT(std::abs(sim.Truth().vy_mps), 0.1f);  // > 0.5 s silent: slowing to a stop
   EXPECT_TRUE(sim.Truth().flying);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  clock.SleepFor(1.1);
   EXPECT_FALSE(sim.Truth().flying);  // > 2 s silent: motors off
 }
 
@@ -330,9 +332,14 @@ TEST(FlightSessionTest, ControllerLossLands) {
   double broke_at = 0;
   f.script.at_step = [&](int step, engine::Decision*) {
     if (step == 6) {
-      broke_at = WallNow();
-      // As the job does on stdin EOF, from another thread.
-      std::thread([&] { f.session->Post(FlightOp::kControllerLost); }).detach();
+      broke_at = f.clock.Now();
+      // As the job does on stdin EOF, from another thread. It takes part in the clock until it
+      // has posted, so the post lands before the next tick however late the OS runs it.
+      f.clock.AddParticipant();
+      std::thread([&] {
+        f.session->Post(FlightOp::kControllerLost);
+        f.clock.RemoveParticipant();
+      }).detach();
     }
   };
   const FlightResult r = f.Run();
@@ -366,7 +373,7 @@ TEST(FlightSessionTest, OperatorEmergencyStopActsOnTheCallingThread) {
   f.script.at_step = [&](int step, engine::Decision*) {
     if (step == 5) {
       std::thread([&] {
-        pressed_at = WallNow();
+        pressed_at = f.clock.Now();
         f.session->Post(FlightOp::kEstop);
       }).join();
     }
@@ -447,8 +454,8 @@ TEST(FlightSessionTest, AlphaAndArtCommandsReachThePilot) {
     alphas.push_back(d.alpha);
     return d;
   };
-  f.session =
-      std::make_unique<FlightSession>(&f.drone, policy, &pilot, f.world, f.cfg, &f.observer);
+  f.session = std::make_unique<FlightSession>(&f.drone, policy, &pilot, f.world, f.cfg, &f.observer,
+                                              &f.clock);
   const FlightResult r = f.session->Run();
   EXPECT_EQ(r.outcome, FlightOutcome::kTimeout) << r.reason;
   ASSERT_EQ(alphas.size(), 12u);
