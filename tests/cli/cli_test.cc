@@ -17,6 +17,7 @@
 #include "engine/rl/model.h"
 #include "engine/rl/trainer.h"
 #include "tests/testutil/temp_dir.h"
+#include "tests/testutil/wait_until.h"
 
 namespace {
 
@@ -332,18 +333,22 @@ TEST(Cli, TuneEwafApplyWritesTheRulesOutcomeIntoTheModels) {
 
 TEST(Cli, SigtermStopsTrainingWithACheckpointThatResumes) {
   const std::string model = Dir() + "/stopped.model";
+  const std::string events = Dir() + "/stopped_events.jsonl";
   const std::string cmd = std::string(ARTIQN_BINARY) + " train --config " + TinyConfig() +
-                          " --frames 200000 --quiet --out " + model;
+                          " --frames 200000 --quiet --out " + model + " --events " + events;
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >/dev/null 2>&1").c_str(), nullptr);
     _exit(127);
   }
-  usleep(1500 * 1000);
+  // The signal must arrive mid-training: once an episode has ended, the loop is running.
+  const double training_s = testutil::WaitUntil(
+      [&] { return ReadAll(events).find(R"("type":"episode")") != std::string::npos; }, 60.0, 20);
   kill(pid, SIGTERM);
   int status = 0;
   waitpid(pid, &status, 0);
+  ASSERT_GE(training_s, 0.0) << "no episode in 60 s";
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 3);  // cancelled
   ASSERT_TRUE(std::ifstream(model + ".ckpt").good());

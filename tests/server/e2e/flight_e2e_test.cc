@@ -8,10 +8,10 @@
 
 #include "engine/env/scenario.h"
 #include "hw/fake_crazyflie.h"
-#include "tests/hw/hw_test_util.h"
 #include "tests/server/e2e/e2e_util.h"
 #include "tests/server/e2e/server_process.h"
 #include "tests/server/ws/ws_test_client.h"
+#include "tests/testutil/wait_until.h"
 
 namespace e2e {
 namespace {
@@ -54,6 +54,16 @@ class FlightTest : public ::testing::Test {
       if ((*m)["type"] == "flight_state" && (*m)["data"]["state"] == state) return true;
     }
     return false;
+  }
+
+  // Reads the run's WebSocket until `n` more frames have come (true) or none comes for 10 s.
+  bool WaitForFrames(server::wstest::TestWsClient* ws, int n) {
+    while (n > 0) {
+      const std::optional<json> m = ws->ReadJson(std::chrono::milliseconds(10000));
+      if (!m) return false;
+      if ((*m)["type"] == "frame") --n;
+    }
+    return true;
   }
 
   std::unique_ptr<ServerProcess> server_;
@@ -166,9 +176,11 @@ TEST_F(FlightTest, AControllingClientThatGoesQuietMakesTheDroneLand) {
   server::wstest::TestWsClient live(server_->ws_port());
   ASSERT_TRUE(live.Connect("/ws?topics=run:" + std::to_string(run) + "&since=0").ok);
   ASSERT_TRUE(WaitForState(&live, "flying"));
-  for (int i = 0; i < 8; ++i) {  // 1.6 s of keepalives: still flying
+  // Eight keepalives two frames (0.2 s of flight) apart: 1.6 s, three leases, still flying.
+  // Paced by the flight's own frames, so a slow machine slows the client with the flight.
+  for (int i = 0; i < 8; ++i) {
     EXPECT_EQ(Call(*client_, "POST", cmd, R"({"op": "keepalive"})").status, 202);
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    ASSERT_TRUE(WaitForFrames(&live, 2));
   }
   EXPECT_EQ(Call(*client_, "GET", "/api/v1/jobs/" + std::to_string(job)).body["status"], "running");
   const json done = WaitJob(*client_, job, 30);  // the client goes quiet
@@ -192,10 +204,12 @@ TEST_F(FlightTest, AServerKilledMidFlightLeavesTheDroneLanded) {
   // The job sees its stdin close, lands and says so in its own log.
   const std::string log = server_->data_dir() + "/jobs/job-" + std::to_string(job) + "/stderr.log";
   std::string text;
-  for (int i = 0; i < 100 && text.find("safe_command_latency_ms") == std::string::npos; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    text = ReadAll(log);
-  }
+  testutil::WaitUntil(
+      [&] {
+        text = ReadAll(log);
+        return text.find("safe_command_latency_ms") != std::string::npos;
+      },
+      /*timeout_s=*/10.0, /*poll_ms=*/100);
   EXPECT_NE(text.find("landing: the controlling process is gone"), std::string::npos) << text;
   EXPECT_NE(text.find("artiqn flight: landed"), std::string::npos) << text;
   const size_t at = text.find("safe_command_latency_ms\":");
@@ -226,7 +240,7 @@ TEST_F(CrazyflieFlightTest, AFlightOverCrtpTakesOffFliesAndLands) {
   const json done = WaitJob(*client_, created.body["id"], 60);
   ASSERT_EQ(done["status"], "succeeded") << done.dump();
   // The job's last packets may still be in the emulator's socket when the job is reported done.
-  EXPECT_GE(hw::testing_util::WaitUntil([&] { return !emulator_->state().motors_on; }, 1.0), 0.0)
+  EXPECT_GE(testutil::WaitUntil([&] { return !emulator_->state().motors_on; }, 1.0), 0.0)
       << "motors still on 1 s after the job ended";
   const hw::FakeCrazyflieState s = emulator_->state();
   EXPECT_GE(s.estimator_resets, 1);
@@ -250,7 +264,14 @@ TEST_F(CrazyflieFlightTest, AKilledFlightJobLeavesTheDroneToItsWatchdog) {
   server::wstest::TestWsClient live(server_->ws_port());
   ASSERT_TRUE(live.Connect("/ws?topics=run:" + std::to_string(run) + "&since=0").ok);
   ASSERT_TRUE(WaitForState(&live, "flying"));
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // Killed while the pilot's setpoints stream in, as in a real flight, not during the take-off.
+  ASSERT_GE(testutil::WaitUntil(
+                [&] {
+                  const hw::FakeCrazyflieState s = emulator_->state();
+                  return s.mode == hw::FakeFlightMode::kLowLevel && s.setpoints >= 5;
+                },
+                /*timeout_s=*/10.0),
+            0.0);
   ASSERT_TRUE(emulator_->state().flying);
   const json running = Call(*client_, "GET", "/api/v1/jobs/" + std::to_string(job)).body;
   ASSERT_TRUE(running["pid"].is_number()) << running.dump();
@@ -260,11 +281,11 @@ TEST_F(CrazyflieFlightTest, AKilledFlightJobLeavesTheDroneToItsWatchdog) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - killed)
         .count();
   };
-  while (emulator_->state().mode != hw::FakeFlightMode::kLevelOut && since_ms() < 3000)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_GE(testutil::WaitUntil(
+                [&] { return emulator_->state().mode == hw::FakeFlightMode::kLevelOut; }, 3.0),
+            0.0);
   EXPECT_LT(since_ms(), 500.0 + 150.0);  // 500 ms watchdog, plus the last setpoint's age
-  while (emulator_->state().motors_on && since_ms() < 5000)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  testutil::WaitUntil([&] { return !emulator_->state().motors_on; }, 5.0);
   EXPECT_FALSE(emulator_->state().motors_on);
   EXPECT_LT(since_ms(), 2000.0 + 150.0);
   EXPECT_EQ(WaitJob(*client_, job, 30)["status"], "failed");

@@ -10,6 +10,8 @@
 #include "tests/server/e2e/e2e_util.h"
 #include "tests/server/e2e/server_process.h"
 #include "tests/server/ws/ws_test_client.h"
+#include "tests/testutil/process.h"
+#include "tests/testutil/wait_until.h"
 
 namespace e2e {
 namespace {
@@ -351,6 +353,7 @@ TEST_F(ServerTest, AJobKilledFromOutsideFailsAndTheServerCarriesOn) {
 TEST(ServerRestart, AServerKilledMidJobMarksItInterruptedAndResumeContinues) {
   const std::string dir = MakeTempDir("artiqn_restart");
   int64_t run = 0;
+  pid_t job_pid = 0;
   {
     ServerProcess first(dir);
     ASSERT_TRUE(first.Start());
@@ -361,9 +364,14 @@ TEST(ServerRestart, AServerKilledMidJobMarksItInterruptedAndResumeContinues) {
     // Wait for a checkpoint to be stored (progress events past 2 checkpoints).
     PollUntil(*c, "/api/v1/runs/" + std::to_string(run),
               [](const json& r) { return r["summary"].value("frames", 0) > 700; });
+    const json job = Call(*c, "GET", "/api/v1/jobs/" + created.body["id"].dump()).body;
+    ASSERT_TRUE(job["pid"].is_number()) << job.dump();
+    job_pid = job["pid"];
     first.Stop(SIGKILL);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the orphaned job dies on EPIPE
+  // The orphaned job dies on EPIPE at its next event line.
+  ASSERT_GE(testutil::WaitUntil([&] { return testutil::ProcessGone(job_pid); }, 30.0, 20), 0.0)
+      << "the orphaned job " << job_pid << " still runs";
   ServerProcess second(dir);
   ASSERT_TRUE(second.Start());
   auto c = second.Client();
