@@ -1,14 +1,15 @@
 // Golden weights: a tiny IQN and a tiny DQN training with a fixed seed, whose final weights are
 // hashed (CRC-32 of the float32 weights as a model file stores them, little-endian, in Params()
 // order) and compared with a recorded value. Every numeric step of a training (environment,
-// replay, nets, loss, clipping, Adam, the thread split) feeds the weights, so a change that moves
-// any number fails here in the commit that made it, rather than turning up later as a retrained
-// model that behaves differently.
+// replay, acting, nets, loss, clipping, Adam) feeds the weights, so a change that moves any number
+// fails here in the commit that made it, rather than turning up later as a retrained model that
+// behaves differently.
 //
 // Float results depend on how the build computes them, not only on the code: the compiler
 // contracts a * b + c into one FMA where the target has it, and Eigen's kernels follow the SIMD
-// width. So a golden belongs to a build signature (compiler, Eigen, instruction set). A build
-// whose signature has no golden skips, printing its hashes: never a silent pass.
+// width. So a golden belongs to a build signature (compiler, Eigen, instruction set, and for a
+// build without FMA whether the CPU has it). A build whose signature has no golden skips,
+// printing its hashes: never a silent pass.
 //
 // To record or update a golden (a new build signature, or a numeric change that is intended):
 // run `golden_training_test`, copy the printed signature and hashes into kGoldens, and say in the
@@ -56,6 +57,10 @@ std::string BuildSignature() {
 #endif
 #if defined(__FMA__)
   s += "+fma";
+#elif defined(__x86_64__)
+  // A build without FMA still calls glibc's libm, which picks FMA versions of its functions at
+  // run time on CPUs that have it.
+  if (__builtin_cpu_supports("fma")) s += " cpu-fma";
 #endif
   return s;
 }
@@ -69,6 +74,7 @@ struct Golden {
 // One row per build signature that has been recorded (see the top of the file for how).
 constexpr Golden kGoldens[] = {
     {"gcc-12 eigen-3.4.0 avx2+fma", 0x21000d95u, 0xdd48135eu},
+    {"gcc-12 eigen-3.4.0 x86-64 cpu-fma", 0x14439095u, 0x2b9c8e4eu},  // ARTIQN_NATIVE=OFF
 };
 
 // The training behind the goldens: long enough that hundreds of learning steps run (the replay
