@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "engine/nn/iqn_net.h"
+#include "engine/nn/tensor.h"
 #include "engine/rl/pilot.h"
 #include "hw/sim_drone.h"
 #include "lab/flight/flight_session.h"
@@ -63,6 +64,7 @@ LoopFigures FlyOnce(const engine::IqnNet& net, int ticks) {
   hw::SimDrone drone(world, sim);
   engine::PilotConfig pc;
   pc.adaptive = true;
+  pc.threads = 1;  // as in a flight job
   engine::Pilot pilot(&net, pc);
   engine::Rng rng(1);
   FlightConfig config;
@@ -95,8 +97,7 @@ LoopFigures FlyOnce(const engine::IqnNet& net, int ticks) {
 }  // namespace
 
 nlohmann::json BenchFlightLoop(int ticks, int load_threads) {
-  Eigen::setNbThreads(1);  // as in a flight job
-  engine::NetSpec spec;    // the paper's size: the decision costs what it costs in a flight
+  engine::NetSpec spec;  // the paper's size: the decision costs what it costs in a flight
   engine::IqnNet net(spec);
   engine::Rng init(5);
   net.Init(&init);
@@ -107,6 +108,7 @@ nlohmann::json BenchFlightLoop(int ticks, int load_threads) {
   load.reserve(static_cast<size_t>(std::max(0, load_threads)));
   for (int t = 0; t < load_threads; ++t) {
     load.emplace_back([&stop] {
+      const engine::ScopedEigenThreads one(1);  // each load thread is one busy core
       Eigen::MatrixXf a = Eigen::MatrixXf::Random(256, 512), b = Eigen::MatrixXf::Random(512, 512);
       Eigen::MatrixXf c(256, 512);
       while (!stop) c.noalias() = a * b;

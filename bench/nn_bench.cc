@@ -5,6 +5,7 @@
 #include "bench/bench.h"
 #include "bench/timing.h"
 #include "engine/nn/iqn_net.h"
+#include "engine/nn/tensor.h"
 #include "engine/rl/learner.h"
 #include "engine/rl/pilot.h"
 #include "engine/rl/replay.h"
@@ -37,7 +38,7 @@ double Gflops(Gemm* g, int reps, const Product& product) {
 
 // Eigen's own parallel GEMM on `threads` threads: the baseline the learn step is held to.
 double EigenGflops(int rows, int threads, int reps) {
-  Eigen::setNbThreads(threads);
+  const engine::ScopedEigenThreads eigen_threads(threads);
   Gemm g(rows);
   return Gflops(&g, reps, [](Gemm* m) { m->c.noalias() = m->a * m->b; });
 }
@@ -45,12 +46,14 @@ double EigenGflops(int rows, int threads, int reps) {
 // The product as Linear runs it while learning: rows split evenly over two threads, each block
 // a one-thread Eigen product.
 double RowSplitGflops(int rows, int reps) {
-  Eigen::setNbThreads(2);
   Gemm g(rows);
   return Gflops(&g, reps, [](Gemm* m) {
-    engine::ParallelRows(m->c.rows(), [m](Eigen::Index r0, Eigen::Index r1) {
-      m->c.middleRows(r0, r1 - r0).noalias() = m->a.middleRows(r0, r1 - r0) * m->b;
-    });
+    engine::ParallelRows(
+        m->c.rows(),
+        [m](Eigen::Index r0, Eigen::Index r1) {
+          m->c.middleRows(r0, r1 - r0).noalias() = m->a.middleRows(r0, r1 - r0) * m->b;
+        },
+        /*min_parallel=*/64, engine::EvenSplit(2));
   });
 }
 
@@ -63,7 +66,6 @@ nlohmann::json BenchSgemm(const BenchOptions& options) {
   const double split = RowSplitGflops(512, reps);
   const double two_256 = EigenGflops(256, 2, reps);
   const double split_256 = RowSplitGflops(256, reps);
-  Eigen::setNbThreads(1);
   return {{"sgemm_gflops_1t", one},
           {"sgemm_gflops_2t", two},
           {"sgemm_shape", "512x512x512"},
@@ -75,12 +77,11 @@ nlohmann::json BenchSgemm(const BenchOptions& options) {
 }
 
 nlohmann::json BenchDecide(const BenchOptions& options, double sgemm_gflops_1t) {
-  Eigen::setNbThreads(1);
   engine::NetSpec spec;
   engine::IqnNet net(spec);
   engine::Rng rng(3);
   net.Init(&rng);
-  engine::PilotConfig pc;  // K = 64, RTV at 8 taus: 72 rows per decision
+  engine::PilotConfig pc;  // K = 64, RTV at 8 taus: 72 rows per decision, on one thread
   pc.adaptive = true;
   engine::Pilot pilot(&net, pc);
   engine::Observation obs = {0.1f, -2.5f, 5.2f, 1.3f, 2.0f, 0.7f, 0.45f};
@@ -116,9 +117,10 @@ struct LearnStepTiming {
 // Median milliseconds of one learning step of `config` on two threads, on a replay of random
 // transitions (the step's cost does not depend on the values). The balanced and the evenly split
 // learner take turns in blocks of 10 steps, so a machine that drifts moves both alike.
-LearnStepTiming TimeLearnStep(const engine::TrainConfig& config, int reps) {
-  Eigen::setNbThreads(2);
+LearnStepTiming TimeLearnStep(const engine::TrainConfig& preset, int reps) {
   engine::Rng rng(9);
+  engine::TrainConfig config = preset;
+  config.threads = 2;
   engine::TrainConfig even_config = config;
   even_config.balance_threads = false;
   std::unique_ptr<engine::Learner> balanced = engine::MakeLearner(config, &rng);
@@ -151,7 +153,6 @@ LearnStepTiming TimeLearnStep(const engine::TrainConfig& config, int reps) {
       }
     }
   }
-  Eigen::setNbThreads(1);
   return {Quantile(&balanced_ms, 0.5), Quantile(&even_ms, 0.5), balanced->balance().share(0)};
 }
 

@@ -9,8 +9,6 @@
 #include <mutex>
 #include <thread>
 
-#include <Eigen/Core>
-
 #include "cli/commands.h"
 #include "engine/env/scenario.h"
 #include "engine/rl/model.h"
@@ -138,9 +136,9 @@ int RunFlight(const json& config, const FlightIo& io) {
   pc.adaptive = fc.art;
   pc.alpha = fc.art ? 1.0f : fc.alpha;
   if (fc.eta >= 0) pc.ewaf.eta = fc.eta;
-  // One decision is a small product: a second GEMM thread only adds the risk of waiting for a
+  // One decision is a small product: a second thread only adds the risk of waiting for a
   // descheduled helper (tens of ms on a busy machine), which the overrun check would punish.
-  Eigen::setNbThreads(1);
+  pc.threads = 1;
   const bool iqn = model->info.algo == engine::Algo::kIqn;
   engine::Pilot pilot = iqn ? engine::Pilot(&model->iqn, pc) : engine::Pilot(&model->dqn, pc);
   pilot.ResetEpisode();

@@ -2,8 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace engine {
+
+CoreBalance* EvenSplit(int threads) {
+  static std::vector<CoreBalance> even = [] {
+    std::vector<CoreBalance> v;
+    for (int t = 1; t <= CoreBalance::kMaxThreads; ++t) v.emplace_back(t, /*adaptive=*/false);
+    return v;
+  }();
+  return &even[static_cast<size_t>(std::clamp(threads, 1, CoreBalance::kMaxThreads) - 1)];
+}
 
 CoreBalance::CoreBalance(int threads, bool adaptive)
     : threads_(std::clamp(threads, 1, kMaxThreads)), adaptive_(adaptive) {

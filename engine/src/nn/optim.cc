@@ -87,7 +87,7 @@ void Adam::StepWithSoftUpdate(const ParamList& target, float tau, int threads) {
   }
 }
 
-float GlobalGradNorm(const ParamList& params) {
+float GlobalGradNorm(const ParamList& params, int threads) {
   // Vectorised float sums over short chunks, chunks added in double: accurate like a double sum
   // (each float partial adds only 1024 squares) at float speed (a double cast does not vectorise).
   // The chunk sums run on the learn threads; they are added in chunk order, so the result does
@@ -98,22 +98,25 @@ float GlobalGradNorm(const ParamList& params) {
   for (const ParamSpan& span : params) {
     const Eigen::Index n_chunks = static_cast<Eigen::Index>((span.size + kChunk - 1) / kChunk);
     partial.assign(static_cast<size_t>(n_chunks), 0.0f);
-    ParallelRows(n_chunks, [&](Eigen::Index c0, Eigen::Index c1) {
-      for (Eigen::Index c = c0; c < c1; ++c) {
-        const int64_t start = c * kChunk;
-        const int64_t len = std::min(kChunk, span.size - start);
-        partial[static_cast<size_t>(c)] =
-            Eigen::Map<const Eigen::VectorXf>(span.grad + start, static_cast<Eigen::Index>(len))
-                .squaredNorm();
-      }
-    });
+    ParallelRows(
+        n_chunks,
+        [&](Eigen::Index c0, Eigen::Index c1) {
+          for (Eigen::Index c = c0; c < c1; ++c) {
+            const int64_t start = c * kChunk;
+            const int64_t len = std::min(kChunk, span.size - start);
+            partial[static_cast<size_t>(c)] =
+                Eigen::Map<const Eigen::VectorXf>(span.grad + start, static_cast<Eigen::Index>(len))
+                    .squaredNorm();
+          }
+        },
+        /*min_parallel=*/64, EvenSplit(threads));
     for (float p : partial) sum += static_cast<double>(p);
   }
   return static_cast<float>(std::sqrt(sum));
 }
 
-float ClipGradNorm(const ParamList& params, float max_norm) {
-  const float norm = GlobalGradNorm(params);
+float ClipGradNorm(const ParamList& params, float max_norm, int threads) {
+  const float norm = GlobalGradNorm(params, threads);
   const float scale = max_norm / (norm + 1e-6f);
   // torch clips when the coefficient is below 1, not when norm > max_norm: the 1e-6 makes these
   // differ for norms within 1e-6 of max_norm.
@@ -124,7 +127,7 @@ float ClipGradNorm(const ParamList& params, float max_norm) {
           [&](Eigen::Index i0, Eigen::Index i1) {
             Eigen::Map<Eigen::ArrayXf>(span.grad + i0, i1 - i0) *= scale;
           },
-          /*min_parallel=*/8192);
+          /*min_parallel=*/8192, EvenSplit(threads));
     }
   }
   return norm;

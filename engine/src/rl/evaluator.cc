@@ -8,8 +8,6 @@
 #include <optional>
 #include <thread>
 
-#include <Eigen/Core>
-
 #include "engine/rl/oracle_agent.h"
 #include "engine/rl/reactive_agent.h"
 
@@ -27,6 +25,7 @@ std::string AlphaLabel(float alpha) {
 Pilot MakeAgentPilot(const AgentSpec& agent) {
   PilotConfig pc = agent.pilot;
   pc.adaptive = agent.kind == AgentKind::kArt;
+  pc.threads = 1;  // the workers are the parallelism
   if (agent.model->info.algo == Algo::kDqn) return Pilot(&agent.model->dqn, pc);
   return Pilot(&agent.model->iqn, pc);
 }
@@ -309,7 +308,6 @@ StatusOr<EvalResult> RunEvaluation(const EvalConfig& config, const std::vector<A
   if (config.threads < 1 || config.threads > 64)
     return Status::InvalidArgument("threads", "must be in [1, 64]");
 
-  Eigen::setNbThreads(1);
   const int n_agents = static_cast<int>(agents.size());
   const int n_sets = static_cast<int>(n_obs_sets.size());
   const int64_t n_tasks = static_cast<int64_t>(n_agents) * n_sets * config.episodes;

@@ -44,7 +44,7 @@ class NetLearner : public Learner {
   // norm before clipping.
   float ApplyGradients() {
     const ParamList params = online_.Params();
-    const float norm = ClipGradNorm(params, config_.grad_clip_norm);
+    const float norm = ClipGradNorm(params, config_.grad_clip_norm, config_.threads);
     adam_.StepWithSoftUpdate(target_.Params(), config_.target_update_tau, config_.threads);
     return norm;
   }
@@ -77,7 +77,7 @@ class IqnLearner final : public NetLearner<IqnNet, IqnWorkspace> {
 
     if (config_.target_rule == TargetRule::kCvarAlpha) SelectCvarActions(batch, rng);
 
-    // Each product uses Eigen's threads. Running the two forwards side by side on one thread
+    // Each product uses the learn threads. Running the two forwards side by side on one thread
     // each was measured slower (14.9 vs 10.3 ms per step), so they run one after the other.
     target_.Forward(batch.next_states, target_taus_, &target_ws_);
     online_.Forward(batch.states, taus_, &online_ws_);

@@ -24,6 +24,11 @@ Pilot::Pilot(const DqnNet* dqn, const PilotConfig& config)
 }
 
 void Pilot::Allocate() {
+  // A shared balance, not one of the pilot's own: a copied Pilot must not point into the one it
+  // was copied from.
+  CoreBalance* split = config_.threads > 1 ? EvenSplit(config_.threads) : nullptr;
+  iqn_ws_.balance = split;
+  dqn_ws_.balance = split;
   const int obs_dim = iqn_ ? iqn_->spec().obs_dim : dqn_->spec().obs_dim;
   state_.resize(1, obs_dim);
   if (iqn_) {

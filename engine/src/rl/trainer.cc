@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 
-#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "engine/blob.h"
@@ -53,6 +52,7 @@ PilotConfig ActingPilotConfig(const TrainConfig& config) {
   pc.rtv_formula = config.rtv_formula;
   pc.with_rtv = false;  // acting during training needs only the action
   pc.v_max_mps = config.env.v_max_mps;
+  pc.threads = config.threads;  // acting runs on the learn threads (see PlayEpisode)
   return pc;
 }
 
@@ -209,8 +209,6 @@ StatusOr<HeldoutEvent> Trainer::HeldoutCheck() const {
   ec.seed = config_.heldout_seed;
   ec.threads = config_.threads;
   StatusOr<EvalResult> result = RunEvaluation(ec, agents);
-  // The evaluation ran its workers on one GEMM thread each; learning and acting use config's.
-  Eigen::setNbThreads(config_.threads);
   if (!result.ok()) return result.status();
   HeldoutEvent e;
   e.frames = frames_;
@@ -226,7 +224,6 @@ double Trainer::wall_time_s() const {
 }
 
 Status Trainer::Run(const TrainCallbacks& callbacks) {
-  Eigen::setNbThreads(config_.threads);
   run_start_s_ = NowSeconds();
   const double start_s = run_start_s_;
   const int64_t start_frames = frames_;

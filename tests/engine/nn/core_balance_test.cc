@@ -1,8 +1,12 @@
 #include "engine/nn/core_balance.h"
 
 #include <cstring>
+#include <mutex>
+#include <set>
+#include <thread>
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include "engine/nn/linear.h"
 #include "engine/nn/tensor.h"
@@ -134,13 +138,11 @@ TEST(CoreBalance, ALayerGivesTheSameBitsForEverySplit) {
     layer.InitPytorchDefault(&rng);
     const Matrix x = Random(shape.rows, shape.in, &rng);
     const Matrix dy = Random(shape.rows, shape.out, &rng);
-    Eigen::setNbThreads(1);
-    Matrix y1, dx1;
+    Matrix y1, dx1;  // no balance: one thread
     layer.ForwardRelu(x, &y1);
     layer.Backward(x, dy, &dx1);
     const Matrix grad1 = layer.grad_weight;
 
-    Eigen::setNbThreads(2);
     CoreBalance balance(2, /*adaptive=*/false);
     int splits = 0;
     for (int sixteenths = 2; sixteenths <= 14; ++sixteenths) {
@@ -157,8 +159,65 @@ TEST(CoreBalance, ALayerGivesTheSameBitsForEverySplit) {
       ++splits;
     }
     EXPECT_EQ(splits, 13);
-    Eigen::setNbThreads(1);
   }
+}
+
+// The thread count is the pass's own, from its balance: nothing is read from a process-wide
+// setting, so one caller's count cannot leak into another's products.
+TEST(ParallelRows, RunsOnTheBalancesThreadsAndNoneWithout) {
+  std::mutex mutex;
+  std::set<int> team_sizes;
+  auto record = [&](Index, Index) {
+    std::lock_guard<std::mutex> lock(mutex);
+    team_sizes.insert(omp_get_num_threads());
+  };
+  ParallelRows(256, record, /*min_parallel=*/64, EvenSplit(2));
+  EXPECT_EQ(team_sizes, std::set<int>{2});
+  team_sizes.clear();
+  ParallelRows(256, record, /*min_parallel=*/64, nullptr);
+  EXPECT_EQ(team_sizes, std::set<int>{1});
+  team_sizes.clear();
+  CoreBalance three(3);
+  ParallelRows(256, record, /*min_parallel=*/64, &three);
+  EXPECT_EQ(team_sizes, std::set<int>{3});
+}
+
+// A pass too short to split runs whole on the calling thread, and Eigen's own parallel products
+// inside it get the balance's thread count (a DQN's 32-row dx products go there).
+TEST(ParallelRows, AnUnsplitPassGivesEigenTheBalancesThreads) {
+  const int outside = Eigen::nbThreads();
+  int inside_two = 0, inside_none = 0;
+  ParallelRows(
+      16, [&](Index, Index) { inside_two = Eigen::nbThreads(); }, /*min_parallel=*/64,
+      EvenSplit(2));
+  ParallelRows(
+      16, [&](Index, Index) { inside_none = Eigen::nbThreads(); }, /*min_parallel=*/64, nullptr);
+  EXPECT_EQ(inside_two, 2);
+  EXPECT_EQ(inside_none, 1);
+  EXPECT_EQ(Eigen::nbThreads(), outside);
+}
+
+TEST(ScopedEigenThreads, SetsTheCallingThreadsCountForTheScopeOnly) {
+  const int outside = Eigen::nbThreads();
+  {
+    const ScopedEigenThreads three(3);
+    EXPECT_EQ(Eigen::nbThreads(), 3);  // fails if anything set Eigen's process-wide count
+    int other_thread = 0;
+    std::thread([&] { other_thread = Eigen::nbThreads(); }).join();
+    EXPECT_EQ(other_thread, outside);  // another thread keeps its own
+  }
+  EXPECT_EQ(Eigen::nbThreads(), outside);
+}
+
+TEST(EvenSplit, IsOneSharedBalancePerThreadCountThatDoesNotAdapt) {
+  EXPECT_EQ(EvenSplit(2), EvenSplit(2));
+  EXPECT_NE(EvenSplit(2), EvenSplit(3));
+  EXPECT_EQ(EvenSplit(2)->threads(), 2);
+  EXPECT_FALSE(EvenSplit(2)->adaptive());
+  EXPECT_EQ(EvenSplit(0)->threads(), 1);
+  EXPECT_EQ(EvenSplit(1000)->threads(), CoreBalance::kMaxThreads);
+  CoreBalance::Cuts cuts = SplitOf(*EvenSplit(2), 256);
+  EXPECT_EQ(cuts[1], 128);
 }
 
 }  // namespace

@@ -112,7 +112,7 @@ TEST(Linear, BackwardWithoutDxStillFillsParameterGradients) {
 // grad_weight, i.e. x's columns). Shapes with row counts that do not divide evenly check that
 // the blocks cover every row exactly once; the reference is a double-precision loop.
 TEST(Linear, SplitOverTwoThreadsEveryRowIsComputedOnce) {
-  Eigen::setNbThreads(2);
+  CoreBalance* two = EvenSplit(2);
   Rng rng(8);
   Linear layer(131, 67);  // 131 input features: grad_weight's rows split unevenly too
   layer.InitPytorchDefault(&rng);
@@ -120,10 +120,9 @@ TEST(Linear, SplitOverTwoThreadsEveryRowIsComputedOnce) {
   const Matrix dy = RandomMatrix(203, 67, 1.0f, &rng);
   Matrix y, y_relu, dx;
   layer.grad_weight.setConstant(99.0f);
-  layer.Forward(x, &y);
-  layer.ForwardRelu(x, &y_relu);
-  layer.Backward(x, dy, &dx);
-  Eigen::setNbThreads(1);
+  layer.Forward(x, &y, two);
+  layer.ForwardRelu(x, &y_relu, two);
+  layer.Backward(x, dy, &dx, two);
   for (Eigen::Index r = 0; r < x.rows(); ++r) {
     for (Eigen::Index o = 0; o < layer.out_features(); ++o) {
       double expected = layer.bias[o];

@@ -160,7 +160,6 @@ std::vector<float> TrainThreeSteps(Algo algo, int threads, double first_share) {
   TrainConfig c = TrainPresetReference();  // 256-row products of width 512: split on 2 threads
   c.algo = algo;
   c.threads = threads;
-  Eigen::setNbThreads(threads);
   Rng rng(4);
   std::unique_ptr<Learner> learner = MakeLearner(c, &rng);
   if (first_share > 0.0) {
@@ -183,7 +182,6 @@ std::vector<float> TrainThreeSteps(Algo algo, int threads, double first_share) {
     replay.Sample(c.batch_size, &rng, &batch);
     learner->Learn(batch, &rng);
   }
-  Eigen::setNbThreads(1);
   std::vector<float> values;
   for (const ParamSpan& span : learner->OnlineParams())
     values.insert(values.end(), span.value, span.value + span.size);

@@ -63,7 +63,6 @@ TEST(Trainer, IqnTrainingIsIdenticalOnOneAndTwoThreads) {
     c.threads = threads;
     auto t = std::move(Trainer::Create(c).value());
     RunToEnd(t.get());
-    Eigen::setNbThreads(1);
     return Weights(*t);
   };
   const std::vector<float> one = train(1), two = train(2);

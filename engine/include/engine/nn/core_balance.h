@@ -57,4 +57,9 @@ class CoreBalance {
   std::array<double, kMaxThreads> shares_{};
 };
 
+// A shared balance that splits evenly over `threads` (clamped as above) and never adapts, for
+// passes that should use threads without measuring them (a decision while training, the
+// gradient norm). Its shares never change, so any thread may use it.
+CoreBalance* EvenSplit(int threads);
+
 }  // namespace engine

@@ -12,7 +12,7 @@ namespace engine {
 struct DqnWorkspace {
   Matrix head, hidden1, hidden2, q;  // (batch x hidden) x3, (batch x n_actions)
   Matrix d_hidden2, d_hidden1, d_head;
-  CoreBalance* balance = nullptr;  // how the learn threads split the products; null = evenly
+  CoreBalance* balance = nullptr;  // the passes' threads and how they split; null = one thread
 };
 
 class DqnNet {

@@ -28,7 +28,7 @@ struct IqnWorkspace {
   Matrix d_hidden2, d_hidden1, d_product, d_tau_embed, d_head;
   int batch = 0;
   int n_taus = 0;
-  CoreBalance* balance = nullptr;  // how the learn threads split the passes; null = evenly
+  CoreBalance* balance = nullptr;  // the passes' threads and how they split; null = one thread
 };
 
 class IqnNet {

@@ -43,12 +43,12 @@ class Adam {
   std::vector<Chunk> chunks_;  // built on first use
 };
 
-// sqrt(sum of all squared gradients).
-float GlobalGradNorm(const ParamList& params);
+// sqrt(sum of all squared gradients), on `threads` threads (the result does not depend on them).
+float GlobalGradNorm(const ParamList& params, int threads = 1);
 // Scales all gradients by max_norm / (norm + 1e-6) when that factor is < 1 (torch's
-// clip_grad_norm_; so also for norms within 1e-6 below max_norm). Returns the norm before
-// clipping.
-float ClipGradNorm(const ParamList& params, float max_norm);
+// clip_grad_norm_; so also for norms within 1e-6 below max_norm), on `threads` threads. Returns
+// the norm before clipping.
+float ClipGradNorm(const ParamList& params, float max_norm, int threads = 1);
 // target = tau * source + (1 - tau) * target, span by span. REQUIRES: identical layouts.
 void SoftUpdate(const ParamList& source, const ParamList& target, float tau);
 void CopyParams(const ParamList& source, const ParamList& target);

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <omp.h>
+
 // GCC 12.2 reports its own AVX-512 intrinsics (the `__Y = __Y` idiom) as uninitialised once
 // Eigen's kernels are inlined under -march=native (GCC PR 105593, fixed in 12.3). Only those two
 // warnings, only for code that lives in the headers included here.
@@ -33,28 +35,46 @@ using ParamList = std::vector<ParamSpan>;
 
 int64_t ParamCount(const ParamList& params);
 
-// Runs body(begin, end) over [0, n) in contiguous blocks on Eigen's thread count (the learning
-// step's threads; 1 while acting). The elementwise passes between the GEMMs would otherwise run
-// on one core while the other waits. Each element is computed the same way whatever the split.
-// Below `min_parallel` items a second thread costs more than it saves. The cuts are
-// CoreBalance's (granule multiples): with a `balance` for the same thread count they follow its
-// shares and each block is timed for it; without one they are even.
+// Sets the calling thread's thread count for Eigen's own parallel products for one scope, and
+// restores it after. Eigen takes that count from the thread's OpenMP default as long as nothing
+// calls Eigen::setNbThreads (nothing in this project does): a process-wide count would let one
+// caller's setting (an evaluation's one thread, say) leak into another's products.
+class ScopedEigenThreads {
+ public:
+  explicit ScopedEigenThreads(int threads) : saved_(omp_get_max_threads()), threads_(threads) {
+    if (threads_ != saved_) omp_set_num_threads(threads_);
+  }
+  ~ScopedEigenThreads() {
+    if (threads_ != saved_) omp_set_num_threads(saved_);
+  }
+  ScopedEigenThreads(const ScopedEigenThreads&) = delete;
+  ScopedEigenThreads& operator=(const ScopedEigenThreads&) = delete;
+
+ private:
+  int saved_, threads_;
+};
+
+// Runs body(begin, end) over [0, n) in contiguous blocks on `balance`'s threads (the learning
+// step's threads; null: one thread, as evaluation and flights decide). The elementwise passes
+// between the GEMMs would otherwise run on one core while the other waits. Each element is
+// computed the same way whatever the split. Below `min_parallel` items a second thread costs more
+// than it saves: the body then runs whole on the calling thread, where Eigen's own products get
+// the balance's thread count. The cuts are CoreBalance's (granule multiples), following its
+// shares; an adaptive balance has each block timed for it.
 template <class Body>
 void ParallelRows(Eigen::Index n, const Body& body, Eigen::Index min_parallel = 64,
                   CoreBalance* balance = nullptr) {
-  const int threads = n >= min_parallel ? Eigen::nbThreads() : 1;
+  const int pass_threads = balance != nullptr ? balance->threads() : 1;
+  const int threads = n >= min_parallel ? pass_threads : 1;
   if (threads <= 1) {
+    const ScopedEigenThreads eigen_threads(pass_threads);
     body(Eigen::Index{0}, n);
     return;
   }
-  const bool timed = balance != nullptr && balance->threads() == threads;
+  const bool timed = balance->adaptive();
   CoreBalance::Cuts cuts;
   CoreBalance::Seconds seconds;
-  if (timed) {
-    balance->Split(n, &cuts);
-  } else {
-    CoreBalance(threads, /*adaptive=*/false).Split(n, &cuts);
-  }
+  balance->Split(n, &cuts);
   // One iteration per thread under a static schedule: iteration t runs on thread t, the same
   // pool thread (and usually the same core) every time.
 #pragma omp parallel for num_threads(threads) schedule(static)

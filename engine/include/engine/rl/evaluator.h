@@ -1,9 +1,8 @@
 // Evaluator: a suite of agents x n_obs x episodes on identical seeded environments, the paper's
 // Table II. Episode i at n_obs n of suite seed S uses the world DeriveSeed(S, n, i) for every
 // agent, and the same pilot seed, so agents are compared on the same maps (paired). Episodes run
-// on `threads` worker threads; the table does not depend on the thread count.
-// RunEvaluation sets Eigen's process-wide GEMM thread count to 1 (the workers are the
-// parallelism).
+// on `threads` worker threads; the table does not depend on the thread count. Each worker's
+// pilots decide on one thread (the workers are the parallelism).
 #pragma once
 
 #include <functional>

@@ -32,6 +32,10 @@ struct PilotConfig {
   float alpha = 1.0f;     // the fixed CVaR alpha when not adaptive
   EwafConfig ewaf;
   float v_max_mps = 1.0f;
+  // Threads a decision's products split over: training's learn threads while it acts; one where
+  // the parallelism is elsewhere (evaluation workers) or a helper thread would only add waiting
+  // (flights).
+  int threads = 1;
 };
 
 struct Decision {

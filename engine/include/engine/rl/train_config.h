@@ -61,7 +61,7 @@ struct TrainConfig {
   int curriculum_window = 100;  // success rate over the last N episodes; 0 = cumulative (reference)
   int max_episodes = 0;         // 0 = no limit (the reference stops at 2000)
   int64_t checkpoint_every_frames = 10000;  // at the first episode end past each multiple
-  int threads = 2;                          // Eigen GEMM threads for the learning step
+  int threads = 2;                          // threads of the learning step and of acting
   // Split the learning step's rows between those threads by each one's measured speed (see
   // CoreBalance); false splits them evenly. The weights are the same either way.
   bool balance_threads = true;
