@@ -16,6 +16,7 @@
 #include "engine/blob.h"
 #include "engine/rl/model.h"
 #include "engine/rl/trainer.h"
+#include "tests/testutil/read_file.h"
 #include "tests/testutil/temp_dir.h"
 #include "tests/testutil/wait_until.h"
 
@@ -28,12 +29,7 @@ struct Result {
   std::string out, err;
 };
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testutil::ReadFile;
 
 std::string Dir() {
   static const std::string dir = testutil::MakeTempDir("artiqn_cli_test");
@@ -46,8 +42,8 @@ Result RunArtiqn(const std::string& args) {
   const int status = std::system(cmd.c_str());
   Result r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = ReadAll(out);
-  r.err = ReadAll(err);
+  r.out = ReadFile(out);
+  r.err = ReadFile(err);
   return r;
 }
 
@@ -226,7 +222,7 @@ TEST(Cli, FlyFliesTheSimulatorAndReportsTheOutcome) {
   EXPECT_EQ(result["final_state"], "landed");
   EXPECT_EQ(result["steps"], 5);
   int frames = 0;
-  std::istringstream lines(ReadAll(events));
+  std::istringstream lines(ReadFile(events));
   for (std::string line; std::getline(lines, line);)
     frames += json::parse(line)["type"] == "frame" ? 1 : 0;
   EXPECT_EQ(frames, 5);
@@ -250,7 +246,7 @@ TEST(Cli, BadInputIsRefusedWithTheFieldNamed) {
   EXPECT_EQ(r.exit_code, 2);
 
   // A corrupted model file is refused, naming the failed check.
-  std::string bytes = ReadAll(TrainedModel());
+  std::string bytes = ReadFile(TrainedModel());
   bytes[bytes.size() / 2] ^= 0x10;
   const std::string corrupt = Dir() + "/corrupt.model";
   std::ofstream(corrupt, std::ios::binary) << bytes;
@@ -262,7 +258,7 @@ TEST(Cli, BadInputIsRefusedWithTheFieldNamed) {
 
 TEST(Cli, TuneEwafApplyWritesTheRulesOutcomeIntoTheModels) {
   const std::string model = Dir() + "/tuned.model";
-  std::ofstream(model, std::ios::binary) << ReadAll(TrainedModel());
+  std::ofstream(model, std::ios::binary) << ReadFile(TrainedModel());
   const std::string common = "tune-ewaf --iqn " + model + " --n-obs 2 --episodes 4 --seed 7 ";
 
   Result r = RunArtiqn(common + "--eta 0.5,4 --b 9 --check-seed 11 --apply --json --quiet");
@@ -298,7 +294,7 @@ TEST(Cli, TuneEwafApplyWritesTheRulesOutcomeIntoTheModels) {
   const std::string shipped = std::string(ARTIQN_SOURCE_DIR) + "/models/iqn-s1.model";
   if (std::ifstream(shipped).good()) {
     const std::string copy = Dir() + "/shipped-tuned.model";
-    std::ofstream(copy, std::ios::binary) << ReadAll(shipped);
+    std::ofstream(copy, std::ios::binary) << ReadFile(shipped);
     r = RunArtiqn("tune-ewaf --iqn " + copy + " --n-obs 6 --episodes 30 --seed 7 --eta 0.1,2 " +
                   "--b 9 --check-seed 11 --apply --json --quiet");
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -344,7 +340,7 @@ TEST(Cli, SigtermStopsTrainingWithACheckpointThatResumes) {
   }
   // The signal must arrive mid-training: once an episode has ended, the loop is running.
   const double training_s = testutil::WaitUntil(
-      [&] { return ReadAll(events).find(R"("type":"episode")") != std::string::npos; }, 60.0, 20);
+      [&] { return ReadFile(events).find(R"("type":"episode")") != std::string::npos; }, 60.0, 20);
   kill(pid, SIGTERM);
   int status = 0;
   waitpid(pid, &status, 0);

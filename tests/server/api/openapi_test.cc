@@ -1,25 +1,23 @@
 // The OpenAPI document and the real route table describe the same API: every route is
 // documented with its method, and every documented operation is served.
-#include <fstream>
 #include <regex>
 #include <set>
-#include <sstream>
 
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
 #include "server/app/server_app.h"
+#include "tests/testutil/read_file.h"
 
 namespace server {
 namespace {
 
 TEST(OpenApi, DocumentMatchesTheRouteTable) {
-  std::ifstream in(std::string(ARTIQN_SOURCE_DIR) + "/server/api/openapi.json");
-  ASSERT_TRUE(in.good());
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const nlohmann::json doc = nlohmann::json::parse(ss.str());
+  const std::string text =
+      testutil::ReadFile(std::string(ARTIQN_SOURCE_DIR) + "/server/api/openapi.json");
+  ASSERT_FALSE(text.empty());
+  const nlohmann::json doc = nlohmann::json::parse(text);
   EXPECT_EQ(doc["openapi"].get<std::string>().substr(0, 2), "3.");
 
   std::set<std::string> documented;

@@ -1,8 +1,8 @@
 // Flights end to end: a real server, a real `run-job` flight child flying a SimDrone, the HTTP
 // command route, the WebSocket frames, and the safety of a flight whose controlling client or
 // server goes away.
-#include <fstream>
-#include <sstream>
+#include <chrono>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -11,17 +11,13 @@
 #include "tests/server/e2e/e2e_util.h"
 #include "tests/server/e2e/server_process.h"
 #include "tests/server/ws/ws_test_client.h"
+#include "tests/testutil/read_file.h"
 #include "tests/testutil/wait_until.h"
 
 namespace e2e {
 namespace {
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testutil::ReadFile;
 
 // A 20 x 20 m arena with one box: an untrained pilot cannot reach a wall or the goal (6 m away)
 // in the few metres these flights last, so each ends the way the test means it to.
@@ -206,7 +202,7 @@ TEST_F(FlightTest, AServerKilledMidFlightLeavesTheDroneLanded) {
   std::string text;
   testutil::WaitUntil(
       [&] {
-        text = ReadAll(log);
+        text = ReadFile(log);
         return text.find("safe_command_latency_ms") != std::string::npos;
       },
       /*timeout_s=*/10.0, /*poll_ms=*/100);

@@ -1,8 +1,8 @@
 // A real `artiqn serve` child process on ephemeral loopback ports, for end-to-end tests.
 #pragma once
 
-#include <fstream>
-#include <sstream>
+#include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/testutil/read_file.h"
 #include "tests/testutil/temp_dir.h"
 #include "tests/testutil/wait_until.h"
 
@@ -46,17 +47,13 @@ class ServerProcess {
     bool ready = false;
     testutil::WaitUntil(
         [&] {
-          std::ifstream in(port_file);
-          if (in) {
-            std::stringstream ss;
-            ss << in.rdbuf();
-            const nlohmann::json ports = nlohmann::json::parse(ss.str(), nullptr, false);
-            if (ports.is_object()) {
-              http_port_ = ports["http_port"];
-              ws_port_ = ports["ws_port"];
-              ready = true;
-              return true;
-            }
+          const nlohmann::json ports =
+              nlohmann::json::parse(testutil::ReadFile(port_file), nullptr, false);
+          if (ports.is_object()) {
+            http_port_ = ports["http_port"];
+            ws_port_ = ports["ws_port"];
+            ready = true;
+            return true;
           }
           int status = 0;
           if (waitpid(pid_, &status, WNOHANG) != pid_) return false;

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/server/ws/ws_test_client.h"
+#include "tests/testutil/status_asserts.h"
 #include "tests/testutil/wait_until.h"
 
 namespace server {
@@ -65,8 +66,7 @@ class WsServerTest : public ::testing::Test {
     options.host = "127.0.0.1";
     options.port = 0;
     server_ = std::make_unique<WsServer>(options, hub_.get());
-    const engine::Status status = server_->Start();
-    ASSERT_TRUE(status.ok()) << status.ToString();
+    ASSERT_OK(server_->Start());
     ASSERT_GT(server_->port(), 0);
   }
 
