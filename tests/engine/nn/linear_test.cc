@@ -7,6 +7,7 @@
 
 #include "engine/nn/tensor.h"
 #include "engine/rng.h"
+#include "tests/testutil/finite_diff.h"
 
 namespace engine {
 namespace {
@@ -27,22 +28,13 @@ double Functional(const Matrix& y, const Matrix& c) {
   return sum;
 }
 
-// Central difference of `loss` w.r.t. every element of `values`, checked against `analytic`.
+// The layer computes in float, so a coarse step keeps float rounding small against the
+// difference quotient; the losses here are linear in each element, so the step costs nothing.
 template <class Loss>
 void ExpectGradientMatches(float* values, const float* analytic, Eigen::Index size, Loss loss,
                            const char* what) {
-  const float h = 1e-2f;
-  for (Eigen::Index i = 0; i < size; ++i) {
-    const float saved = values[i];
-    values[i] = saved + h;
-    const double plus = loss();
-    values[i] = saved - h;
-    const double minus = loss();
-    values[i] = saved;
-    const double numeric = (plus - minus) / (2.0 * static_cast<double>(h));
-    const double a = static_cast<double>(analytic[i]);
-    EXPECT_NEAR(a, numeric, 1e-3 + 1e-3 * std::abs(numeric)) << what << " element " << i;
-  }
+  testutil::ExpectGradientMatches(values, analytic, size, /*h=*/1e-2f, loss,
+                                  {/*abs=*/1e-3, /*rel=*/1e-3}, what);
 }
 
 TEST(Linear, ForwardMatchesScalarLoop) {
@@ -120,7 +112,7 @@ TEST(Linear, BackwardWithoutDxStillFillsParameterGradients) {
 // grad_weight, i.e. x's columns). Shapes with row counts that do not divide evenly check that
 // the blocks cover every row exactly once; the reference is a double-precision loop.
 TEST(Linear, SplitOverTwoThreadsEveryRowIsComputedOnce) {
-  Eigen::setNbThreads(2);
+  CoreBalance* two = EvenSplit(2);
   Rng rng(8);
   Linear layer(131, 67);  // 131 input features: grad_weight's rows split unevenly too
   layer.InitPytorchDefault(&rng);
@@ -128,10 +120,9 @@ TEST(Linear, SplitOverTwoThreadsEveryRowIsComputedOnce) {
   const Matrix dy = RandomMatrix(203, 67, 1.0f, &rng);
   Matrix y, y_relu, dx;
   layer.grad_weight.setConstant(99.0f);
-  layer.Forward(x, &y);
-  layer.ForwardRelu(x, &y_relu);
-  layer.Backward(x, dy, &dx);
-  Eigen::setNbThreads(1);
+  layer.Forward(x, &y, two);
+  layer.ForwardRelu(x, &y_relu, two);
+  layer.Backward(x, dy, &dx, two);
   for (Eigen::Index r = 0; r < x.rows(); ++r) {
     for (Eigen::Index o = 0; o < layer.out_features(); ++o) {
       double expected = layer.bias[o];
