@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/http/http_server.h"
-#include "testutil/temp_dir.h"
+#include "tests/testutil/temp_dir.h"
 
 namespace server {
 namespace {
