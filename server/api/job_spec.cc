@@ -265,6 +265,7 @@ json EvalWorkerConfig(const JobRequest& request, const std::string& iqn_path,
     c["trace_quantiles"] = request.config["trace_quantiles"];
   }
   if (request.config.contains("eta")) c["eta"] = request.config["eta"];
+  if (request.config.contains("threads")) c["threads"] = request.config["threads"];
   if (request.config.contains("map")) c["map"] = request.config["map"];
   if (!iqn_path.empty()) c["iqn_model"] = iqn_path;
   if (!dqn_path.empty()) c["dqn_model"] = dqn_path;

@@ -27,6 +27,15 @@ TEST(JobSpec, EvalNamesModelsByRunOrFile) {
   const nlohmann::json worker = EvalWorkerConfig(*r, "/tmp/i.model", "/tmp/d.model");
   EXPECT_EQ(worker["iqn_model"], "/tmp/i.model");
   EXPECT_EQ(worker["n_obs"], nlohmann::json::array({6}));
+  EXPECT_EQ(worker["threads"], 2);  // the suite's default, as the worker reads it
+
+  // Every suite key the API accepts reaches the worker: none is accepted and then dropped.
+  engine::StatusOr<JobRequest> one = ParseJobRequest(
+      R"({"kind": "eval", "config": {"iqn": 4, "n_obs": [6], "threads": 1, "eta": 2}})");
+  ASSERT_TRUE(one.ok()) << one.status().ToString();
+  const nlohmann::json one_worker = EvalWorkerConfig(*one, "/tmp/i.model", "");
+  EXPECT_EQ(one_worker["threads"], 1);
+  EXPECT_EQ(one_worker["eta"], 2);
 }
 
 TEST(JobSpec, AnEvalOnAFixedMapHasOneSetAtItsObstacleCount) {
