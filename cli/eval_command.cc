@@ -29,9 +29,6 @@ std::string FlagOf(const std::string& field) {
   return flag;
 }
 
-struct EvalOptions;
-engine::Status CheckSuite(const EvalOptions& o, const engine::EvalConfig& config);
-
 struct EvalOptions {
   std::string iqn, dqn;
   std::string suite = "table2";

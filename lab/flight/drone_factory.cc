@@ -7,7 +7,10 @@ namespace flight {
 engine::StatusOr<std::unique_ptr<hw::Drone>> OpenDrone(const std::string& uri,
                                                        const engine::World& world,
                                                        const hw::SimDroneConfig& sim) {
-  if (uri == "sim") return std::unique_ptr<hw::Drone>(new hw::SimDrone(world, sim));
+  if (uri == "sim") {
+    ENGINE_RETURN_IF_ERROR(hw::ValidateSimDroneConfig(sim));
+    return std::unique_ptr<hw::Drone>(new hw::SimDrone(world, sim));
+  }
   // The flow deck's estimate starts at (0, 0) where the drone stands: that spot is the
   // scenario's start in the world frame.
   hw::CrazyflieConfig config;

@@ -1,5 +1,6 @@
 #include "lab/flight/flight_config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <regex>
 
@@ -174,12 +175,15 @@ engine::StatusOr<FlightJobConfig> ParseFlightJobConfig(const json& config,
   return c;
 }
 
+const std::vector<std::string>& FlightScenarioNames() {
+  static const std::vector<std::string> kNames =
+      FlightJobConfigSchema()["properties"]["scenario"]["enum"].get<std::vector<std::string>>();
+  return kNames;
+}
+
 bool IsFlightScenarioName(const std::string& name) {
-  // Held in a local: a range-for over a member of a temporary would read freed memory.
-  static const json kNames = FlightJobConfigSchema()["properties"]["scenario"]["enum"];
-  for (const json& known : kNames)
-    if (known == name) return true;
-  return false;
+  const std::vector<std::string>& names = FlightScenarioNames();
+  return std::find(names.begin(), names.end(), name) != names.end();
 }
 
 engine::StatusOr<engine::World> FlightWorld(const FlightJobConfig& c) {

@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -48,7 +49,8 @@ engine::StatusOr<FlightJobConfig> ParseFlightJobConfig(const nlohmann::json& con
 // JSON Schema (OpenAPI 3.0) of ParseFlightJobConfig's input, from the parser's own field table.
 nlohmann::json FlightJobConfigSchema();
 
-// True for the scenario names a flight config takes (the built-in worlds, "training", "map").
+// The scenario names a flight config takes (the built-in worlds, "training", "map").
+const std::vector<std::string>& FlightScenarioNames();
 bool IsFlightScenarioName(const std::string& name);
 
 // The world a scenario flies in (training worlds drawn from `seed`).

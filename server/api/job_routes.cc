@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/json/field_table.h"
+#include "engine/rl/risk.h"
 #include "lab/flight/flight_config.h"
 #include "server/api/job_spec.h"
 #include "server/api/route_helpers.h"
@@ -109,10 +110,11 @@ std::vector<Route> JobRoutes(ServerApp* app) {
         if (std::find(std::begin(kOps), std::end(kOps), op) == std::end(kOps))
           return WriteError(res, 400, "invalid_argument", "unknown op \"" + op + "\"", "op");
         if (op == "set_alpha" || op == "set_eta") {
-          // The flight config's own limits for alpha and eta (FlightJobConfigSchema).
-          const json range = flight::FlightJobConfigSchema()["properties"][op.substr(4)];
-          const double lo = range["minimum"], hi = range["maximum"];
-          const bool lo_open = range.value("exclusiveMinimum", false);
+          // The flight config's own limits: alpha in [kMinFlightAlpha, 1], eta EWAF's (0, max].
+          const bool alpha = op == "set_alpha";
+          const double lo = alpha ? static_cast<double>(flight::kMinFlightAlpha) : 0.0;
+          const double hi = alpha ? 1.0 : static_cast<double>(engine::kEwafEtaMax);
+          const bool lo_open = !alpha;
           const bool ok =
               cmd.contains("value") && cmd["value"].is_number() &&
               std::isfinite(cmd["value"].get<double>()) && cmd["value"].get<double>() <= hi &&

@@ -88,13 +88,15 @@ Status ResolveScenarioName(ScenarioStore* scenarios, json* body) {
     map_text = engine::WorldToJson(*fixed);
   } else {
     engine::StatusOr<ScenarioRecord> saved = scenarios->Get(name);
-    if (saved.status().code() == engine::StatusCode::kNotFound)
-      return Status::InvalidArgument(
-          "config.scenario",
-          "no scenario named \"" + name + "\" (" +
-              (kind == "eval" ? "built-in: representative, ushape, room1, room2, room3"
-                              : "built-in: representative, ushape, training, room1, room2, room3") +
-              "; or save it in the scenario library first)");
+    if (saved.status().code() == engine::StatusCode::kNotFound) {
+      std::string builtins;
+      for (const std::string& n :
+           kind == "eval" ? engine::FixedWorldNames() : flight::FlightScenarioNames())
+        if (n != "map") builtins += (builtins.empty() ? "" : ", ") + n;
+      return Status::InvalidArgument("config.scenario",
+                                     "no scenario named \"" + name + "\" (built-in: " + builtins +
+                                         "; or save it in the scenario library first)");
+    }
     if (!saved.ok()) return saved.status();
     map_text = saved->map_json;
   }

@@ -195,7 +195,7 @@ std::string TrainConfigToJson(const TrainConfig& config) {
 std::string TrainConfigJsonSchema() {
   json schema = json_fields::ObjectSchema(TrainFields());
   schema["properties"]["preset"] = {{"type", "string"},
-                                    {"enum", {"paper", "reference", "lab"}},
+                                    {"enum", TrainPresetNames()},
                                     {"description", "the preset the other keys override"}};
   schema["properties"]["env"] = json_fields::ObjectSchema(EnvFields());
   schema["properties"]["net"] = json_fields::ObjectSchema(NetFields());

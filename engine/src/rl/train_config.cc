@@ -101,6 +101,8 @@ TrainConfig TrainPresetLab() {
   return c;
 }
 
+std::vector<std::string> TrainPresetNames() { return {"paper", "reference", "lab"}; }
+
 StatusOr<TrainConfig> TrainPreset(const std::string& name) {
   if (name == "paper") return TrainPresetPaper();
   if (name == "reference") return TrainPresetReference();

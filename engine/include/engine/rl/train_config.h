@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "engine/env/env_config.h"
 #include "engine/nn/net_spec.h"
@@ -108,5 +109,6 @@ TrainConfig TrainPresetReference();
 TrainConfig TrainPresetLab();
 // "paper", "reference" or "lab"; InvalidArgument(field "preset") otherwise.
 StatusOr<TrainConfig> TrainPreset(const std::string& name);
+std::vector<std::string> TrainPresetNames();  // the names TrainPreset takes
 
 }  // namespace engine
