@@ -7,7 +7,7 @@ find_package(Boost 1.74 REQUIRED)
 add_library(artiqn_bench STATIC env_bench.cc nn_bench.cc loop_bench.cc store_bench.cc
                                 ws_bench.cc flight_bench.cc)
 target_include_directories(artiqn_bench PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(artiqn_bench PUBLIC engine artiqn_store artiqn_ws artiqn_flight
+target_link_libraries(artiqn_bench PUBLIC engine artiqn_store artiqn_jobs artiqn_ws artiqn_flight
                                    PRIVATE artiqn_flags)
 # The store benchmark's default schema: the source tree's migrations.
 set_source_files_properties(store_bench.cc PROPERTIES COMPILE_DEFINITIONS

@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "server/jobs/job_event.h"
 #include "server/store/db.h"
 #include "server/store/migrate.h"
 #include "server/store/run_store.h"
@@ -42,11 +45,12 @@ double BenchEventIngest(const std::string& db_path, int events, int batch,
       store.CreateRun("train", "bench", "{}", std::nullopt);
   if (!run.ok()) return fail(run.status().ToString());
 
-  // The job's side (formatting its events) is not timed, only the store's.
-  std::vector<StoredEvent> all(static_cast<size_t>(events));
+  // The job's side (formatting its lines) is not timed; the server's is: each line read once
+  // (ParseJobEvent) and stored in batches.
+  std::vector<std::string> lines(static_cast<size_t>(events));
   for (int i = 0; i < events; ++i) {
     const double x = static_cast<double>(i);
-    nlohmann::json data = {{"type", "episode"},
+    nlohmann::json data = {{"type", event_type},
                            {"episode", i + 1},
                            {"frames", 200 * (i + 1)},
                            {"return", -1.5 + 0.001 * x},
@@ -60,12 +64,20 @@ double BenchEventIngest(const std::string& db_path, int events, int batch,
                            {"frames_per_s", 20000.0 + i % 1000},
                            {"elapsed_s", 0.01 * x},
                            {"eta_s", 0.01 * (events - x)}};
-    all[static_cast<size_t>(i)] = {i + 1, event_type, 1.7e9 + x, data.dump()};
+    lines[static_cast<size_t>(i)] = data.dump();
   }
   const auto start = std::chrono::steady_clock::now();
+  std::vector<StoredEvent> chunk;
   for (int begin = 0; begin < events; begin += batch) {
     const int end = std::min(events, begin + batch);
-    std::vector<StoredEvent> chunk(all.begin() + begin, all.begin() + end);
+    chunk.clear();
+    for (int i = begin; i < end; ++i) {
+      engine::StatusOr<server::JobEvent> event =
+          server::ParseJobEvent(lines[static_cast<size_t>(i)]);
+      if (!event.ok()) return fail(event.status().ToString());
+      chunk.push_back(
+          {i + 1, event->type_name, 1.7e9 + i, event->data.dump(), std::move(event->row)});
+    }
     engine::Status status = store.AppendEvents(run->first, chunk);
     if (!status.ok()) return fail(status.ToString());
   }

@@ -6,7 +6,11 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
 
 #include "cli/commands.h"
 #include "cli/list_args.h"
@@ -157,61 +161,58 @@ nlohmann::json EpisodesJson(const std::vector<engine::EpisodeRecord>& episodes,
   return out;
 }
 
-int RunEval(const EvalOptions& o) {
-  if (o.suite != "table2") {
-    std::cerr << "artiqn eval: --suite: only \"table2\" is defined\n";
-    return kExitBadInput;
-  }
-  engine::StatusOr<std::vector<int>> n_obs = ParseIntList(o.n_obs, "--n-obs");
-  if (!n_obs.ok()) {
-    std::cerr << "artiqn eval: " << n_obs.status().ToString() << "\n";
-    return kExitBadInput;
-  }
+// The steps of RunEval. Each one that can refuse prints why ("artiqn eval: ...") and returns
+// nothing; RunEval then exits with kExitBadInput.
+std::nullopt_t Refuse(const std::string& why) {
+  std::cerr << "artiqn eval: " << why << "\n";
+  return std::nullopt;
+}
+
+struct EvalModels {
   std::unique_ptr<engine::Model> iqn, dqn;
-  for (auto [path, slot, flag, want] : {std::tuple{&o.iqn, &iqn, "--iqn", engine::Algo::kIqn},
-                                        std::tuple{&o.dqn, &dqn, "--dqn", engine::Algo::kDqn}}) {
+  // The model whose training world and pilot defaults the suite takes (IQN first).
+  const engine::Model* reference() const { return iqn ? iqn.get() : dqn.get(); }
+};
+
+std::optional<EvalModels> LoadModels(const EvalOptions& o) {
+  EvalModels models;
+  for (auto [path, slot, flag, want] :
+       {std::tuple{&o.iqn, &models.iqn, "--iqn", engine::Algo::kIqn},
+        std::tuple{&o.dqn, &models.dqn, "--dqn", engine::Algo::kDqn}}) {
     if (path->empty()) continue;
     engine::StatusOr<engine::Model> m = engine::LoadModel(*path);
-    if (!m.ok()) {
-      std::cerr << "artiqn eval: " << flag << ": " << m.status().message() << "\n";
-      return kExitBadInput;
-    }
+    if (!m.ok()) return Refuse(std::string(flag) + ": " + m.status().message());
     if (m->info.algo != want) {
-      std::cerr << "artiqn eval: " << flag << ": " << *path << " is a "
-                << engine::AlgoName(m->info.algo) << " model\n";
-      return kExitBadInput;
+      return Refuse(std::string(flag) + ": " + *path + " is a " + engine::AlgoName(m->info.algo) +
+                    " model");
     }
     *slot = std::make_unique<engine::Model>(std::move(m.value()));
   }
   // Without a model only the scripted agents (Oracle, Reactive) fly, in the preset's world.
-  if (!iqn && !dqn && o.preset.empty()) {
-    std::cerr << "artiqn eval: give --iqn and/or --dqn (or --preset for Oracle and Reactive "
-                 "alone)\n";
-    return kExitBadInput;
+  if (!models.iqn && !models.dqn && o.preset.empty()) {
+    return Refuse("give --iqn and/or --dqn (or --preset for Oracle and Reactive alone)");
   }
-  const engine::Model* reference_model = iqn ? iqn.get() : dqn.get();
+  return models;
+}
+
+// The suite: its world (the preset's, or the reference model's training world), obstacle
+// counts or fixed map, episodes and seed, held to EvalSpec's limits.
+std::optional<engine::EvalConfig> SuiteConfig(const EvalOptions& o, const std::vector<int>& n_obs,
+                                              const engine::Model* reference) {
   engine::EvalConfig config;
   if (o.preset.empty()) {
-    config.env = engine::TrainingEnvConfig(reference_model->info);
+    config.env = engine::TrainingEnvConfig(reference->info);
   } else {
     engine::StatusOr<engine::EnvConfig> env = engine::EnvPreset(o.preset);
-    if (!env.ok()) {
-      std::cerr << "artiqn eval: --preset: " << env.status().message() << "\n";
-      return kExitBadInput;
-    }
+    if (!env.ok()) return Refuse("--preset: " + env.status().message());
     config.env = *env;
   }
-  config.n_obs = *n_obs;
+  config.n_obs = n_obs;
   engine::StatusOr<std::string> map = FixedMap(o);
-  if (!map.ok()) {
-    std::cerr << "artiqn eval: " << map.status().ToString() << "\n";
-    return kExitBadInput;
-  }
+  if (!map.ok()) return Refuse(map.status().ToString());
   if (!map->empty()) {
     if (o.n_obs_given) {
-      std::cerr << "artiqn eval: --n-obs: not used with a fixed map (its rows carry the map's "
-                   "obstacle count)\n";
-      return kExitBadInput;
+      return Refuse("--n-obs: not used with a fixed map (its rows carry the map's obstacle count)");
     }
     config.map_json = *map;
     config.n_obs = {static_cast<int>(engine::ParseMapJson(*map)->obstacles.size())};
@@ -220,14 +221,16 @@ int RunEval(const EvalOptions& o) {
   config.seed = static_cast<uint64_t>(o.seed);
   config.threads = o.threads;
   config.trace = !o.trace.empty();
-  if (engine::Status s = CheckSuite(o, config); !s.ok()) {
-    std::cerr << "artiqn eval: " << s.ToString() << "\n";
-    return kExitBadInput;
-  }
+  if (engine::Status s = CheckSuite(o, config); !s.ok()) return Refuse(s.ToString());
+  return config;
+}
 
-  engine::PilotConfig base = reference_model != nullptr
-                                 ? engine::DefaultPilotConfig(reference_model->info)
-                                 : engine::PilotConfig{};
+// The pilot every learned agent starts from: the reference model's defaults, with the EWAF
+// flags applied.
+std::optional<engine::PilotConfig> PilotBase(const EvalOptions& o, const engine::Model* reference,
+                                             const engine::EvalConfig& config) {
+  engine::PilotConfig base =
+      reference != nullptr ? engine::DefaultPilotConfig(reference->info) : engine::PilotConfig{};
   base.v_max_mps = config.env.v_max_mps;
   if (!o.ewaf_variant.empty()) {
     engine::SelectEwafVariant(&base.ewaf, o.ewaf_variant == "paper"
@@ -237,82 +240,114 @@ int RunEval(const EvalOptions& o) {
   if (o.eta >= 0) base.ewaf.eta = static_cast<float>(o.eta);
   if (o.b >= 0) base.ewaf.b = static_cast<float>(o.b);
   if (engine::Status s = base.ewaf.Validate(); !s.ok()) {
-    std::cerr << "artiqn eval: --" << s.field() << ": " << s.message() << "\n";
+    return Refuse("--" + s.field() + ": " + s.message());
+  }
+  return base;
+}
+
+// Table II's agents for these models, or the ones --agents names.
+std::optional<std::vector<engine::AgentSpec>> ChooseAgents(const EvalOptions& o,
+                                                           const EvalModels& models,
+                                                           const engine::PilotConfig& base) {
+  std::vector<engine::AgentSpec> agents =
+      engine::Table2Agents(models.iqn.get(), models.dqn.get(), base);
+  if (o.agents.empty()) return agents;
+  engine::StatusOr<std::vector<engine::AgentSpec>> kept = KeepAgents(agents, o.agents);
+  if (!kept.ok()) return Refuse(kept.status().ToString());
+  return std::move(kept.value());
+}
+
+// One JSON line per step of every traced episode.
+void WriteTrace(const engine::EvalResult& result, const std::vector<engine::AgentSpec>& agents,
+                std::ostream* out) {
+  for (const engine::EpisodeRecord& e : result.episodes) {
+    for (const engine::TraceStep& s : e.trace) {
+      nlohmann::json lasers = nlohmann::json::array();
+      for (float r : s.lasers) lasers.push_back(json_out::Num(static_cast<double>(r)));
+      *out << nlohmann::json{{"agent", agents[e.agent].name},
+                             {"n_obs", e.n_obs},
+                             {"episode", e.episode},
+                             {"t", s.t},
+                             {"x", json_out::Num(static_cast<double>(s.x))},
+                             {"y", json_out::Num(static_cast<double>(s.y))},
+                             {"lasers", lasers},
+                             {"action", s.action},
+                             {"alpha", json_out::Num(static_cast<double>(s.alpha))},
+                             {"rtv", json_out::Num(static_cast<double>(s.rtv))}}
+                  .dump()
+           << "\n";
+    }
+  }
+}
+
+nlohmann::json ReportJson(const EvalOptions& o, const engine::EvalConfig& config,
+                          const engine::PilotConfig& base, const engine::EvalResult& result,
+                          const std::vector<engine::AgentSpec>& agents) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const engine::EvalRow& r : result.rows) rows.push_back(json_out::EvalRowJson(r));
+  nlohmann::json report = {{"suite", o.suite},
+                           {"seed", config.seed},
+                           {"episodes", config.episodes},
+                           {"n_obs", config.n_obs},
+                           {"preset", config.env.preset},
+                           {"iqn", o.iqn},
+                           {"dqn", o.dqn},
+                           {"rows", rows}};
+  if (!config.map_json.empty()) {
+    report["scenario"] = o.scenario.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.scenario);
+    report["map"] = nlohmann::json::parse(config.map_json);
+  }
+  report["ewaf"] = {{"eta", base.ewaf.eta},
+                    {"b", base.ewaf.b},
+                    {"variant", engine::EwafVariantName(base.ewaf.variant)}};
+  if (o.with_episodes) report["per_episode"] = EpisodesJson(result.episodes, agents);
+  return report;
+}
+
+int RunEval(const EvalOptions& o) {
+  if (o.suite != "table2") {
+    Refuse("--suite: only \"table2\" is defined");
     return kExitBadInput;
   }
-  std::vector<engine::AgentSpec> agents = engine::Table2Agents(iqn.get(), dqn.get(), base);
-  if (!o.agents.empty()) {
-    engine::StatusOr<std::vector<engine::AgentSpec>> kept = KeepAgents(agents, o.agents);
-    if (!kept.ok()) {
-      std::cerr << "artiqn eval: " << kept.status().ToString() << "\n";
-      return kExitBadInput;
-    }
-    agents = std::move(kept.value());
+  engine::StatusOr<std::vector<int>> n_obs = ParseIntList(o.n_obs, "--n-obs");
+  if (!n_obs.ok()) {
+    Refuse(n_obs.status().ToString());
+    return kExitBadInput;
   }
-
-  const int64_t total = static_cast<int64_t>(agents.size()) *
-                        static_cast<int64_t>(config.n_obs.size()) * config.episodes;
-  int64_t done = 0;
-  ProgressLine progress(!o.quiet && StderrIsTerminal());
+  const std::optional<EvalModels> models = LoadModels(o);
+  if (!models) return kExitBadInput;
+  const std::optional<engine::EvalConfig> config = SuiteConfig(o, *n_obs, models->reference());
+  if (!config) return kExitBadInput;
+  const std::optional<engine::PilotConfig> base = PilotBase(o, models->reference(), *config);
+  if (!base) return kExitBadInput;
+  const std::optional<std::vector<engine::AgentSpec>> agents = ChooseAgents(o, *models, *base);
+  if (!agents) return kExitBadInput;
   std::ofstream trace_file;
-  if (config.trace) {
+  if (config->trace) {
     trace_file.open(o.trace, std::ios::trunc);
     if (!trace_file) {
-      std::cerr << "artiqn eval: --trace: cannot open " << o.trace << "\n";
+      Refuse("--trace: cannot open " + o.trace);
       return kExitBadInput;
     }
   }
+
+  const int64_t total = static_cast<int64_t>(agents->size()) *
+                        static_cast<int64_t>(config->n_obs.size()) * config->episodes;
+  int64_t done = 0;
+  ProgressLine progress(!o.quiet && StderrIsTerminal());
   engine::StatusOr<engine::EvalResult> result =
-      engine::RunEvaluation(config, agents, [&](const engine::EpisodeRecord& /*episode*/) {
+      engine::RunEvaluation(*config, *agents, [&](const engine::EpisodeRecord& /*episode*/) {
         ++done;
         progress.Show("eval " + std::to_string(done) + "/" + std::to_string(total) + " episodes");
       });
   progress.Finish();
   if (!result.ok()) {
-    std::cerr << "artiqn eval: " << result.status().ToString() << "\n";
+    Refuse(result.status().ToString());
     return kExitBadInput;
   }
-  if (config.trace) {
-    for (const engine::EpisodeRecord& e : result->episodes) {
-      for (const engine::TraceStep& s : e.trace) {
-        nlohmann::json lasers = nlohmann::json::array();
-        for (float r : s.lasers) lasers.push_back(json_out::Num(static_cast<double>(r)));
-        trace_file << nlohmann::json{{"agent", agents[e.agent].name},
-                                     {"n_obs", e.n_obs},
-                                     {"episode", e.episode},
-                                     {"t", s.t},
-                                     {"x", json_out::Num(static_cast<double>(s.x))},
-                                     {"y", json_out::Num(static_cast<double>(s.y))},
-                                     {"lasers", lasers},
-                                     {"action", s.action},
-                                     {"alpha", json_out::Num(static_cast<double>(s.alpha))},
-                                     {"rtv", json_out::Num(static_cast<double>(s.rtv))}}
-                          .dump()
-                   << "\n";
-      }
-    }
-  }
+  if (config->trace) WriteTrace(*result, *agents, &trace_file);
   if (o.json) {
-    nlohmann::json rows = nlohmann::json::array();
-    for (const engine::EvalRow& r : result->rows) rows.push_back(json_out::EvalRowJson(r));
-    nlohmann::json report = {{"suite", o.suite},
-                             {"seed", config.seed},
-                             {"episodes", config.episodes},
-                             {"n_obs", config.n_obs},
-                             {"preset", config.env.preset},
-                             {"iqn", o.iqn},
-                             {"dqn", o.dqn},
-                             {"rows", rows}};
-    if (!config.map_json.empty()) {
-      report["scenario"] =
-          o.scenario.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.scenario);
-      report["map"] = nlohmann::json::parse(config.map_json);
-    }
-    report["ewaf"] = {{"eta", base.ewaf.eta},
-                      {"b", base.ewaf.b},
-                      {"variant", engine::EwafVariantName(base.ewaf.variant)}};
-    if (o.with_episodes) report["per_episode"] = EpisodesJson(result->episodes, agents);
-    std::cout << report.dump(2) << "\n";
+    std::cout << ReportJson(o, *config, *base, *result, *agents).dump(2) << "\n";
   } else {
     PrintTable(result->rows);
   }

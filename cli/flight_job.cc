@@ -16,11 +16,14 @@
 #include "lab/flight/flight_config.h"
 #include "lab/flight/flight_json.h"
 #include "lab/flight/flight_session.h"
+#include "server/jobs/job_protocol.h"
 
 namespace cli {
 namespace {
 
 using nlohmann::json;
+using server::job_protocol::EventType;
+using server::job_protocol::EventTypeName;
 
 // Streams the session's states and frames from its own thread. The control loop only queues;
 // when the queue stays full (nobody reads our stdout) the controller is treated as lost.
@@ -43,13 +46,15 @@ class FlightStream : public flight::FlightObserver {
     // Also on stderr (the job's log file): it outlives a dead server, for the post-mortem.
     std::fprintf(stderr, "artiqn flight: %s%s%s\n", flight::FlightStateName(state),
                  reason.empty() ? "" : ": ", reason.c_str());
-    Push({{"type", "flight_state"}, {"state", flight::FlightStateName(state)}, {"reason", reason}},
+    Push({{"type", EventTypeName(EventType::kFlightState)},
+          {"state", flight::FlightStateName(state)},
+          {"reason", reason}},
          /*droppable=*/false);
   }
 
   void OnFrame(const flight::FlightFrame& frame) override {
     json e = flight::FrameJson(frame);
-    e["type"] = "frame";
+    e["type"] = EventTypeName(EventType::kFrame);
     steps_.push_back(flight::TrajectoryStepJson(frame));  // control thread only
     Push(std::move(e), /*droppable=*/true);
   }
@@ -156,7 +161,7 @@ int RunFlight(const json& config, const FlightIo& io) {
 
   const json world_json = json::parse(engine::WorldToJson(*world));
   json world_event = world_json;
-  world_event["type"] = "world";
+  world_event["type"] = EventTypeName(EventType::kWorld);
   world_event["scenario"] = fc.scenario;
   io.emit(world_event);
 
@@ -200,14 +205,17 @@ int RunFlight(const json& config, const FlightIo& io) {
 
   json steps = stream->TakeSteps();
   stream.reset();  // every frame is out before the trajectory and the end
-  io.emit({{"type", "trajectory"}, {"episode", 1}, {"world", world_json}, {"steps", steps}});
+  io.emit({{"type", EventTypeName(EventType::kTrajectory)},
+           {"episode", 1},
+           {"world", world_json},
+           {"steps", steps}});
   const bool ok = result.outcome == flight::FlightOutcome::kReached ||
                   result.outcome == flight::FlightOutcome::kLanded ||
                   result.outcome == flight::FlightOutcome::kTimeout;
   const char* status = cancelled ? "cancelled" : ok ? "succeeded" : "failed";
   std::fprintf(stderr, "artiqn flight: %s\n", flight::ResultJson(result).dump().c_str());
   json done_event = flight::ResultJson(result);
-  done_event["type"] = "done";
+  done_event["type"] = EventTypeName(EventType::kDone);
   done_event["status"] = status;
   if (!ok && !cancelled) {
     // A collision or an abort is how the flight ended, not a fault of the program: say so in the
@@ -216,7 +224,7 @@ int RunFlight(const json& config, const FlightIo& io) {
         (result.outcome == flight::FlightOutcome::kCollision ? "the flight ended in a collision: "
                                                              : "the flight was aborted: ") +
         result.reason;
-    io.emit({{"type", "error"}, {"message", message}, {"field", ""}});
+    io.emit({{"type", EventTypeName(EventType::kError)}, {"message", message}, {"field", ""}});
     std::fprintf(stderr, "artiqn flight: %s\n", message.c_str());
   }
   io.emit(done_event);

@@ -23,6 +23,8 @@ namespace cli {
 namespace {
 
 using nlohmann::json;
+using server::job_protocol::EventType;
+using server::job_protocol::ParseEventType;
 
 struct FlyOptions {
   std::string model, drone = "sim", scenario = "representative", events;
@@ -70,8 +72,8 @@ int Fly(const FlyOptions& o) {
   io.emit = [&](const json& e) {
     std::lock_guard<std::mutex> lock(mu);
     if (events) *events << e.dump(-1, ' ', false, json::error_handler_t::replace) << "\n";
-    const std::string type = e.value("type", "");
-    if (type == "frame") {
+    const EventType type = ParseEventType(e.value("type", ""));
+    if (type == EventType::kFrame) {
       auto num = [&e](const char* key) {
         return e.contains(key) && e[key].is_number() ? e[key].get<double>() : std::nan("");
       };
@@ -80,12 +82,12 @@ int Fly(const FlyOptions& o) {
                     "step %4d  t %5.1fs  x %+5.2f y %+5.2f  alpha %.2f  rtv %.3f",
                     e.value("step", 0), num("t"), num("x"), num("y"), num("alpha"), num("rtv"));
       progress.Show(line);
-    } else if (type == "flight_state" && !o.json_out) {
+    } else if (type == EventType::kFlightState && !o.json_out) {
       progress.Finish();
       const std::string reason = e.value("reason", "");
       std::cerr << "flight: " << e.value("state", "") << (reason.empty() ? "" : " (" + reason + ")")
                 << "\n";
-    } else if (type == "done") {
+    } else if (type == EventType::kDone) {
       result = e;
     }
   };

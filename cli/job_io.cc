@@ -11,10 +11,13 @@
 #include <unistd.h>
 
 #include "cli/stop_signal.h"
+#include "server/jobs/job_protocol.h"
 
 namespace cli {
 
 using nlohmann::json;
+using server::job_protocol::EventType;
+using server::job_protocol::EventTypeName;
 
 namespace {
 constexpr size_t kMaxCommandBytes = size_t{1} << 20;
@@ -60,7 +63,7 @@ Heartbeat::Heartbeat(EventWriter* out, double period_s)
             std::chrono::duration<double>(period_s));
         std::unique_lock<std::mutex> lock(mu_);
         while (!cv_.wait_for(lock, period, [this] { return stop_; })) {
-          out->Write({{"type", "heartbeat"}, {"t", UnixSeconds()}});
+          out->Write({{"type", EventTypeName(EventType::kHeartbeat)}, {"t", UnixSeconds()}});
         }
       }) {}
 
@@ -113,7 +116,8 @@ void CommandReader::Loop() {
     }
     buffer.erase(0, start);
     if (buffer.size() > kMaxCommandBytes) {
-      out_->Write({{"type", "warning"}, {"message", "command line too long; dropped"}});
+      out_->Write({{"type", EventTypeName(EventType::kWarning)},
+                   {"message", "command line too long; dropped"}});
       buffer.clear();
     }
   }
@@ -123,7 +127,7 @@ void CommandReader::Handle(const std::string& line) {
   if (line.find_first_not_of(" \t\r") == std::string::npos) return;
   const json command = json::parse(line, nullptr, /*allow_exceptions=*/false);
   if (!command.is_object() || !command.contains("op") || !command["op"].is_string()) {
-    out_->Write({{"type", "warning"},
+    out_->Write({{"type", EventTypeName(EventType::kWarning)},
                  {"message", "bad command (want {\"op\": ...}): " + line.substr(0, 200)}});
     return;
   }
@@ -136,13 +140,16 @@ void CommandReader::Handle(const std::string& line) {
     std::lock_guard<std::mutex> lock(handler_mu_);
     if (handler_ && handler_(command)) return;
   }
-  out_->Write({{"type", "warning"}, {"message", "unknown op \"" + op.substr(0, 100) + "\""}});
+  out_->Write({{"type", EventTypeName(EventType::kWarning)},
+               {"message", "unknown op \"" + op.substr(0, 100) + "\""}});
 }
 
 bool StopFlag::requested() const { return command || StopRequested(); }
 
 void ReportError(EventWriter* out, const engine::Status& status) {
-  out->Write({{"type", "error"}, {"message", status.ToString()}, {"field", status.field()}});
+  out->Write({{"type", EventTypeName(EventType::kError)},
+              {"message", status.ToString()},
+              {"field", status.field()}});
   std::cerr << "artiqn run-job: " << status.ToString() << std::endl;
 }
 

@@ -73,11 +73,14 @@
 #include "engine/rl/model.h"
 #include "engine/rl/trainer.h"
 #include "lab/json/json_out.h"
+#include "server/jobs/job_protocol.h"
 
 namespace cli {
 namespace {
 
 using nlohmann::json;
+using server::job_protocol::EventType;
+using server::job_protocol::EventTypeName;
 
 constexpr size_t kMaxSpecBytes = size_t{16} << 20;
 
@@ -182,10 +185,12 @@ int RunTrainJob(const JobSpec& spec, EventWriter* out, const StopFlag& stop) {
     const std::string path = spec.out_dir + "/checkpoint-" + std::to_string(frames) + ".ckpt";
     const engine::Status s = engine::WriteFileAtomic(path, bytes);
     if (!s.ok()) {
-      out->Write({{"type", "warning"}, {"message", "checkpoint: " + s.ToString()}});
+      out->Write({{"type", EventTypeName(EventType::kWarning)},
+                  {"message", "checkpoint: " + s.ToString()}});
       return;
     }
-    out->Write({{"type", "checkpoint"}, {"frames", frames}, {"path", path}});
+    out->Write(
+        {{"type", EventTypeName(EventType::kCheckpoint)}, {"frames", frames}, {"path", path}});
   };
   callbacks.should_stop = [&stop] { return stop.requested(); };
 
@@ -201,10 +206,10 @@ int RunTrainJob(const JobSpec& spec, EventWriter* out, const StopFlag& stop) {
     ReportError(out, saved);
     return kExitFailure;
   }
-  out->Write({{"type", "model"},
+  out->Write({{"type", EventTypeName(EventType::kModel)},
               {"path", model_path},
               {"header", json::parse(engine::ModelHeaderJson(model.info), nullptr, false)}});
-  out->Write({{"type", "done"},
+  out->Write({{"type", EventTypeName(EventType::kDone)},
               {"status", status.ok() ? "succeeded" : "cancelled"},
               {"frames", trainer->frames()},
               {"episodes", trainer->episodes()},
@@ -259,7 +264,7 @@ json TrajectoryJson(const engine::EpisodeRecord& e, const std::string& agent) {
         step["quantiles"].push_back(json_out::Num(static_cast<double>(v)));
     }
   }
-  return {{"type", "trajectory"},
+  return {{"type", EventTypeName(EventType::kTrajectory)},
           {"agent", agent},
           {"n_obs", e.n_obs},
           {"episode", e.episode},
@@ -318,19 +323,20 @@ int RunEvalJob(const JobSpec& spec, EventWriter* out, const StopFlag& stop) {
   const std::vector<engine::AgentSpec> agents = engine::Table2Agents(iqn.get(), dqn.get(), base);
 
   if (stop.requested()) {
-    out->Write({{"type", "done"}, {"status", "cancelled"}});
+    out->Write({{"type", EventTypeName(EventType::kDone)}, {"status", "cancelled"}});
     return kExitCancelled;
   }
   engine::StatusOr<engine::EvalResult> result =
       engine::RunEvaluation(config, agents, [&](const engine::EpisodeRecord& episode) {
         json event = json_out::EpisodeJson(episode, agents[episode.agent].name);
-        event["type"] = "eval_episode";
+        event["type"] = EventTypeName(EventType::kEvalEpisode);
         out->Write(event);
         // Its trajectory follows at once, so a dashboard can show episodes as they finish.
         if (config.trace) out->Write(TrajectoryJson(episode, agents[episode.agent].name));
         // No stop hook in RunEvaluation: end the process here (see the top of the file).
         if (stop.requested())
-          out->WriteAndExit({{"type", "done"}, {"status", "cancelled"}}, kExitCancelled);
+          out->WriteAndExit({{"type", EventTypeName(EventType::kDone)}, {"status", "cancelled"}},
+                            kExitCancelled);
       });
   if (!result.ok()) {
     ReportError(out, result.status());
@@ -339,10 +345,10 @@ int RunEvalJob(const JobSpec& spec, EventWriter* out, const StopFlag& stop) {
   }
   for (const engine::EvalRow& row : result->rows) {
     json event = json_out::EvalRowJson(row);
-    event["type"] = "eval_row";
+    event["type"] = EventTypeName(EventType::kEvalRow);
     out->Write(event);
   }
-  out->Write({{"type", "done"}, {"status", "succeeded"}});
+  out->Write({{"type", EventTypeName(EventType::kDone)}, {"status", "succeeded"}});
   return kExitOk;
 }
 
@@ -368,7 +374,9 @@ int RunJob(const std::string& spec_path) {
   const json kind = doc.is_object() && doc.contains("kind") && doc["kind"].is_string()
                         ? doc["kind"]
                         : json(nullptr);
-  out.Write({{"type", "started"}, {"kind", kind}, {"pid", static_cast<int64_t>(getpid())}});
+  out.Write({{"type", EventTypeName(EventType::kStarted)},
+             {"kind", kind},
+             {"pid", static_cast<int64_t>(getpid())}});
   engine::StatusOr<JobSpec> spec =
       read_status.ok() ? ParseSpec(doc, spec_path) : engine::StatusOr<JobSpec>(read_status);
   if (!spec.ok()) {

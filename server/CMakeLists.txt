@@ -18,4 +18,5 @@ add_library(artiqn_server STATIC ${server_srcs} ${CMAKE_CURRENT_BINARY_DIR}/open
 target_include_directories(artiqn_server PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(artiqn_server PRIVATE ARTIQN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(artiqn_server PUBLIC artiqn_store artiqn_ws artiqn_jobs artiqn_flight engine
+                                    nlohmann_json::nlohmann_json
                                     PRIVATE PkgConfig::HTTPLIB artiqn_flags)

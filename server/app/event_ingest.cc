@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <utility>
 
 namespace server {
 namespace {
@@ -17,7 +18,7 @@ EventIngest::EventIngest(RunStore* store, WsHub* hub, int flush_interval_ms, siz
 
 EventIngest::~EventIngest() { Stop(); }
 
-int64_t EventIngest::Push(int64_t run_id, const std::string& type, const std::string& data_json) {
+int64_t EventIngest::Push(int64_t run_id, std::string type, std::string data_json, EventRow row) {
   std::unique_lock<std::mutex> lock(mutex_);
   auto it = next_seq_.find(run_id);
   if (it == next_seq_.end()) {
@@ -27,7 +28,8 @@ int64_t EventIngest::Push(int64_t run_id, const std::string& type, const std::st
     it = next_seq_.emplace(run_id, last.ok() ? *last : 0).first;
   }
   const int64_t seq = ++it->second;
-  queue_.push_back({run_id, StoredEvent{seq, type, UnixSeconds(), data_json}});
+  queue_.push_back({run_id, StoredEvent{seq, std::move(type), UnixSeconds(), std::move(data_json),
+                                        std::move(row)}});
   ++pushed_;
   if (queue_.size() >= batch_max_) cv_.notify_one();
   return seq;

@@ -24,8 +24,9 @@ class EventIngest {
   EventIngest(RunStore* store, WsHub* hub, int flush_interval_ms = 20, size_t batch_max = 2000);
   ~EventIngest();  // flushes and stops
 
-  // Queues one event (data_json must be a JSON object). Returns its seq.
-  int64_t Push(int64_t run_id, const std::string& type, const std::string& data_json);
+  // Queues one event (data_json a JSON object text; row what it adds to the store's tables).
+  // Returns its seq.
+  int64_t Push(int64_t run_id, std::string type, std::string data_json, EventRow row = {});
   // Stores and publishes everything queued so far before returning.
   void Flush();
   void Stop();

@@ -351,68 +351,6 @@ void ServerApp::OnStarted(int64_t job_id, int64_t pid) {
   PublishJobEvent(job_id, run_id, "running", {{"status", "running"}, {"pid", pid}});
 }
 
-void ServerApp::OnLine(int64_t job_id, const std::string& line) {
-  json e = json::parse(line, nullptr, false);
-  if (e.is_discarded() || !e.is_object() || !e.contains("type") || !e["type"].is_string()) return;
-  const std::string type = e["type"];
-  if (type == "heartbeat") return;  // liveness only; the runner already saw it
-  JobState state;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    state = jobs_[job_id];
-  }
-  const int64_t run_id = state.run_id;
-  const std::string dir = runner_->JobDir(job_id);
-  if ((type == "checkpoint" || type == "model") && e.contains("path") && e["path"].is_string()) {
-    const std::string path = e["path"];
-    // Files a job names must lie in its own folder.
-    if (path.rfind(dir + "/", 0) == 0 && path.find("..") == std::string::npos) {
-      engine::StatusOr<std::vector<uint8_t>> bytes = engine::ReadFileBytes(path);
-      if (bytes.ok()) {
-        if (type == "checkpoint") {
-          const engine::Status stored =
-              store_->PutCheckpoint(run_id, e.value("frames", int64_t{0}),
-                                    json{{"frames", e.value("frames", int64_t{0})}}.dump(), *bytes);
-          // Once in the database the file is redundant; the job only ever writes new ones.
-          if (stored.ok()) std::remove(path.c_str());
-        } else {
-          const std::string header = e.contains("header") ? e["header"].dump() : "{}";
-          (void)store_->PutModel(run_id, header, *bytes);
-        }
-      }
-    }
-    e.erase("path");
-  }
-  if (type == "error" && e.contains("message") && e["message"].is_string()) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    jobs_[job_id].reported_error = e["message"].get<std::string>();
-  }
-  if (type == "done" && state.kind == "flight" && e.contains("outcome") &&
-      e["outcome"].is_string()) {
-    (void)store_->SetRunOutcome(run_id, e["outcome"].get<std::string>());
-    (void)store_->SetRunProgress(run_id, 1.0, e.dump());
-  }
-  if (type == "frame" && state.total_frames > 0 && e.value("step", 0) % 10 == 0) {
-    // A flight's progress is its step budget; its summary the latest state (not the quantiles).
-    json summary = {{"step", e.value("step", 0)}};
-    for (const char* key : {"t", "x", "y", "alpha", "rtv"})
-      if (e.contains(key)) summary[key] = e[key];
-    const double progress = std::min(1.0, e.value("step", 0.0) / state.total_frames);
-    (void)store_->SetRunProgress(run_id, progress, summary.dump());
-  }
-  if (type == "episode" && state.total_frames > 0) {
-    const double progress = std::min(1.0, e.value("frames", 0.0) / state.total_frames);
-    (void)store_->SetRunProgress(run_id, progress, e.dump());
-  } else if (type == "eval_episode" && state.total_frames > 0) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    JobState& s = jobs_[job_id];
-    const double done = static_cast<double>(++s.finished_units);
-    if (static_cast<int64_t>(done) % 10 == 0 || static_cast<int64_t>(done) == s.total_frames)
-      (void)store_->SetRunProgress(run_id, std::min(1.0, done / s.total_frames), e.dump());
-  }
-  ingest_->Push(run_id, type, e.dump());
-}
-
 void ServerApp::OnFinished(int64_t job_id, const std::string& status, int exit_code,
                            const std::string& runner_error) {
   ingest_->Flush();  // every event of the job is stored before its end is

@@ -17,6 +17,7 @@
 #include "server/app/event_ingest.h"
 #include "server/app/server_options.h"
 #include "server/http/http_server.h"
+#include "server/jobs/job_event.h"
 #include "server/jobs/job_runner.h"
 #include "server/store/db.h"
 #include "server/store/run_store.h"
@@ -56,7 +57,7 @@ class ServerApp {
 
  private:
   void OnStarted(int64_t job_id, int64_t pid);
-  void OnLine(int64_t job_id, const std::string& line);
+  void OnLine(int64_t job_id, const std::string& line);  // server_app_events.cc, with its steps
   void OnFinished(int64_t job_id, const std::string& status, int exit_code,
                   const std::string& error);
   void PublishJobEvent(int64_t job_id, int64_t run_id, const std::string& type,
@@ -73,6 +74,8 @@ class ServerApp {
     std::string reported_error;  // the job's own "error" event: why it failed, in its words
     bool finished = false;
   };
+  void KeepArtefact(int64_t job_id, int64_t run_id, JobEvent* event);
+  void RecordProgress(int64_t job_id, const JobState& state, const JobEvent& event);
 
   ServerOptions options_;
   std::unique_ptr<Db> db_;

@@ -51,7 +51,7 @@ std::vector<StoredEvent> EventsFromRows(const std::vector<DbRow>& rows) {
   std::vector<StoredEvent> events;
   events.reserve(rows.size());
   for (const DbRow& r : rows) {
-    events.push_back({AsInt(r[0]), AsText(r[1]), AsDouble(r[2]), AsText(r[3])});
+    events.push_back({AsInt(r[0]), AsText(r[1]), AsDouble(r[2]), AsText(r[3]), EventRow{}});
   }
   return events;
 }

@@ -11,6 +11,7 @@
 
 #include "engine/status.h"
 #include "server/store/db.h"
+#include "server/store/event_rows.h"
 
 namespace server {
 
@@ -75,6 +76,7 @@ struct StoredEvent {
   std::string type;
   double t = 0.0;         // unix seconds; <= 0 on append means "now"
   std::string data_json;  // a JSON object
+  EventRow row;           // on append: what it adds to the other tables; not read back
 };
 
 struct MetricPoint {
@@ -127,19 +129,12 @@ class RunStore {
   // `reason`). Returns the affected run ids.
   engine::StatusOr<std::vector<int64_t>> MarkInterrupted(const std::string& reason);
 
-  // Appends events (one transaction for the whole batch: any error writes nothing). seq must be
-  // greater than LastEventSeq and increase within the batch, type must not be empty and data_json
-  // must be a JSON object (else InvalidArgument naming events[i].<field>). By type:
-  //  "episode" (training; integer "episode" required): an episodes row with idx = episode, and a
-  //    metrics point (key = field name, step = episode) for every numeric field but "episode";
-  //  "eval_episode" ("agent", "n_obs", "episode" required): an episodes row whose idx is a 1-based
-  //    running index over the run (the same agent, n_obs and episode again reuses its idx);
-  //  "trajectory" ("episode" and a "steps" array required): stored under idx = episode, or for
-  //    evaluations (data has "agent" and "n_obs") under the idx of that eval_episode, which must
-  //    already be stored (earlier in the batch or before);
-  //  "eval_row" ("agent", "n_obs" required): one row per (agent, n_obs), a repeat replaces it.
-  // A repeated episode idx, metric step or trajectory replaces the old one (resumed jobs).
-  // Optional fields present with the wrong type are InvalidArgument as well.
+  // Appends events (one transaction for the whole batch: any error writes nothing) and the rows
+  // each one's `row` adds (event_rows.h), with the event's data_json as the rows' data. seq must
+  // be greater than LastEventSeq and increase within the batch, type must not be empty and
+  // data_json must be a JSON object text (its shape is checked, it is not parsed again), else
+  // InvalidArgument naming events[i].<field>; an evaluation trajectory whose episode is not
+  // stored (earlier in the batch or before) is InvalidArgument naming events[i].data.episode.
   engine::Status AppendEvents(int64_t run_id, const std::vector<StoredEvent>& events);
   engine::StatusOr<int64_t> LastEventSeq(int64_t run_id);  // 0 when the run has no events
   // Events with seq > since_seq in seq order, at most limit (clamped to [1, 10000]).

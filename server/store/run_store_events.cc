@@ -2,7 +2,6 @@
 // eval_rows), and their readers. Runs, jobs, checkpoints and models are in run_store.cc.
 #include <algorithm>
 #include <cstdint>
-#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,200 +36,9 @@ json JsonOf(const DbValue& v) {
   }
 }
 
-// The members of a JSON object text, read without building a DOM (the hot path of ingest):
-// scalars keep their value, nested objects and arrays only their kind (they are still checked,
-// then skipped). A repeated key keeps its first place and its last value, as in nlohmann::json.
-// Reused from event to event to keep its allocations.
-class TopLevel {
- public:
-  enum class Kind { kNull, kBool, kInteger, kUnsigned, kFloat, kString, kArray, kObject };
-  struct Member {
-    std::string key;
-    Kind kind = Kind::kNull;
-    int64_t integer = 0;          // kInteger
-    uint64_t unsigned_value = 0;  // kUnsigned
-    double number = 0.0;          // kInteger, kUnsigned, kFloat
-    std::string text;             // kString
-  };
-
-  // Reads `text`. Null on success, else what is wrong with it.
-  const char* Parse(const std::string& text) {
-    size_ = 0;
-    Reader reader(this);
-    if (!json::sax_parse(text, &reader)) {
-      return reader.not_object() ? "must be a JSON object" : "is not valid JSON";
-    }
-    return nullptr;
-  }
-  const Member* Find(const char* key) const {
-    for (size_t i = 0; i < size_; ++i) {
-      if (members_[i].key == key) return &members_[i];
-    }
-    return nullptr;
-  }
-  size_t size() const { return size_; }
-  const Member& operator[](size_t i) const { return members_[i]; }
-
- private:
-  // Depth 0 is outside the text, 1 inside the top-level object, more inside its members.
-  class Reader : public nlohmann::json_sax<json> {
-   public:
-    explicit Reader(TopLevel* out) : out_(out) {}
-    bool null() override { return Add(Kind::kNull, nullptr); }
-    bool boolean(bool /*val*/) override { return Add(Kind::kBool, nullptr); }
-    bool number_integer(number_integer_t val) override {
-      Member* m = nullptr;
-      if (!Add(Kind::kInteger, &m)) return false;
-      if (m != nullptr) {
-        m->integer = val;
-        m->number = static_cast<double>(val);
-      }
-      return true;
-    }
-    bool number_unsigned(number_unsigned_t val) override {
-      Member* m = nullptr;
-      if (!Add(Kind::kUnsigned, &m)) return false;
-      if (m != nullptr) {
-        m->unsigned_value = val;
-        m->number = static_cast<double>(val);
-      }
-      return true;
-    }
-    bool number_float(number_float_t val, const string_t& /*text*/) override {
-      Member* m = nullptr;
-      if (!Add(Kind::kFloat, &m)) return false;
-      if (m != nullptr) m->number = val;
-      return true;
-    }
-    bool string(string_t& val) override {
-      Member* m = nullptr;
-      if (!Add(Kind::kString, &m)) return false;
-      if (m != nullptr) m->text.swap(val);
-      return true;
-    }
-    bool binary(binary_t& /*val*/) override { return Add(Kind::kNull, nullptr); }
-    bool start_object(std::size_t /*elements*/) override {
-      if (depth_ > 0 && !Add(Kind::kObject, nullptr)) return false;
-      ++depth_;
-      return true;
-    }
-    bool key(string_t& val) override {
-      if (depth_ == 1) key_.swap(val);
-      return true;
-    }
-    bool end_object() override {
-      --depth_;
-      return true;
-    }
-    bool start_array(std::size_t /*elements*/) override {
-      if (!Add(Kind::kArray, nullptr)) return false;
-      ++depth_;
-      return true;
-    }
-    bool end_array() override {
-      --depth_;
-      return true;
-    }
-    bool parse_error(std::size_t /*position*/, const std::string& /*last_token*/,
-                     const nlohmann::detail::exception& /*ex*/) override {
-      return false;
-    }
-    bool not_object() const { return not_object_; }
-
-   private:
-    // Records a value: a member of the top-level object (*member set when member is not null),
-    // or nothing for values nested deeper. False for a value at depth 0: not an object.
-    bool Add(Kind kind, Member** member) {
-      if (depth_ == 0) {
-        not_object_ = true;
-        return false;
-      }
-      if (depth_ != 1) return true;
-      Member* m = nullptr;
-      for (size_t i = 0; i < out_->size_ && m == nullptr; ++i) {  // a repeated key: replaced
-        if (out_->members_[i].key == key_) m = &out_->members_[i];
-      }
-      if (m == nullptr) {
-        if (out_->size_ == out_->members_.size()) out_->members_.emplace_back();
-        m = &out_->members_[out_->size_++];
-        m->key.swap(key_);
-      }
-      m->kind = kind;
-      if (member != nullptr) *member = m;
-      return true;
-    }
-
-    TopLevel* out_;
-    int depth_ = 0;
-    bool not_object_ = false;
-    std::string key_;
-  };
-
-  std::vector<Member> members_;
-  size_t size_ = 0;
-};
-
-// Typed fields of one event's data. The first problem is kept as an InvalidArgument that names
-// events[i].data.<field>; later reads return NULL.
-class EventFields {
- public:
-  EventFields(const TopLevel& data, size_t index) : data_(data), index_(index) {}
-
-  // A number (missing or null: NULL, or an error when required).
-  DbValue Number(const char* key, bool required) {
-    const TopLevel::Member* m = Find(key, required);
-    if (m == nullptr) return nullptr;
-    if (!IsNumber(*m)) return Fail(key, "must be a number");
-    return m->number;
-  }
-  DbValue Integer(const char* key, bool required) {
-    const TopLevel::Member* m = Find(key, required);
-    if (m == nullptr) return nullptr;
-    if (m->kind == TopLevel::Kind::kInteger) return m->integer;
-    if (m->kind != TopLevel::Kind::kUnsigned) return Fail(key, "must be an integer");
-    if (m->unsigned_value > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())) {
-      return Fail(key, "is out of range");
-    }
-    return static_cast<int64_t>(m->unsigned_value);
-  }
-  DbValue Text(const char* key, bool required) {
-    const TopLevel::Member* m = Find(key, required);
-    if (m == nullptr) return nullptr;
-    if (m->kind != TopLevel::Kind::kString) return Fail(key, "must be a string");
-    if (required && m->text.empty()) return Fail(key, "must not be empty");
-    return m->text;
-  }
-  void Require(bool condition, const char* key, const char* message) {
-    if (!condition) Fail(key, message);
-  }
-  const Status& status() const { return status_; }
-
-  static bool IsNumber(const TopLevel::Member& m) {
-    return m.kind == TopLevel::Kind::kInteger || m.kind == TopLevel::Kind::kUnsigned ||
-           m.kind == TopLevel::Kind::kFloat;
-  }
-
- private:
-  const TopLevel::Member* Find(const char* key, bool required) {
-    const TopLevel::Member* m = data_.Find(key);
-    if (m == nullptr || m->kind == TopLevel::Kind::kNull) {
-      if (required) Fail(key, "is required");
-      return nullptr;
-    }
-    return m;
-  }
-  DbValue Fail(const char* key, const char* message) {
-    if (status_.ok()) {
-      status_ =
-          Status::InvalidArgument("events[" + std::to_string(index_) + "].data." + key, message);
-    }
-    return nullptr;
-  }
-
-  const TopLevel& data_;
-  size_t index_;
-  Status status_;
-};
+DbValue Column(const std::optional<int64_t>& v) { return v ? DbValue(*v) : DbValue(nullptr); }
+DbValue Column(const std::optional<double>& v) { return v ? DbValue(*v) : DbValue(nullptr); }
+DbValue Column(const std::optional<std::string>& v) { return v ? DbValue(*v) : DbValue(nullptr); }
 
 // Keeps <= max_points of `points` (sorted by step): per bucket its first, min and max points in
 // step order, plus the series' last point, so spikes and the newest value survive.
@@ -355,51 +163,39 @@ StatusOr<int64_t> MaxEpisodeIdx(Db* tx, int64_t run_id, Batch* batch) {
   return batch->max_idx;
 }
 
-// A training (or flight) "episode": idx is the job's episode number; numeric fields become
-// metric points at step = episode. Metric steps only ever come with their episode row, so an
-// episode above the run's highest idx has no rows to replace.
-Status StoreTrainEpisode(Db* tx, int64_t run_id, size_t index, const TopLevel& data,
+// A training (or flight) episode: idx is the job's episode number, its metric points at step =
+// episode. Metric steps only ever come with their episode row, so an episode above the run's
+// highest idx has no rows to replace.
+Status StoreTrainEpisode(Db* tx, int64_t run_id, const TrainEpisodeRow& row,
                          const std::string& text, Batch* batch) {
-  EventFields f(data, index);
-  DbValue episode = f.Integer("episode", true);
-  DbValue agent = f.Text("agent", false);
-  if (IsNull(agent)) agent = std::string();
-  DbValue n_obs = f.Integer("n_obs", false);
-  DbValue ret = f.Number("return", false);
-  DbValue outcome = f.Text("outcome", false);
-  DbValue steps = f.Integer("steps", false);
-  DbValue nav_time_s = f.Number("nav_time_s", false);
-  DbValue mean_alpha = f.Number("mean_alpha", false);
-  ENGINE_RETURN_IF_ERROR(f.status());
-  const int64_t step = AsInt(episode);
+  const EpisodeColumns& c = row.columns;
+  const int64_t step = c.episode;
   StatusOr<int64_t> max_idx = MaxEpisodeIdx(tx, run_id, batch);
   if (!max_idx.ok()) return max_idx.status();
   if (step > *max_idx) {  // new: its rows wait for multi-row statements
     batch->max_idx = step;
-    ENGINE_RETURN_IF_ERROR(batch->episodes.Add(tx, episode, agent, n_obs, episode, ret, outcome,
-                                               steps, nav_time_s, mean_alpha, text));
-    for (size_t i = 0; i < data.size(); ++i) {
-      const TopLevel::Member& m = data[i];
-      if (!EventFields::IsNumber(m) || m.key == "episode") continue;
-      ENGINE_RETURN_IF_ERROR(batch->metrics.Add(tx, m.key, step, m.number));
+    ENGINE_RETURN_IF_ERROR(batch->episodes.Add(
+        tx, step, c.agent, Column(c.n_obs), step, Column(c.episode_return), Column(c.outcome),
+        Column(c.steps), Column(c.nav_time_s), Column(c.mean_alpha), text));
+    for (const MetricValue& m : row.metrics) {
+      ENGINE_RETURN_IF_ERROR(batch->metrics.Add(tx, m.key, step, m.value));
     }
     return Status::Ok();
   }
-  {  // a resumed job's repeat: replaced row by row, after the pending new rows
-    ENGINE_RETURN_IF_ERROR(batch->FlushEpisodes(tx));
-    ENGINE_RETURN_IF_ERROR(tx->Run(kReplaceEpisode, {run_id, episode, agent, n_obs, episode, ret,
-                                                     outcome, steps, nav_time_s, mean_alpha, text})
-                               .status());
-    std::vector<DbValue> point = {run_id, std::string(), step, 0.0};
-    for (size_t i = 0; i < data.size(); ++i) {
-      const TopLevel::Member& m = data[i];
-      if (!EventFields::IsNumber(m) || m.key == "episode") continue;
-      point[1] = m.key;
-      point[3] = m.number;
-      ENGINE_RETURN_IF_ERROR(tx->Run(kReplaceMetric, point).status());
-    }
-    return Status::Ok();
+  // A resumed job's repeat: replaced row by row, after the pending new rows.
+  ENGINE_RETURN_IF_ERROR(batch->FlushEpisodes(tx));
+  ENGINE_RETURN_IF_ERROR(
+      tx->Run(kReplaceEpisode, {run_id, step, c.agent, Column(c.n_obs), step,
+                                Column(c.episode_return), Column(c.outcome), Column(c.steps),
+                                Column(c.nav_time_s), Column(c.mean_alpha), text})
+          .status());
+  std::vector<DbValue> point = {run_id, std::string(), step, 0.0};
+  for (const MetricValue& m : row.metrics) {
+    point[1] = m.key;
+    point[3] = m.value;
+    ENGINE_RETURN_IF_ERROR(tx->Run(kReplaceMetric, point).status());
   }
+  return Status::Ok();
 }
 
 // The idx of the evaluation episode (agent, n_obs, episode), or NULL when not stored.
@@ -413,26 +209,12 @@ StatusOr<DbValue> EvalEpisodeIdx(Db* tx, int64_t run_id, const DbValue& agent, c
   return rows->front()[0];
 }
 
-// An "eval_episode": idx is the next running index of the run (1-based), or the existing one
-// when the same (agent, n_obs, episode) comes again (a resumed evaluation).
-Status StoreEvalEpisode(Db* tx, int64_t run_id, size_t index, const TopLevel& data,
-                        const std::string& text, Batch* batch) {
-  EventFields f(data, index);
-  DbValue agent = f.Text("agent", true);
-  DbValue n_obs = f.Integer("n_obs", true);
-  DbValue episode = f.Integer("episode", true);
-  std::vector<DbValue> params = {run_id,
-                                 nullptr,  // idx, below
-                                 agent,
-                                 n_obs,
-                                 episode,
-                                 f.Number("return", false),
-                                 f.Text("outcome", false),
-                                 f.Integer("steps", false),
-                                 f.Number("nav_time_s", false),
-                                 f.Number("mean_alpha", false),
-                                 text};
-  ENGINE_RETURN_IF_ERROR(f.status());
+// An evaluation episode: idx is the next running index of the run (1-based), or the existing
+// one when the same (agent, n_obs, episode) comes again (a resumed evaluation).
+Status StoreEvalEpisode(Db* tx, int64_t run_id, const EvalEpisodeRow& row, const std::string& text,
+                        Batch* batch) {
+  const EpisodeColumns& c = row.columns;
+  const DbValue agent = c.agent, n_obs = Column(c.n_obs), episode = c.episode;
   ENGINE_RETURN_IF_ERROR(batch->FlushEpisodes(tx));  // the lookup reads episodes
   StatusOr<DbValue> idx = EvalEpisodeIdx(tx, run_id, agent, n_obs, episode);
   if (!idx.ok()) return idx.status();
@@ -443,26 +225,20 @@ Status StoreEvalEpisode(Db* tx, int64_t run_id, size_t index, const TopLevel& da
     *idx = *max_idx + 1;
     batch->max_idx = *max_idx + 1;
   }
-  params[1] = *idx;
-  return tx->Run(fresh ? kInsertEpisode : kReplaceEpisode, params).status();
+  return tx
+      ->Run(fresh ? kInsertEpisode : kReplaceEpisode,
+            {run_id, *idx, agent, n_obs, episode, Column(c.episode_return), Column(c.outcome),
+             Column(c.steps), Column(c.nav_time_s), Column(c.mean_alpha), text})
+      .status();
 }
 
-// A "trajectory" ({"episode", "steps": [...]}, plus "agent" and "n_obs" in evaluations): stored
-// under the episode's idx. An evaluation trajectory needs its eval_episode stored first.
-Status StoreTrajectory(Db* tx, int64_t run_id, size_t index, const TopLevel& data,
+// A trajectory under its episode's idx. An evaluation trajectory needs its episode stored first.
+Status StoreTrajectory(Db* tx, int64_t run_id, size_t index, const TrajectoryRow& row,
                        const std::string& text, Batch* batch) {
-  EventFields f(data, index);
-  DbValue episode = f.Integer("episode", true);
-  const TopLevel::Member* steps = data.Find("steps");
-  f.Require(steps != nullptr && steps->kind == TopLevel::Kind::kArray, "steps", "must be an array");
-  const bool eval = data.Find("agent") != nullptr;
-  DbValue agent = eval ? f.Text("agent", true) : DbValue(nullptr);
-  DbValue n_obs = eval ? f.Integer("n_obs", true) : DbValue(nullptr);
-  ENGINE_RETURN_IF_ERROR(f.status());
-  DbValue key = episode;
-  if (eval) {
+  DbValue key = row.episode;
+  if (row.agent) {
     ENGINE_RETURN_IF_ERROR(batch->FlushEpisodes(tx));  // the lookup reads episodes
-    StatusOr<DbValue> idx = EvalEpisodeIdx(tx, run_id, agent, n_obs, episode);
+    StatusOr<DbValue> idx = EvalEpisodeIdx(tx, run_id, *row.agent, row.n_obs, row.episode);
     if (!idx.ok()) return idx.status();
     if (IsNull(*idx)) {
       return Status::InvalidArgument("events[" + std::to_string(index) + "].data.episode",
@@ -476,60 +252,49 @@ Status StoreTrajectory(Db* tx, int64_t run_id, size_t index, const TopLevel& dat
       .status();
 }
 
-// An "eval_row" ({"agent", "n_obs", ...}): one row per (agent, n_obs); a repeat replaces the
-// data and keeps the row's place.
-Status StoreEvalRow(Db* tx, int64_t run_id, size_t index, const TopLevel& data,
-                    const std::string& text) {
-  EventFields f(data, index);
-  DbValue agent = f.Text("agent", true);
-  DbValue n_obs = f.Integer("n_obs", true);
-  ENGINE_RETURN_IF_ERROR(f.status());
+// One row per (agent, n_obs); a repeat replaces the data and keeps the row's place.
+Status StoreEvalRow(Db* tx, int64_t run_id, const EvalTableRow& row, const std::string& text) {
   return tx
       ->Run(
           "INSERT INTO eval_rows (run_id, agent, n_obs, ord, data) VALUES (?1, ?2, ?3, "
           "(SELECT COALESCE(MAX(ord), 0) + 1 FROM eval_rows WHERE run_id = ?1), ?4) "
           "ON CONFLICT (run_id, agent, n_obs) DO UPDATE SET data = excluded.data",
-          {run_id, agent, n_obs, text})
+          {run_id, row.agent, row.n_obs, text})
       .status();
 }
 
-// A training's "heldout" check: its flat rates (success_nN, collision_nN, timeout_nN) become
-// metrics "heldout_<key>" at step = the episode after which it ran, beside the training curves.
-// Replaced, not added: a resumed job repeats the checks after its checkpoint.
-Status StoreHeldout(Db* tx, int64_t run_id, size_t index, const TopLevel& data) {
-  EventFields f(data, index);
-  DbValue episode = f.Integer("episode", true);
-  ENGINE_RETURN_IF_ERROR(f.status());
-  std::vector<DbValue> point = {run_id, std::string(), AsInt(episode), 0.0};
-  for (size_t i = 0; i < data.size(); ++i) {
-    const TopLevel::Member& m = data[i];
-    const bool rate = m.key.rfind("success_n", 0) == 0 || m.key.rfind("collision_n", 0) == 0 ||
-                      m.key.rfind("timeout_n", 0) == 0;
-    if (!rate || !EventFields::IsNumber(m)) continue;
-    point[1] = "heldout_" + m.key;
-    point[3] = m.number;
+// Replaced, not added: a resumed job repeats its held-out checks after its checkpoint.
+Status StoreMetricPoints(Db* tx, int64_t run_id, const MetricPointsRow& row) {
+  std::vector<DbValue> point = {run_id, std::string(), row.step, 0.0};
+  for (const MetricValue& m : row.values) {
+    point[1] = m.key;
+    point[3] = m.value;
     ENGINE_RETURN_IF_ERROR(tx->Run(kReplaceMetric, point).status());
   }
   return Status::Ok();
 }
 
-enum class EventKind { kPlain, kEpisode, kEvalEpisode, kTrajectory, kEvalRow, kHeldout };
-
-EventKind KindOf(const std::string& type) {
-  if (type == "episode") return EventKind::kEpisode;
-  if (type == "eval_episode") return EventKind::kEvalEpisode;
-  if (type == "trajectory") return EventKind::kTrajectory;
-  if (type == "eval_row") return EventKind::kEvalRow;
-  if (type == "heldout") return EventKind::kHeldout;
-  return EventKind::kPlain;
+// The rows `row` adds beside the events table.
+Status StoreRow(Db* tx, int64_t run_id, size_t index, const StoredEvent& e, Batch* batch) {
+  if (const auto* r = std::get_if<TrainEpisodeRow>(&e.row))
+    return StoreTrainEpisode(tx, run_id, *r, e.data_json, batch);
+  if (const auto* r = std::get_if<EvalEpisodeRow>(&e.row))
+    return StoreEvalEpisode(tx, run_id, *r, e.data_json, batch);
+  if (const auto* r = std::get_if<TrajectoryRow>(&e.row))
+    return StoreTrajectory(tx, run_id, index, *r, e.data_json, batch);
+  if (const auto* r = std::get_if<EvalTableRow>(&e.row))
+    return StoreEvalRow(tx, run_id, *r, e.data_json);
+  if (const auto* r = std::get_if<MetricPointsRow>(&e.row))
+    return StoreMetricPoints(tx, run_id, *r);
+  return Status::Ok();
 }
 
-// Why `text` is not a JSON object, or null when it is.
-const char* JsonObjectProblem(const std::string& text) {
-  if (!json::accept(text)) return "is not valid JSON";
+// The shape of a JSON object text. Its writer made it from a parsed document, so the store does
+// not parse it again; this catches a caller that passes something else.
+bool LooksLikeObject(const std::string& text) {
   const size_t first = text.find_first_not_of(" \t\r\n");
-  if (first == std::string::npos || text[first] != '{') return "must be a JSON object";
-  return nullptr;
+  const size_t last = text.find_last_not_of(" \t\r\n");
+  return first != std::string::npos && text[first] == '{' && text[last] == '}';
 }
 
 }  // namespace
@@ -543,7 +308,6 @@ Status RunStore::AppendEvents(int64_t run_id, const std::vector<StoredEvent>& ev
     int64_t last_seq = *last;
     const double now = UnixNow();
     Batch batch(run_id);
-    TopLevel data;
     for (size_t i = 0; i < events.size(); ++i) {
       const StoredEvent& e = events[i];
       auto where = [i](const char* field) { return "events[" + std::to_string(i) + "]." + field; };
@@ -552,30 +316,12 @@ Status RunStore::AppendEvents(int64_t run_id, const std::vector<StoredEvent>& ev
                                        "must be greater than " + std::to_string(last_seq));
       }
       if (e.type.empty()) return Status::InvalidArgument(where("type"), "must not be empty");
-      const EventKind kind = KindOf(e.type);
-      if (kind == EventKind::kPlain) {
-        // Only checked, not built: the cheap path for telemetry and log events.
-        const char* problem = JsonObjectProblem(e.data_json);
-        if (problem != nullptr) return Status::InvalidArgument(where("data"), problem);
-      } else {
-        const char* problem = data.Parse(e.data_json);
-        if (problem != nullptr) return Status::InvalidArgument(where("data"), problem);
+      if (!LooksLikeObject(e.data_json)) {
+        return Status::InvalidArgument(where("data"), "must be a JSON object");
       }
       ENGINE_RETURN_IF_ERROR(
           batch.events.Add(tx, e.seq, e.type, e.t > 0.0 ? e.t : now, e.data_json));
-      if (kind == EventKind::kPlain) {
-        // Stored in events only.
-      } else if (kind == EventKind::kEpisode) {
-        ENGINE_RETURN_IF_ERROR(StoreTrainEpisode(tx, run_id, i, data, e.data_json, &batch));
-      } else if (kind == EventKind::kEvalEpisode) {
-        ENGINE_RETURN_IF_ERROR(StoreEvalEpisode(tx, run_id, i, data, e.data_json, &batch));
-      } else if (kind == EventKind::kTrajectory) {
-        ENGINE_RETURN_IF_ERROR(StoreTrajectory(tx, run_id, i, data, e.data_json, &batch));
-      } else if (kind == EventKind::kHeldout) {
-        ENGINE_RETURN_IF_ERROR(StoreHeldout(tx, run_id, i, data));
-      } else {
-        ENGINE_RETURN_IF_ERROR(StoreEvalRow(tx, run_id, i, data, e.data_json));
-      }
+      ENGINE_RETURN_IF_ERROR(StoreRow(tx, run_id, i, e, &batch));
       last_seq = e.seq;
     }
     return batch.Flush(tx);

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "server/jobs/job_event.h"
 #include "server/jobs/job_runner.h"
 #include "tests/server/jobs/job_test_util.h"
 
@@ -30,13 +31,16 @@ json TinyTrainConfig(int64_t frames) {
   return config;
 }
 
-// The parsed lines of a job, heartbeats left out.
+// The lines of a job as the server reads them, heartbeats left out. Every line a real child
+// writes must pass the server's reader with a type it knows.
 std::vector<json> Events(Recorder* rec, int64_t job) {
   std::vector<json> out;
   for (const std::string& line : rec->lines(job)) {
-    json j = json::parse(line, nullptr, false);
-    EXPECT_TRUE(j.is_object()) << line.substr(0, 200);
-    if (j.is_object() && j.value("type", "") != "heartbeat") out.push_back(std::move(j));
+    engine::StatusOr<JobEvent> event = ParseJobEvent(line);
+    EXPECT_TRUE(event.ok()) << event.status().ToString() << ": " << line.substr(0, 200);
+    if (!event.ok()) continue;
+    EXPECT_NE(event->type, job_protocol::EventType::kUnknown) << line.substr(0, 200);
+    if (event->type != job_protocol::EventType::kHeartbeat) out.push_back(std::move(event->data));
   }
   return out;
 }
@@ -45,6 +49,19 @@ std::vector<std::string> Types(const std::vector<json>& events) {
   std::vector<std::string> out;
   for (const json& e : events) out.push_back(e.value("type", "?"));
   return out;
+}
+
+// A stopped training's last checkpoint holds the frame it stopped at. It is the stop's own, or,
+// when the stop came right after a periodic checkpoint at that frame, that one (no second
+// checkpoint of the same frame is written).
+void ExpectCheckpointAtTheStop(const std::vector<json>& events) {
+  const json* last = nullptr;
+  for (const json& e : events) {
+    if (e["type"] == "checkpoint") last = &e;
+  }
+  ASSERT_NE(last, nullptr);
+  EXPECT_EQ((*last)["frames"], events.back()["frames"]);
+  EXPECT_TRUE(std::filesystem::exists((*last)["path"].get<std::string>()));
 }
 
 int Count(const std::vector<std::string>& types, const std::string& type) {
@@ -268,10 +285,7 @@ TEST_F(RunJobTest, CancelStopsATrainingWithAFinalCheckpoint) {
   EXPECT_EQ(types.back(), "done");
   EXPECT_EQ(events.back()["status"], "cancelled");
   EXPECT_EQ(types[types.size() - 2], "model");
-  EXPECT_EQ(types[types.size() - 3], "checkpoint");  // the final checkpoint, before the model
-  const json& checkpoint = events[types.size() - 3];
-  EXPECT_EQ(checkpoint["frames"], events.back()["frames"]);
-  EXPECT_TRUE(std::filesystem::exists(checkpoint["path"].get<std::string>()));
+  ExpectCheckpointAtTheStop(events);
 }
 
 TEST_F(RunJobTest, CancelCommandStopsATrainingLikeCancel) {
@@ -289,7 +303,7 @@ TEST_F(RunJobTest, CancelCommandStopsATrainingLikeCancel) {
   const std::vector<std::string> types = Types(events);
   EXPECT_EQ(types.back(), "done");
   EXPECT_EQ(events.back()["status"], "cancelled");
-  EXPECT_EQ(types[types.size() - 3], "checkpoint");
+  ExpectCheckpointAtTheStop(events);
   for (const json& e : events) {
     if (e["type"] == "warning") {
       EXPECT_NE(e["message"].get<std::string>().find("unknown op"), std::string::npos) << e.dump();

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/store_bench.h"
+#include "server/jobs/job_event.h"
 #include "tests/server/store/store_test_util.h"
 
 namespace server {
@@ -53,8 +54,21 @@ class RunStoreTest : public ::testing::Test {
   std::unique_ptr<RunStore> store_;
 };
 
+// An event as the server's ingest makes it: its rows read by the job protocol's reader, its
+// data stored as given (`text`, or data.dump()).
+StoredEvent EventText(int64_t seq, const std::string& type, const std::string& text) {
+  json object = json::parse(text);
+  object["type"] = type;
+  StatusOr<JobEvent> event = ReadJobEvent(std::move(object));
+  EXPECT_TRUE(event.ok()) << event.status().ToString();
+  return {seq, type, 0.0, text, event.ok() ? event->row : EventRow{}};
+}
 StoredEvent Event(int64_t seq, const std::string& type, const json& data) {
-  return {seq, type, 0.0, data.dump()};
+  return EventText(seq, type, data.dump());
+}
+// An event with no rows, its text as given: what the store alone must check.
+StoredEvent Raw(int64_t seq, const std::string& type, const std::string& text) {
+  return {seq, type, 0.0, text, EventRow{}};
 }
 
 json TrainEpisode(int64_t episode, double ret, double loss) {
@@ -542,7 +556,7 @@ TEST_F(RunStoreTest, OnlyTopLevelNumbersBecomeMetrics) {
       R"({"episode": 4, "loss": 1.0, "nested": {"loss": 9, "deep": [1, {"x": 2}]},
           "list": [3, 4], "ok": true, "note": "7", "none": null, "big": 18446744073709551615,
           "loss": 2.5})";  // a repeated key: the last one counts
-  ASSERT_OK(store_->AppendEvents(run, {{1, "episode", 0.0, data}}));
+  ASSERT_OK(store_->AppendEvents(run, {EventText(1, "episode", data)}));
   StatusOr<std::vector<std::string>> keys = store_->MetricKeys(run);
   ASSERT_OK(keys.status());
   EXPECT_EQ(*keys, (std::vector<std::string>{"big", "loss"}));
@@ -608,10 +622,6 @@ TEST_F(RunStoreTest, HeldoutChecksBecomeMetricsAtTheirEpisode) {
   s6 = store_->Metrics(run, "heldout_success_n6", 0, 100);
   ASSERT_EQ(s6->size(), 2u);
   EXPECT_DOUBLE_EQ(s6->at(1).value, 0.7);
-  // An episode-less check is refused naming the field.
-  const Status bad = store_->AppendEvents(run, {Event(5, "heldout", json{{"success_n6", 1}})});
-  EXPECT_EQ(bad.code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(bad.field().find("episode"), std::string::npos) << bad.ToString();
 }
 
 TEST_F(RunStoreTest, TrainingTrajectoryIsKeyedByEpisode) {
@@ -633,26 +643,20 @@ TEST_F(RunStoreTest, OneBadEventWritesNothingOfItsBatch) {
     StoredEvent bad;
     std::string field;
   };
+  // What the store itself checks; the fields of each type are the job protocol's reader's
+  // (job_event_test.cc).
   const std::vector<Case> cases = {
-      {{3, "episode", 0.0, "{\"episode\": 2, "}, "events[1].data"},  // truncated JSON
-      {{3, "episode", 0.0, "[1, 2]"}, "events[1].data"},
-      {{3, "episode", 0.0, R"({"return": 1.0})"}, "events[1].data.episode"},
-      {{3, "episode", 0.0, R"({"episode": "two"})"}, "events[1].data.episode"},
-      {{3, "episode", 0.0, R"({"episode": 2, "return": "high"})"}, "events[1].data.return"},
-      {{3, "eval_episode", 0.0, R"({"n_obs": 2, "episode": 1})"}, "events[1].data.agent"},
-      {{3, "eval_row", 0.0, R"({"agent": "iqn"})"}, "events[1].data.n_obs"},
-      {{3, "trajectory", 0.0, R"({"episode": 1, "steps": 5})"}, "events[1].data.steps"},
-      {{3, "trajectory", 0.0, R"({"agent": "iqn", "n_obs": 2, "episode": 9, "steps": []})"},
+      {Raw(3, "episode", "{\"episode\": 2, "), "events[1].data"},  // truncated
+      {Raw(3, "episode", "[1, 2]"), "events[1].data"},
+      {Raw(3, "episode", "5"), "events[1].data"},
+      {Raw(3, "log", "[]"), "events[1].data"},
+      {Raw(3, "log", ""), "events[1].data"},
+      {Raw(3, "episode", R"({"episode": 2} trailing)"), "events[1].data"},
+      {Event(3, "trajectory",
+             {{"agent", "iqn"}, {"n_obs", 2}, {"episode", 9}, {"steps", json::array()}}),
        "events[1].data.episode"},  // no such evaluation episode
-      {{3, "episode", 0.0, "5"}, "events[1].data"},
-      {{3, "log", 0.0, "[]"}, "events[1].data"},
-      {{3, "log", 0.0, "{\"a\": }"}, "events[1].data"},
-      {{3, "episode", 0.0, R"({"episode": 2} trailing)"}, "events[1].data"},
-      {{3, "episode", 0.0, R"({"episode": 18446744073709551615})"}, "events[1].data.episode"},
-      {{3, "eval_episode", 0.0, R"({"agent": "", "n_obs": 2, "episode": 1})"},
-       "events[1].data.agent"},
-      {{3, "", 0.0, "{}"}, "events[1].type"},
-      {{2, "log", 0.0, "{}"}, "events[1].seq"},  // not above the batch's previous seq
+      {Raw(3, "", "{}"), "events[1].type"},
+      {Raw(2, "log", "{}"), "events[1].seq"},  // not above the batch's previous seq
   };
   for (const Case& c : cases) {
     const std::vector<StoredEvent> batch = {Event(2, "episode", TrainEpisode(2, 2.0, 0.4)), c.bad,
