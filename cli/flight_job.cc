@@ -8,6 +8,7 @@
 #include <memory>
 #include <mutex>
 #include <thread>
+#include <utility>
 
 #include "cli/commands.h"
 #include "engine/env/scenario.h"
@@ -98,45 +99,44 @@ class FlightStream : public flight::FlightObserver {
   std::thread thread_;  // last: starts after the members it uses exist
 };
 
-}  // namespace
+// What a flight flies: its validated config, model and world. Every refusal names its field.
+struct FlightPlan {
+  flight::FlightJobConfig fc;
+  std::unique_ptr<engine::Model> model;
+  engine::World world;
+};
 
-int RunFlight(const json& config, const FlightIo& io) {
-  auto report = io.report_error;
-  // A dead server closes our stdout: writes must fail (and be ignored), not kill a flying job.
-  std::signal(SIGPIPE, SIG_IGN);
+engine::StatusOr<FlightPlan> ReadFlightPlan(const json& config) {
   const std::string p = "config.";
   if (!config.contains("model_path") || !config["model_path"].is_string()) {
-    report(engine::Status::InvalidArgument(p + "model_path", "is required (a string)"));
-    return kExitBadInput;
+    return engine::Status::InvalidArgument(p + "model_path", "is required (a string)");
   }
   json rest = config;
   rest.erase("model_path");
   engine::StatusOr<flight::FlightJobConfig> parsed = flight::ParseFlightJobConfig(rest, p);
-  if (!parsed.ok()) {
-    report(parsed.status());
-    return kExitBadInput;
-  }
-  flight::FlightJobConfig fc = *parsed;
+  if (!parsed.ok()) return parsed.status();
+  FlightPlan plan;
+  plan.fc = *parsed;
   // A flight never starts without a validated model: LoadModel checks magic, sizes and CRC.
   engine::StatusOr<engine::Model> loaded = engine::LoadModel(config["model_path"]);
-  if (!loaded.ok()) {
-    report(engine::Status::InvalidArgument(p + "model", loaded.status().message()));
-    return kExitBadInput;
-  }
-  const auto model = std::make_unique<engine::Model>(std::move(loaded.value()));
-  engine::StatusOr<engine::World> world = flight::FlightWorld(fc);
-  if (!world.ok()) {
-    report(world.status());
-    return kExitBadInput;
-  }
+  if (!loaded.ok()) return engine::Status::InvalidArgument(p + "model", loaded.status().message());
+  plan.model = std::make_unique<engine::Model>(std::move(loaded.value()));
+  engine::StatusOr<engine::World> world = flight::FlightWorld(plan.fc);
+  if (!world.ok()) return world.status();
+  plan.world = *world;
+  // The session and the simulated drone see the world the model was trained in.
+  const engine::EnvConfig env = engine::TrainingEnvConfig(plan.model->info);
+  plan.fc.session.goal_radius_m = env.goal_radius_m;
+  plan.fc.session.laser_range_m = env.laser_range_m;
+  plan.fc.sim.laser_range_m = env.laser_range_m;
+  plan.fc.sim.drone_radius_m = env.drone_radius_m;
+  return plan;
+}
 
-  const engine::EnvConfig env = engine::TrainingEnvConfig(model->info);
-  fc.session.goal_radius_m = env.goal_radius_m;
-  fc.session.laser_range_m = env.laser_range_m;
-  fc.sim.laser_range_m = env.laser_range_m;
-  fc.sim.drone_radius_m = env.drone_radius_m;
-  engine::PilotConfig pc = engine::DefaultPilotConfig(model->info);
-  pc.v_max_mps = env.v_max_mps;
+engine::PilotConfig FlightPilotConfig(const FlightPlan& plan) {
+  const flight::FlightJobConfig& fc = plan.fc;
+  engine::PilotConfig pc = engine::DefaultPilotConfig(plan.model->info);
+  pc.v_max_mps = engine::TrainingEnvConfig(plan.model->info).v_max_mps;
   pc.with_rtv = true;
   pc.adaptive = fc.art;
   pc.alpha = fc.art ? 1.0f : fc.alpha;
@@ -144,71 +144,67 @@ int RunFlight(const json& config, const FlightIo& io) {
   // One decision is a small product: a second thread only adds the risk of waiting for a
   // descheduled helper (tens of ms on a busy machine), which the overrun check would punish.
   pc.threads = 1;
-  const bool iqn = model->info.algo == engine::Algo::kIqn;
-  engine::Pilot pilot = iqn ? engine::Pilot(&model->iqn, pc) : engine::Pilot(&model->dqn, pc);
-  pilot.ResetEpisode();
-  engine::Rng policy_rng(fc.seed ^ 0x9117u);
-  flight::Policy policy = [&pilot,
-                           &policy_rng](const engine::Observation& obs) -> const engine::Decision& {
-    return pilot.Decide(obs, &policy_rng);
-  };
+  return pc;
+}
 
-  engine::StatusOr<std::unique_ptr<hw::Drone>> drone = flight::OpenDrone(fc.drone, *world, fc.sim);
-  if (!drone.ok()) {
-    report(engine::Status::InvalidArgument(p + "drone", drone.status().message()));
-    return kExitBadInput;
+// The job's commands ({"op": ...}) become the session's; a closed command stream is a lost
+// controller.
+void ForwardCommands(CommandReader* commands, flight::FlightSession* session) {
+  commands->set_handler(
+      [session](const json& command) {
+        flight::FlightOp op;
+        if (!flight::ParseFlightOp(command["op"].get<std::string>(), &op)) return false;
+        float value = 0.0f;
+        if (command.contains("value") && command["value"].is_number()) {
+          value = command["value"].get<float>();
+        }
+        session->Post(op, value);
+        return true;
+      },
+      [session] { session->Post(flight::FlightOp::kControllerLost); });
+}
+
+// Turns a cancel (command or SIGTERM) into a landing and a stalled event reader into a lost
+// controller, while the session flies.
+class FlightSupervisor {
+ public:
+  FlightSupervisor(const StopFlag* stop, const FlightStream* stream, flight::FlightSession* session)
+      : thread_([this, stop, stream, session] { Loop(stop, stream, session); }) {}
+  ~FlightSupervisor() { Finish(); }
+  void Finish() {
+    done_ = true;
+    if (thread_.joinable()) thread_.join();
   }
+  bool cancelled() const { return cancelled_; }
 
-  const json world_json = json::parse(engine::WorldToJson(*world));
-  json world_event = world_json;
-  world_event["type"] = EventTypeName(EventType::kWorld);
-  world_event["scenario"] = fc.scenario;
-  io.emit(world_event);
-
-  auto stream = std::make_unique<FlightStream>(io.emit);
-  flight::FlightSession session(drone->get(), policy, &pilot, *world, fc.session, stream.get());
-  if (io.commands)
-    io.commands->set_handler(
-        [&session](const json& command) {
-          flight::FlightOp op;
-          if (!flight::ParseFlightOp(command["op"].get<std::string>(), &op)) return false;
-          float value = 0.0f;
-          if (command.contains("value") && command["value"].is_number())
-            value = command["value"].get<float>();
-          session.Post(op, value);
-          return true;
-        },
-        [&session] { session.Post(flight::FlightOp::kControllerLost); });
-
-  // Cancel (command or SIGTERM) and a stalled event reader become a landing.
-  std::atomic<bool> done{false};
-  std::atomic<bool> cancelled{false};
-  std::thread supervisor([&] {
+ private:
+  void Loop(const StopFlag* stop, const FlightStream* stream, flight::FlightSession* session) {
     bool lost_posted = false;
-    while (!done) {
-      if (!cancelled && io.stop && io.stop->requested()) {
-        cancelled = true;
-        session.Post(flight::FlightOp::kLand);
+    while (!done_) {
+      if (!cancelled_ && stop != nullptr && stop->requested()) {
+        cancelled_ = true;
+        session->Post(flight::FlightOp::kLand);
       }
       if (!lost_posted && stream->reader_stalled()) {
         lost_posted = true;
-        session.Post(flight::FlightOp::kControllerLost);
+        session->Post(flight::FlightOp::kControllerLost);
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-  });
-  const flight::FlightResult result = session.Run();
-  done = true;
-  supervisor.join();
-  if (io.commands) io.commands->set_handler(nullptr, nullptr);
-  drone.value()->Disconnect();
+  }
 
-  json steps = stream->TakeSteps();
-  stream.reset();  // every frame is out before the trajectory and the end
+  std::atomic<bool> done_{false};
+  std::atomic<bool> cancelled_{false};
+  std::thread thread_;  // last: starts after the flags it reads exist
+};
+
+// The flight's last events (its trajectory, an error in a pilot's words, done) and exit code.
+int ReportFlightEnd(const flight::FlightResult& result, bool cancelled, json steps,
+                    const json& world_json, const FlightIo& io) {
   io.emit({{"type", EventTypeName(EventType::kTrajectory)},
            {"episode", 1},
            {"world", world_json},
-           {"steps", steps}});
+           {"steps", std::move(steps)}});
   const bool ok = result.outcome == flight::FlightOutcome::kReached ||
                   result.outcome == flight::FlightOutcome::kLanded ||
                   result.outcome == flight::FlightOutcome::kTimeout;
@@ -229,6 +225,55 @@ int RunFlight(const json& config, const FlightIo& io) {
   }
   io.emit(done_event);
   return cancelled ? kExitCancelled : ok ? kExitOk : kExitFailure;
+}
+
+}  // namespace
+
+int RunFlight(const json& config, const FlightIo& io) {
+  // A dead server closes our stdout: writes must fail (and be ignored), not kill a flying job.
+  std::signal(SIGPIPE, SIG_IGN);
+  engine::StatusOr<FlightPlan> plan = ReadFlightPlan(config);
+  if (!plan.ok()) {
+    io.report_error(plan.status());
+    return kExitBadInput;
+  }
+  const flight::FlightJobConfig& fc = plan->fc;
+  const engine::Model& model = *plan->model;
+  const engine::PilotConfig pc = FlightPilotConfig(*plan);
+  engine::Pilot pilot = model.info.algo == engine::Algo::kIqn ? engine::Pilot(&model.iqn, pc)
+                                                              : engine::Pilot(&model.dqn, pc);
+  pilot.ResetEpisode();
+  engine::Rng policy_rng(fc.seed ^ 0x9117u);
+  flight::Policy policy = [&pilot,
+                           &policy_rng](const engine::Observation& obs) -> const engine::Decision& {
+    return pilot.Decide(obs, &policy_rng);
+  };
+  engine::StatusOr<std::unique_ptr<hw::Drone>> drone =
+      flight::OpenDrone(fc.drone, plan->world, fc.sim);
+  if (!drone.ok()) {
+    io.report_error(engine::Status::InvalidArgument("config.drone", drone.status().message()));
+    return kExitBadInput;
+  }
+
+  const json world_json = json::parse(engine::WorldToJson(plan->world));
+  json world_event = world_json;
+  world_event["type"] = EventTypeName(EventType::kWorld);
+  world_event["scenario"] = fc.scenario;
+  io.emit(world_event);
+
+  auto stream = std::make_unique<FlightStream>(io.emit);
+  flight::FlightSession session(drone->get(), policy, &pilot, plan->world, fc.session,
+                                stream.get());
+  if (io.commands) ForwardCommands(io.commands, &session);
+  FlightSupervisor supervisor(io.stop, stream.get(), &session);
+  const flight::FlightResult result = session.Run();
+  supervisor.Finish();
+  if (io.commands) io.commands->set_handler(nullptr, nullptr);
+  drone.value()->Disconnect();
+
+  json steps = stream->TakeSteps();
+  stream.reset();  // every frame is out before the trajectory and the end
+  return ReportFlightEnd(result, supervisor.cancelled(), std::move(steps), world_json, io);
 }
 
 int RunFlightJob(const json& config, EventWriter* out, StopFlag* stop, CommandReader* commands) {

@@ -8,6 +8,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli/commands.h"
 #include "cli/list_args.h"
@@ -82,60 +83,160 @@ engine::Status ApplyToModels(const std::vector<std::string>& paths,
   return engine::Status::Ok();
 }
 
-int RunTune(const TuneOptions& o) {
+// The held-out seeds: tuning and its check never use Table II's environments.
+engine::Status CheckSeeds(const TuneOptions& o) {
   const uint64_t table2_seed = engine::EvalConfig{}.seed;
-  if (static_cast<uint64_t>(o.seed) == table2_seed)
-    return Fail(engine::Status::InvalidArgument(
-        "--seed", "2022 is the Table II suite; tune on held-out environments (another seed)"));
+  if (static_cast<uint64_t>(o.seed) == table2_seed) {
+    return engine::Status::InvalidArgument(
+        "--seed", "2022 is the Table II suite; tune on held-out environments (another seed)");
+  }
   if (o.check_seed >= 0 &&
-      (static_cast<uint64_t>(o.check_seed) == table2_seed || o.check_seed == o.seed))
-    return Fail(engine::Status::InvalidArgument(
-        "--check-seed", "must differ from --seed and from Table II's 2022"));
-  if (o.apply && o.check_seed < 0)
-    return Fail(engine::Status::InvalidArgument(
-        "--apply", "needs --check-seed: a choice becomes the default only if it helps there"));
-  engine::StatusOr<std::vector<int>> n_obs = ParseIntList(o.n_obs, "--n-obs");
-  if (!n_obs.ok()) return Fail(n_obs.status());
-  engine::EwafTuningConfig config;
-  engine::StatusOr<std::vector<float>> etas = ParseFloatList(o.etas, "--eta");
-  if (!etas.ok()) return Fail(etas.status());
-  engine::StatusOr<std::vector<float>> bs = ParseFloatList(o.bs, "--b");
-  if (!bs.ok()) return Fail(bs.status());
-  config.etas = *etas;
-  config.bs = *bs;
+      (static_cast<uint64_t>(o.check_seed) == table2_seed || o.check_seed == o.seed)) {
+    return engine::Status::InvalidArgument("--check-seed",
+                                           "must differ from --seed and from Table II's 2022");
+  }
+  if (o.apply && o.check_seed < 0) {
+    return engine::Status::InvalidArgument(
+        "--apply", "needs --check-seed: a choice becomes the default only if it helps there");
+  }
+  return engine::Status::Ok();
+}
 
+// The grid of (eta, b) and the suite's obstacle counts from their flags.
+engine::Status ReadGrid(const TuneOptions& o, engine::EwafTuningConfig* config) {
+  engine::StatusOr<std::vector<int>> n_obs = ParseIntList(o.n_obs, "--n-obs");
+  if (!n_obs.ok()) return n_obs.status();
+  engine::StatusOr<std::vector<float>> etas = ParseFloatList(o.etas, "--eta");
+  if (!etas.ok()) return etas.status();
+  engine::StatusOr<std::vector<float>> bs = ParseFloatList(o.bs, "--b");
+  if (!bs.ok()) return bs.status();
+  config->etas = *etas;
+  config->bs = *bs;
+  config->eval.n_obs = *n_obs;
+  return engine::Status::Ok();
+}
+
+engine::StatusOr<std::vector<engine::Model>> LoadIqnModels(const std::vector<std::string>& paths) {
   std::vector<engine::Model> models;
-  models.reserve(o.iqn.size());
-  for (const std::string& path : o.iqn) {
+  models.reserve(paths.size());
+  for (const std::string& path : paths) {
     engine::StatusOr<engine::Model> m = engine::LoadModel(path);
-    if (!m.ok()) return Fail(engine::Status::InvalidArgument("--iqn", m.status().message()));
-    if (m->info.algo != engine::Algo::kIqn)
-      return Fail(engine::Status::InvalidArgument("--iqn", path + " is not an IQN model"));
+    if (!m.ok()) return engine::Status::InvalidArgument("--iqn", m.status().message());
+    if (m->info.algo != engine::Algo::kIqn) {
+      return engine::Status::InvalidArgument("--iqn", path + " is not an IQN model");
+    }
     models.push_back(std::move(m.value()));
   }
-  std::vector<const engine::Model*> model_ptrs;
-  model_ptrs.reserve(models.size());
-  for (const engine::Model& m : models) model_ptrs.push_back(&m);
+  return models;
+}
 
-  config.eval.env = engine::TrainingEnvConfig(models.front().info);
-  config.eval.n_obs = *n_obs;
-  config.eval.episodes = o.episodes;
-  config.eval.seed = static_cast<uint64_t>(o.seed);
-  config.eval.threads = o.threads;
-  // Tuning starts from the variant's published setting, not from an earlier tuned one, so a rerun
-  // reaches the same decision.
-  engine::ModelInfo published = models.front().info;
+// Tuning starts from the variant's published setting, not from an earlier tuned one, so a rerun
+// reaches the same decision.
+engine::PilotConfig PublishedPilot(const TuneOptions& o, const engine::Model& model,
+                                   const engine::EnvConfig& env) {
+  engine::ModelInfo published = model.info;
   published.tuned_ewaf.reset();
   engine::PilotConfig base = engine::DefaultPilotConfig(published);
-  base.v_max_mps = config.eval.env.v_max_mps;
+  base.v_max_mps = env.v_max_mps;
   if (!o.ewaf_variant.empty()) {
     engine::SelectEwafVariant(&base.ewaf, o.ewaf_variant == "paper"
                                               ? engine::EwafVariant::kPaper
                                               : engine::EwafVariant::kReference);
   }
+  return base;
+}
 
-  const auto total = static_cast<int64_t>(models.size() * config.etas.size() * config.bs.size() *
-                                          n_obs->size() * static_cast<size_t>(o.episodes));
+// The chosen and the published setting scored on the check suite, and the rule's verdict.
+engine::StatusOr<Check> CheckChoice(const TuneOptions& o, const engine::EwafTuningConfig& config,
+                                    const engine::EwafScore& chosen,
+                                    const std::vector<const engine::Model*>& models,
+                                    const engine::PilotConfig& base) {
+  const auto check_seed = static_cast<uint64_t>(o.check_seed);
+  engine::StatusOr<engine::EwafScore> at_default =
+      ScoreOne(config, check_seed, base.ewaf.eta, base.ewaf.b, models, base);
+  if (!at_default.ok()) return at_default.status();
+  engine::StatusOr<engine::EwafScore> at_chosen =
+      ScoreOne(config, check_seed, chosen.eta, chosen.b, models, base);
+  if (!at_chosen.ok()) return at_chosen.status();
+  return Check{*at_default, *at_chosen, engine::EwafChoiceHelps(*at_chosen, *at_default)};
+}
+
+// What --apply writes when the choice helps: the setting and, for whoever reads the model
+// later, how it was chosen.
+engine::TunedEwaf TunedSetting(const TuneOptions& o, size_t grid_size,
+                               const engine::EwafScore& chosen, const Check& check,
+                               const engine::PilotConfig& base) {
+  std::ostringstream why;
+  why << "artiqn tune-ewaf: best of " << grid_size << " on suite seed " << o.seed << " (success "
+      << chosen.success_rate << "), checked on suite seed " << o.check_seed << ": success "
+      << check.at_chosen.success_rate << " vs " << check.at_default.success_rate
+      << " at the published eta " << base.ewaf.eta << ", b " << base.ewaf.b << "; " << o.episodes
+      << " environments per n_obs, " << o.iqn.size() << " model(s)";
+  return engine::TunedEwaf{chosen.eta, chosen.b, why.str()};
+}
+
+nlohmann::json ReportJson(const TuneOptions& o, const engine::EwafTuningConfig& config,
+                          const std::vector<engine::EwafScore>& scores, size_t best,
+                          const engine::PilotConfig& base, const std::optional<Check>& check) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const engine::EwafScore& s : scores) rows.push_back(ScoreJson(s));
+  nlohmann::json report = {{"seed", o.seed},
+                           {"episodes", o.episodes},
+                           {"n_obs", config.eval.n_obs},
+                           {"models", o.iqn},
+                           {"scores", rows},
+                           {"best",
+                            {{"eta", engine::ShortestDecimal(scores[best].eta)},
+                             {"b", engine::ShortestDecimal(scores[best].b)}}}};
+  report["default"] = {{"eta", engine::ShortestDecimal(base.ewaf.eta)},
+                       {"b", engine::ShortestDecimal(base.ewaf.b)},
+                       {"variant", engine::EwafVariantName(base.ewaf.variant)}};
+  if (check) {
+    report["check"] = {{"seed", o.check_seed},
+                       {"default", ScoreJson(check->at_default)},
+                       {"chosen", ScoreJson(check->at_chosen)},
+                       {"helps", check->helps},
+                       {"applied", o.apply}};
+  }
+  return report;
+}
+
+void PrintScores(const TuneOptions& o, const std::vector<engine::EwafScore>& scores, size_t best,
+                 const std::optional<Check>& check) {
+  std::printf("%6s %6s %8s %8s %8s\n", "eta", "b", "success", "collide", "timeout");
+  for (size_t i = 0; i < scores.size(); ++i) {
+    const engine::EwafScore& s = scores[i];
+    std::printf("%6g %6g %8.3f %8.3f %8.3f%s\n", static_cast<double>(s.eta),
+                static_cast<double>(s.b), s.success_rate, s.collision_rate, s.timeout_rate,
+                i == best ? "  <- best" : "");
+  }
+  if (check) {
+    const char* applied = !o.apply       ? ""
+                          : check->helps ? ", written into the models"
+                                         : ", models keep the published default";
+    std::printf("check on suite seed %lld: chosen %.3f vs default %.3f success: %s%s\n",
+                static_cast<long long>(o.check_seed), check->at_chosen.success_rate,
+                check->at_default.success_rate, check->helps ? "helps" : "does not help", applied);
+  }
+}
+
+int RunTune(const TuneOptions& o) {
+  if (engine::Status s = CheckSeeds(o); !s.ok()) return Fail(s);
+  engine::EwafTuningConfig config;
+  if (engine::Status s = ReadGrid(o, &config); !s.ok()) return Fail(s);
+  engine::StatusOr<std::vector<engine::Model>> models = LoadIqnModels(o.iqn);
+  if (!models.ok()) return Fail(models.status());
+  std::vector<const engine::Model*> model_ptrs;
+  for (const engine::Model& m : *models) model_ptrs.push_back(&m);
+  config.eval.env = engine::TrainingEnvConfig(models->front().info);
+  config.eval.episodes = o.episodes;
+  config.eval.seed = static_cast<uint64_t>(o.seed);
+  config.eval.threads = o.threads;
+  const engine::PilotConfig base = PublishedPilot(o, models->front(), config.eval.env);
+
+  const auto total =
+      static_cast<int64_t>(models->size() * config.etas.size() * config.bs.size() *
+                           config.eval.n_obs.size() * static_cast<size_t>(o.episodes));
   int64_t done = 0;
   ProgressLine progress(!o.quiet && StderrIsTerminal());
   engine::StatusOr<std::vector<engine::EwafScore>> scores =
@@ -151,69 +252,19 @@ int RunTune(const TuneOptions& o) {
 
   std::optional<Check> check;
   if (o.check_seed >= 0) {
-    const auto check_seed = static_cast<uint64_t>(o.check_seed);
-    engine::StatusOr<engine::EwafScore> at_default =
-        ScoreOne(config, check_seed, base.ewaf.eta, base.ewaf.b, model_ptrs, base);
-    if (!at_default.ok()) return Fail(at_default.status());
-    engine::StatusOr<engine::EwafScore> at_chosen =
-        ScoreOne(config, check_seed, chosen.eta, chosen.b, model_ptrs, base);
-    if (!at_chosen.ok()) return Fail(at_chosen.status());
-    check = Check{*at_default, *at_chosen, engine::EwafChoiceHelps(*at_chosen, *at_default)};
+    engine::StatusOr<Check> checked = CheckChoice(o, config, chosen, model_ptrs, base);
+    if (!checked.ok()) return Fail(checked.status());
+    check = *checked;
     if (o.apply) {
       std::optional<engine::TunedEwaf> tuned;
-      if (check->helps) {
-        std::ostringstream why;
-        why << "artiqn tune-ewaf: best of " << scores->size() << " on suite seed " << o.seed
-            << " (success " << chosen.success_rate << "), checked on suite seed " << o.check_seed
-            << ": success " << check->at_chosen.success_rate << " vs "
-            << check->at_default.success_rate << " at the published eta " << base.ewaf.eta << ", b "
-            << base.ewaf.b << "; " << o.episodes << " environments per n_obs, " << models.size()
-            << " model(s)";
-        tuned = engine::TunedEwaf{chosen.eta, chosen.b, why.str()};
-      }
-      engine::Status s = ApplyToModels(o.iqn, &models, tuned);
-      if (!s.ok()) return Fail(s);
+      if (check->helps) tuned = TunedSetting(o, scores->size(), chosen, *check, base);
+      if (engine::Status s = ApplyToModels(o.iqn, &models.value(), tuned); !s.ok()) return Fail(s);
     }
   }
-
   if (o.json) {
-    nlohmann::json rows = nlohmann::json::array();
-    for (const engine::EwafScore& s : *scores) rows.push_back(ScoreJson(s));
-    nlohmann::json report = {{"seed", o.seed},
-                             {"episodes", o.episodes},
-                             {"n_obs", *n_obs},
-                             {"models", o.iqn},
-                             {"scores", rows},
-                             {"best",
-                              {{"eta", engine::ShortestDecimal((*scores)[best].eta)},
-                               {"b", engine::ShortestDecimal((*scores)[best].b)}}}};
-    report["default"] = {{"eta", engine::ShortestDecimal(base.ewaf.eta)},
-                         {"b", engine::ShortestDecimal(base.ewaf.b)},
-                         {"variant", engine::EwafVariantName(base.ewaf.variant)}};
-    if (check) {
-      report["check"] = {{"seed", o.check_seed},
-                         {"default", ScoreJson(check->at_default)},
-                         {"chosen", ScoreJson(check->at_chosen)},
-                         {"helps", check->helps},
-                         {"applied", o.apply}};
-    }
-    std::cout << report.dump(2) << "\n";
-    return kExitOk;
-  }
-  std::printf("%6s %6s %8s %8s %8s\n", "eta", "b", "success", "collide", "timeout");
-  for (size_t i = 0; i < scores->size(); ++i) {
-    const engine::EwafScore& s = (*scores)[i];
-    std::printf("%6g %6g %8.3f %8.3f %8.3f%s\n", static_cast<double>(s.eta),
-                static_cast<double>(s.b), s.success_rate, s.collision_rate, s.timeout_rate,
-                i == best ? "  <- best" : "");
-  }
-  if (check) {
-    const char* applied = !o.apply       ? ""
-                          : check->helps ? ", written into the models"
-                                         : ", models keep the published default";
-    std::printf("check on suite seed %lld: chosen %.3f vs default %.3f success: %s%s\n",
-                static_cast<long long>(o.check_seed), check->at_chosen.success_rate,
-                check->at_default.success_rate, check->helps ? "helps" : "does not help", applied);
+    std::cout << ReportJson(o, config, *scores, best, base, check).dump(2) << "\n";
+  } else {
+    PrintScores(o, *scores, best, check);
   }
   return kExitOk;
 }

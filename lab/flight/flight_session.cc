@@ -273,6 +273,99 @@ void FlightSession::SafeStop(FlightResult* result) {
   SetState(result->final_state, trip.reason);
 }
 
+std::string FlightSession::Prepare() {
+  SetState(FlightState::kConnecting);
+  const hw::Status connected = drone_->Connect();
+  if (!connected.ok()) return "connect: " + connected.ToString();
+
+  SetState(FlightState::kPreflight);
+  const hw::StatusOr<hw::PreflightInfo> pre = drone_->Preflight();
+  if (!pre.ok()) return "pre-flight: " + pre.status().ToString();
+  if (config_.require_decks && !pre->multiranger_deck) {
+    return "pre-flight: no Multi-ranger deck detected";
+  }
+  if (config_.require_decks && !pre->flow_deck) return "pre-flight: no Flow deck detected";
+  if (pre->battery_v >= 0.0f && pre->battery_v < config_.limits.min_battery_v) {
+    return "pre-flight: battery " + Fixed(static_cast<double>(pre->battery_v)) +
+           " V is below the " + Fixed(static_cast<double>(config_.limits.min_battery_v)) +
+           " V limit";
+  }
+  if (!drone_->link().connected) return "pre-flight: link down";
+  const hw::StatusOr<hw::DroneState> s = drone_->Observe();
+  if (!s.ok()) return "pre-flight: no state from the drone: " + s.status().ToString();
+  // One decision on the ground warms caches and buffers, so the first airborne step is not
+  // judged an overrun for costs that only the first call pays; then ART starts afresh.
+  engine::Observation obs{};
+  obs[0] = s->x_m;
+  obs[1] = s->y_m;
+  obs[2] = std::hypot(s->x_m - world_.goal.x, s->y_m - world_.goal.y);
+  for (int i = 3; i < 7; ++i) obs[i] = config_.laser_range_m;
+  const engine::Decision& warm = policy_(obs);
+  if (!warm.finite) return "pre-flight: the policy produced a non-finite value";
+  if (pilot_) pilot_->ResetEpisode();
+  return "";
+}
+
+bool FlightSession::ControlStep(int step, double* t0_drone_s, FlightFrame* frame,
+                                FlightResult* result) {
+  ApplyCommands();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (trip_.tripped) return false;
+  }
+  const hw::StatusOr<hw::DroneState> observed = drone_->Observe();
+  if (!observed.ok()) {
+    TripOnce(FlightOutcome::kAborted, "link lost: " + observed.status().ToString(), true);
+    return false;
+  }
+  const hw::DroneState& s = *observed;
+  if (*t0_drone_s < 0) *t0_drone_s = s.time_s;
+  if (!CheckState(s, step)) {
+    result->flight_time_s = s.time_s - *t0_drone_s;
+    return false;
+  }
+  engine::Observation obs;
+  obs[0] = s.x_m;
+  obs[1] = s.y_m;
+  obs[2] = std::hypot(s.x_m - world_.goal.x, s.y_m - world_.goal.y);
+  for (int i = 0; i < 4; ++i) {
+    // A fresh "no reading" means nothing within range: what the policy saw in training.
+    const float r = std::isfinite(s.range_m[i]) ? s.range_m[i] : config_.laser_range_m;
+    frame->lasers_m[i] = std::clamp(r, 0.0f, config_.laser_range_m);
+    obs[3 + i] = frame->lasers_m[i];
+  }
+  const double decide_start = clock_->Now();
+  const engine::Decision& d = policy_(obs);
+  const double decide_s = clock_->Now() - decide_start;
+  if (!d.finite || !std::isfinite(d.velocity_mps.x) || !std::isfinite(d.velocity_mps.y)) {
+    TripOnce(FlightOutcome::kAborted, "the policy produced a non-finite value", true);
+    return false;
+  }
+  if (decide_s > static_cast<double>(config_.limits.max_decide_s)) {
+    TripOnce(FlightOutcome::kAborted,
+             "policy step overran: " + Fixed(decide_s * 1e3, 1) + " ms > " +
+                 Fixed(static_cast<double>(config_.limits.max_decide_s) * 1e3, 1) + " ms",
+             true);
+    return false;
+  }
+  const hw::Status sent = drone_->CommandVelocity(d.velocity_mps.x, d.velocity_mps.y);
+  if (!sent.ok()) {
+    TripOnce(FlightOutcome::kAborted, "link lost: " + sent.ToString(), true);
+    return false;
+  }
+  frame->step = step;
+  frame->t_s = s.time_s - *t0_drone_s;
+  frame->state = s;
+  frame->decision = d;
+  frame->cmd_vx_mps = d.velocity_mps.x;
+  frame->cmd_vy_mps = d.velocity_mps.y;
+  frame->link = drone_->link();
+  frame->decide_ms = static_cast<float>(decide_s * 1e3);
+  observer_->OnFrame(*frame);
+  result->flight_time_s = frame->t_s;
+  return true;
+}
+
 FlightResult FlightSession::Run() {
   // This thread sleeps on the clock (take-off, ticks, landing) while the watchdog does too.
   hw::ClockParticipation control_thread(clock_);
@@ -284,35 +377,7 @@ FlightResult FlightSession::Run() {
     SetState(FlightState::kStopped, reason);
     return result;
   };
-  SetState(FlightState::kConnecting);
-  const hw::Status connected = drone_->Connect();
-  if (!connected.ok()) return fail("connect: " + connected.ToString());
-
-  SetState(FlightState::kPreflight);
-  const hw::StatusOr<hw::PreflightInfo> pre = drone_->Preflight();
-  if (!pre.ok()) return fail("pre-flight: " + pre.status().ToString());
-  if (config_.require_decks && !pre->multiranger_deck)
-    return fail("pre-flight: no Multi-ranger deck detected");
-  if (config_.require_decks && !pre->flow_deck) return fail("pre-flight: no Flow deck detected");
-  if (pre->battery_v >= 0.0f && pre->battery_v < config_.limits.min_battery_v)
-    return fail("pre-flight: battery " + Fixed(static_cast<double>(pre->battery_v)) +
-                " V is below the " + Fixed(static_cast<double>(config_.limits.min_battery_v)) +
-                " V limit");
-  if (!drone_->link().connected) return fail("pre-flight: link down");
-  {
-    const hw::StatusOr<hw::DroneState> s = drone_->Observe();
-    if (!s.ok()) return fail("pre-flight: no state from the drone: " + s.status().ToString());
-    // One decision on the ground warms caches and buffers, so the first airborne step is not
-    // judged an overrun for costs that only the first call pays; then ART starts afresh.
-    engine::Observation obs{};
-    obs[0] = s->x_m;
-    obs[1] = s->y_m;
-    obs[2] = std::hypot(s->x_m - world_.goal.x, s->y_m - world_.goal.y);
-    for (int i = 3; i < 7; ++i) obs[i] = config_.laser_range_m;
-    const engine::Decision& warm = policy_(obs);
-    if (!warm.finite) return fail("pre-flight: the policy produced a non-finite value");
-    if (pilot_) pilot_->ResetEpisode();
-  }
+  if (const std::string not_ready = Prepare(); !not_ready.empty()) return fail(not_ready);
 
   SetState(FlightState::kTakeoff);
   const hw::Status up = drone_->TakeOff(config_.height_m, config_.takeoff_s);
@@ -335,62 +400,7 @@ FlightResult FlightSession::Run() {
   double t0_drone_s = -1.0;
   FlightFrame frame;
   int step = 0;
-  for (;; ++step) {
-    ApplyCommands();
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (trip_.tripped) break;
-    }
-    const hw::StatusOr<hw::DroneState> observed = drone_->Observe();
-    if (!observed.ok()) {
-      TripOnce(FlightOutcome::kAborted, "link lost: " + observed.status().ToString(), true);
-      break;
-    }
-    const hw::DroneState& s = *observed;
-    if (t0_drone_s < 0) t0_drone_s = s.time_s;
-    if (!CheckState(s, step)) {
-      result.flight_time_s = s.time_s - t0_drone_s;
-      break;
-    }
-    engine::Observation obs;
-    obs[0] = s.x_m;
-    obs[1] = s.y_m;
-    obs[2] = std::hypot(s.x_m - world_.goal.x, s.y_m - world_.goal.y);
-    for (int i = 0; i < 4; ++i) {
-      // A fresh "no reading" means nothing within range: what the policy saw in training.
-      const float r = std::isfinite(s.range_m[i]) ? s.range_m[i] : config_.laser_range_m;
-      frame.lasers_m[i] = std::clamp(r, 0.0f, config_.laser_range_m);
-      obs[3 + i] = frame.lasers_m[i];
-    }
-    const double decide_start = clock_->Now();
-    const engine::Decision& d = policy_(obs);
-    const double decide_s = clock_->Now() - decide_start;
-    if (!d.finite || !std::isfinite(d.velocity_mps.x) || !std::isfinite(d.velocity_mps.y)) {
-      TripOnce(FlightOutcome::kAborted, "the policy produced a non-finite value", true);
-      break;
-    }
-    if (decide_s > static_cast<double>(config_.limits.max_decide_s)) {
-      TripOnce(FlightOutcome::kAborted,
-               "policy step overran: " + Fixed(decide_s * 1e3, 1) + " ms > " +
-                   Fixed(static_cast<double>(config_.limits.max_decide_s) * 1e3, 1) + " ms",
-               true);
-      break;
-    }
-    const hw::Status sent = drone_->CommandVelocity(d.velocity_mps.x, d.velocity_mps.y);
-    if (!sent.ok()) {
-      TripOnce(FlightOutcome::kAborted, "link lost: " + sent.ToString(), true);
-      break;
-    }
-    frame.step = step;
-    frame.t_s = s.time_s - t0_drone_s;
-    frame.state = s;
-    frame.decision = d;
-    frame.cmd_vx_mps = d.velocity_mps.x;
-    frame.cmd_vy_mps = d.velocity_mps.y;
-    frame.link = drone_->link();
-    frame.decide_ms = static_cast<float>(decide_s * 1e3);
-    observer_->OnFrame(frame);
-    result.flight_time_s = frame.t_s;
+  for (; ControlStep(step, &t0_drone_s, &frame, &result); ++step) {
     last_tick_s_ = clock_->Now();
     next_tick += period_s;
     // A late tick starts the schedule afresh rather than firing a burst to catch up.

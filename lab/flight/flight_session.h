@@ -116,6 +116,10 @@ class FlightSession {
     bool land = true;         // false: emergency stop
     double detected_s = 0.0;  // on clock_
   };
+  // The steps of Run: connect and check on the ground ("" when ready, else why not); one
+  // control period (false when the flight must end: a trip, or the state check ended it).
+  std::string Prepare();
+  bool ControlStep(int step, double* t0_drone_s, FlightFrame* frame, FlightResult* result);
   void TripOnce(FlightOutcome outcome, const std::string& reason, bool land);
   bool CheckState(const hw::DroneState& s, int step);
   void ApplyCommands();
