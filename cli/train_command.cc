@@ -4,6 +4,8 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "cli/commands.h"
 #include "cli/progress.h"
@@ -16,6 +18,9 @@
 
 namespace cli {
 namespace {
+
+using server::job_protocol::EventType;
+using server::job_protocol::EventTypeName;
 
 struct TrainOptions {
   std::string preset = "paper";
@@ -105,127 +110,162 @@ bool OpenAppendCsv(const std::string& path, const char* header, const char* flag
   return true;
 }
 
-int RunTrain(const TrainOptions& o) {
-  std::unique_ptr<engine::Trainer> trainer;
+// The steps of RunTrain print their own refusal ("artiqn train: ...").
+std::unique_ptr<engine::Trainer> MakeTrainer(const TrainOptions& o) {
   if (!o.resume.empty()) {
     engine::StatusOr<std::vector<uint8_t>> bytes = engine::ReadFileBytes(o.resume);
     if (!bytes.ok()) {
       std::cerr << "artiqn train: --resume: " << bytes.status().message() << "\n";
-      return kExitBadInput;
+      return nullptr;
     }
     engine::StatusOr<std::unique_ptr<engine::Trainer>> resumed = engine::Trainer::Resume(*bytes);
     if (!resumed.ok()) {
       std::cerr << "artiqn train: --resume: " << resumed.status().ToString() << "\n";
-      return kExitBadInput;
+      return nullptr;
     }
-    trainer = std::move(resumed.value());
-  } else {
-    engine::StatusOr<engine::TrainConfig> config = BuildConfig(o);
-    if (!config.ok()) {
-      std::cerr << "artiqn train: " << config.status().ToString() << "\n";
-      return kExitBadInput;
-    }
-    trainer = std::move(engine::Trainer::Create(*config).value());
+    return std::move(resumed.value());
   }
-  const engine::TrainConfig& config = trainer->config();
+  engine::StatusOr<engine::TrainConfig> config = BuildConfig(o);
+  if (!config.ok()) {
+    std::cerr << "artiqn train: " << config.status().ToString() << "\n";
+    return nullptr;
+  }
+  return std::move(engine::Trainer::Create(*config).value());
+}
 
-  std::ofstream events_file;
-  std::ostream* events = nullptr;
+// The files a training writes besides its model. Appended, so a resumed run continues them.
+struct TrainOutputs {
+  std::ofstream events_file, curve_file, heldout_file;
+  std::ostream* events = nullptr;  // stdout, events_file or none
+  std::string checkpoint_path;
+};
+
+bool OpenOutputs(const TrainOptions& o, TrainOutputs* out) {
   if (o.events == "-") {
-    events = &std::cout;
+    out->events = &std::cout;
   } else if (!o.events.empty()) {
-    events_file.open(o.events, std::ios::app);
-    if (!events_file) {
+    out->events_file.open(o.events, std::ios::app);
+    if (!out->events_file) {
       std::cerr << "artiqn train: --events: cannot open " << o.events << "\n";
-      return kExitBadInput;
+      return false;
     }
-    events = &events_file;
+    out->events = &out->events_file;
   }
-  const std::string checkpoint_path = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
-  // Appended like the events, so a resumed run continues the same curves.
-  std::ofstream curve_file, heldout_file;
-  if (!o.curve.empty() && !OpenAppendCsv(o.curve, kCurveHeader, "--curve", &curve_file))
-    return kExitBadInput;
-  if (!o.heldout.empty() && !OpenAppendCsv(o.heldout, kHeldoutHeader, "--heldout", &heldout_file))
-    return kExitBadInput;
+  out->checkpoint_path = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
+  if (!o.curve.empty() && !OpenAppendCsv(o.curve, kCurveHeader, "--curve", &out->curve_file)) {
+    return false;
+  }
+  return o.heldout.empty() ||
+         OpenAppendCsv(o.heldout, kHeldoutHeader, "--heldout", &out->heldout_file);
+}
 
-  // The best held-out check so far; a resumed run starts from the score its best model holds.
-  double best_heldout = -1.0;
-  if (!o.best_out.empty() && !o.resume.empty()) {
-    engine::StatusOr<std::vector<uint8_t>> bytes = engine::ReadFileBytes(o.best_out, 1 << 30);
-    if (bytes.ok()) {
-      engine::StatusOr<engine::ModelInfo> info = engine::ReadModelInfo(*bytes);
-      if (info.ok() && info->selection) best_heldout = info->selection->heldout_success;
-    }
+// The best held-out score so far: a resumed run starts from the one its best model holds.
+double BestHeldoutSoFar(const TrainOptions& o) {
+  if (o.best_out.empty() || o.resume.empty()) return -1.0;
+  engine::StatusOr<std::vector<uint8_t>> bytes = engine::ReadFileBytes(o.best_out, 1 << 30);
+  if (!bytes.ok()) return -1.0;
+  engine::StatusOr<engine::ModelInfo> info = engine::ReadModelInfo(*bytes);
+  return info.ok() && info->selection ? info->selection->heldout_success : -1.0;
+}
+
+// A training's callbacks: events, CSV rows, the progress line, and the best model by held-out
+// check.
+class TrainReport {
+ public:
+  TrainReport(const TrainOptions& o, TrainOutputs* out, engine::Trainer* trainer)
+      : o_(o),
+        out_(out),
+        trainer_(trainer),
+        progress_(!o.quiet && StderrIsTerminal()),
+        best_heldout_(BestHeldoutSoFar(o)) {}
+
+  engine::TrainCallbacks Callbacks() {
+    engine::TrainCallbacks callbacks;
+    callbacks.on_episode = [this](const engine::TrainEvent& e) { OnEpisode(e); };
+    callbacks.on_heldout = [this](const engine::HeldoutEvent& e) { OnHeldout(e); };
+    callbacks.on_checkpoint = [this](int64_t frames, const std::vector<uint8_t>& bytes) {
+      OnCheckpoint(frames, bytes);
+    };
+    callbacks.should_stop = [] { return StopRequested(); };
+    return callbacks;
+  }
+  void Finish() { progress_.Finish(); }
+
+ private:
+  void Write(const nlohmann::json& event) {
+    if (out_->events) *out_->events << event.dump() << "\n" << std::flush;
   }
 
-  InstallStopSignals();
-  ProgressLine progress(!o.quiet && StderrIsTerminal());
-  engine::TrainCallbacks callbacks;
-  callbacks.on_episode = [&](const engine::TrainEvent& e) {
-    if (events) *events << json_out::TrainEventJson(e).dump() << "\n" << std::flush;
-    if (curve_file.is_open()) curve_file << CurveRow(e) << "\n" << std::flush;
+  void OnEpisode(const engine::TrainEvent& e) {
+    Write(json_out::TrainEventJson(e));
+    if (out_->curve_file.is_open()) out_->curve_file << CurveRow(e) << "\n" << std::flush;
     char line[256];
     std::snprintf(line, sizeof(line),
                   "episode %lld | %lld/%lld frames | %.0f frames/s | return %7.2f | success %.2f | "
                   "eps %.2f | stage %d | ETA %s",
                   static_cast<long long>(e.episode), static_cast<long long>(e.frames),
-                  static_cast<long long>(config.frames), e.frames_per_s,
+                  static_cast<long long>(trainer_->config().frames), e.frames_per_s,
                   static_cast<double>(e.episode_return), e.success_rate,
                   static_cast<double>(e.epsilon), e.stage, FormatDuration(e.eta_s).c_str());
-    progress.Show(line);
-  };
-  callbacks.on_heldout = [&](const engine::HeldoutEvent& e) {
-    if (events) *events << json_out::HeldoutEventJson(e).dump() << "\n" << std::flush;
+    progress_.Show(line);
+  }
+
+  void OnHeldout(const engine::HeldoutEvent& e) {
+    Write(json_out::HeldoutEventJson(e));
+    const engine::TrainConfig& config = trainer_->config();
     std::string line = "held-out check at " + std::to_string(e.frames) + " frames (" + e.agent +
                        ", suite " + std::to_string(config.heldout_seed) + "):";
     for (const engine::EvalRow& r : e.rows) {
-      if (heldout_file.is_open()) heldout_file << HeldoutRow(e, r) << "\n" << std::flush;
+      if (out_->heldout_file.is_open())
+        out_->heldout_file << HeldoutRow(e, r) << "\n" << std::flush;
       char part[96];
       std::snprintf(part, sizeof(part), " n_obs %d success %.2f collision %.2f", r.n_obs,
                     r.success_rate, r.collision_rate);
       line += part;
     }
-    const double score = engine::HeldoutScore(e);
-    // Ties go to the later network: it has trained longer for the same held-out quality.
-    if (!o.best_out.empty() && score >= best_heldout) {
-      engine::Model best = trainer->ExportModel();
-      best.info.selection = engine::ModelSelection{score, config.heldout_seed,
-                                                   config.heldout_episodes, config.frames};
-      const engine::Status saved = engine::SaveModel(&best, o.best_out);
-      if (saved.ok()) {
-        best_heldout = score;
-        line += " (best so far, saved to " + o.best_out + ")";
-      } else {
-        std::cerr << "\nartiqn train: --best-out: " << saved.ToString() << "\n";
-      }
-    }
+    line += SaveIfBest(engine::HeldoutScore(e));
     // A line of its own, on a terminal or in a log: the check is the run's quality so far.
-    if (!o.quiet) {
-      progress.Finish();
+    if (!o_.quiet) {
+      progress_.Finish();
       std::cerr << line << "\n";
     }
-  };
-  callbacks.on_checkpoint = [&](int64_t frames, const std::vector<uint8_t>& bytes) {
-    engine::Status s = engine::WriteFileAtomic(checkpoint_path, bytes);
-    if (!s.ok()) std::cerr << "\nartiqn train: checkpoint: " << s.ToString() << "\n";
-    if (events) {
-      *events << nlohmann::json{{"type", "checkpoint"},
-                                {"frames", frames},
-                                {"path", checkpoint_path}}
-                     .dump()
-              << "\n"
-              << std::flush;
-    }
-  };
-  callbacks.should_stop = [] { return StopRequested(); };
-
-  const engine::Status status = trainer->Run(callbacks);
-  progress.Finish();
-  if (status.code() == engine::StatusCode::kInternal) {
-    std::cerr << "artiqn train: failed: " << status.ToString() << "\n";
-    return kExitFailure;
   }
+
+  // Ties go to the later network: it has trained longer for the same held-out quality. Returns
+  // the note for the check's line.
+  std::string SaveIfBest(double score) {
+    if (o_.best_out.empty() || score < best_heldout_) return "";
+    const engine::TrainConfig& config = trainer_->config();
+    engine::Model best = trainer_->ExportModel();
+    best.info.selection =
+        engine::ModelSelection{score, config.heldout_seed, config.heldout_episodes, config.frames};
+    const engine::Status saved = engine::SaveModel(&best, o_.best_out);
+    if (!saved.ok()) {
+      std::cerr << "\nartiqn train: --best-out: " << saved.ToString() << "\n";
+      return "";
+    }
+    best_heldout_ = score;
+    return " (best so far, saved to " + o_.best_out + ")";
+  }
+
+  void OnCheckpoint(int64_t frames, const std::vector<uint8_t>& bytes) {
+    engine::Status s = engine::WriteFileAtomic(out_->checkpoint_path, bytes);
+    if (!s.ok()) std::cerr << "\nartiqn train: checkpoint: " << s.ToString() << "\n";
+    Write({{"type", EventTypeName(EventType::kCheckpoint)},
+           {"frames", frames},
+           {"path", out_->checkpoint_path}});
+  }
+
+  const TrainOptions& o_;
+  TrainOutputs* out_;
+  engine::Trainer* trainer_;
+  ProgressLine progress_;
+  double best_heldout_;
+};
+
+// The model, its header (--info) and the closing summary. Returns the exit code.
+int SaveTraining(const TrainOptions& o, const engine::Status& status, engine::Trainer* trainer,
+                 const TrainOutputs& out) {
   engine::Model model = trainer->ExportModel();
   const engine::Status saved = engine::SaveModel(&model, o.out);
   if (!saved.ok()) {
@@ -241,17 +281,33 @@ int RunTrain(const TrainOptions& o) {
       return kExitFailure;
     }
   }
-  const nlohmann::json summary = {{"type", "done"},
+  const nlohmann::json summary = {{"type", EventTypeName(EventType::kDone)},
                                   {"status", status.ok() ? "succeeded" : "cancelled"},
                                   {"model", o.out},
-                                  {"checkpoint", checkpoint_path},
+                                  {"checkpoint", out.checkpoint_path},
                                   {"frames", trainer->frames()},
                                   {"episodes", trainer->episodes()},
                                   {"stage", trainer->stage()},
                                   {"wall_time_s", trainer->wall_time_s()}};
-  if (events) *events << summary.dump() << "\n" << std::flush;
-  if (!o.quiet && events != &std::cout) std::cerr << summary.dump() << "\n";
+  if (out.events) *out.events << summary.dump() << "\n" << std::flush;
+  if (!o.quiet && out.events != &std::cout) std::cerr << summary.dump() << "\n";
   return status.ok() ? kExitOk : kExitCancelled;
+}
+
+int RunTrain(const TrainOptions& o) {
+  const std::unique_ptr<engine::Trainer> trainer = MakeTrainer(o);
+  if (!trainer) return kExitBadInput;
+  TrainOutputs out;
+  if (!OpenOutputs(o, &out)) return kExitBadInput;
+  InstallStopSignals();
+  TrainReport report(o, &out, trainer.get());
+  const engine::Status status = trainer->Run(report.Callbacks());
+  report.Finish();
+  if (status.code() == engine::StatusCode::kInternal) {
+    std::cerr << "artiqn train: failed: " << status.ToString() << "\n";
+    return kExitFailure;
+  }
+  return SaveTraining(o, status, trainer.get(), out);
 }
 
 }  // namespace
