@@ -47,4 +47,9 @@ void Ok(HttpResponse* res, const nlohmann::json& body, int status) {
   WriteJson(res, status, body.dump());
 }
 
+bool RefuseField(HttpResponse* res, const std::string& field, const std::string& message) {
+  WriteError(res, 400, "invalid_argument", message, field);
+  return false;
+}
+
 }  // namespace server

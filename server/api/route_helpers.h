@@ -24,6 +24,8 @@ bool ParseId(const std::string& text, const std::string& field, int64_t* out, Ht
 bool QueryInt(const HttpRequest& req, const std::string& key, int64_t lo, int64_t hi,
               int64_t fallback, int64_t* out, HttpResponse* res);
 void Ok(HttpResponse* res, const nlohmann::json& body, int status = 200);
+// Writes the 400 invalid_argument naming `field`; returns false, for a reader to return.
+bool RefuseField(HttpResponse* res, const std::string& field, const std::string& message);
 
 // Collects one file's routes.
 class RouteList {
