@@ -7,6 +7,8 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "cli/commands.h"
 #include "engine/env/env_config.h"
@@ -122,37 +124,42 @@ int Fail(const engine::Status& s, int code) {
   return code;
 }
 
-int RunFigure(const FigureOptions& o) {
+// The models, the suite and the agents of a figure, exactly as `artiqn eval` builds them. The
+// agents point into the models, which live on the heap so the struct can move.
+struct FigureSetup {
+  std::unique_ptr<engine::Model> iqn, dqn;
+  engine::EvalConfig config;
+  std::vector<engine::AgentSpec> agents;
+};
+
+engine::StatusOr<FigureSetup> SetUpFigure(const FigureOptions& o) {
+  FigureSetup setup;
   engine::StatusOr<std::unique_ptr<engine::Model>> iqn =
       LoadTyped(o.iqn, "--iqn", engine::Algo::kIqn);
-  if (!iqn.ok()) return Fail(iqn.status(), kExitBadInput);
-  std::unique_ptr<engine::Model> dqn;
+  if (!iqn.ok()) return iqn.status();
+  setup.iqn = std::move(iqn.value());
   if (!o.dqn.empty()) {
-    engine::StatusOr<std::unique_ptr<engine::Model>> m =
+    engine::StatusOr<std::unique_ptr<engine::Model>> dqn =
         LoadTyped(o.dqn, "--dqn", engine::Algo::kDqn);
-    if (!m.ok()) return Fail(m.status(), kExitBadInput);
-    dqn = std::move(m.value());
+    if (!dqn.ok()) return dqn.status();
+    setup.dqn = std::move(dqn.value());
   }
-  const engine::Model& model = **iqn;
-
-  // Environment and pilot settings exactly as `artiqn eval` builds them.
-  engine::EvalConfig config;
+  const engine::Model& model = *setup.iqn;
+  engine::EvalConfig& config = setup.config;
   if (o.preset.empty()) {
     config.env = engine::TrainingEnvConfig(model.info);
   } else {
     engine::StatusOr<engine::EnvConfig> env = engine::EnvPreset(o.preset);
-    if (!env.ok())
-      return Fail(engine::Status::InvalidArgument("--preset", env.status().message()),
-                  kExitBadInput);
+    if (!env.ok()) return engine::Status::InvalidArgument("--preset", env.status().message());
     config.env = *env;
   }
   engine::PilotConfig base = engine::DefaultPilotConfig(model.info);
   base.v_max_mps = config.env.v_max_mps;
   if (o.eta >= 0) base.ewaf.eta = static_cast<float>(o.eta);
   engine::StatusOr<std::vector<engine::AgentSpec>> agents =
-      SelectAgents(engine::Table2Agents(&model, dqn.get(), base), o.agents);
-  if (!agents.ok()) return Fail(agents.status(), kExitBadInput);
-
+      SelectAgents(engine::Table2Agents(&model, setup.dqn.get(), base), o.agents);
+  if (!agents.ok()) return agents.status();
+  setup.agents = std::move(agents.value());
   // The evaluator derives each episode's world and pilot seeds from (seed, n_obs, episode)
   // internally; running episodes 0..I through it (rather than re-deriving the seeds here) keeps
   // the figure tied to the Table II episode by construction. Costs I extra episodes per agent.
@@ -161,78 +168,103 @@ int RunFigure(const FigureOptions& o) {
   config.seed = static_cast<uint64_t>(o.seed);
   config.threads = 1;
   config.trace = true;
-  engine::StatusOr<engine::EvalResult> result = engine::RunEvaluation(config, *agents);
+  return setup;
+}
+
+// Episode I of every agent, in the agents' order, from the evaluator's result.
+engine::StatusOr<std::vector<engine::EpisodeRecord>> PickEpisode(engine::EvalResult* result,
+                                                                 int episode, size_t agents) {
+  std::vector<engine::EpisodeRecord> records(agents);
+  std::vector<bool> found(agents, false);
+  for (engine::EpisodeRecord& rec : result->episodes) {
+    if (rec.episode != episode) continue;
+    found[static_cast<size_t>(rec.agent)] = true;
+    records[static_cast<size_t>(rec.agent)] = std::move(rec);
+  }
+  for (bool f : found) {
+    if (!f) return engine::Status::Internal("the evaluator returned no record for the episode");
+  }
+  return records;
+}
+
+// The trajectories figure and, when asked, the risk figure of the ART agent (else the first).
+int WriteFigures(const FigureOptions& o, const figures::TrajectoryFigureInput& fig,
+                 size_t risk_agent) {
+  engine::StatusOr<std::string> svg = figures::BuildTrajectoryFigure(fig);
+  if (!svg.ok()) return Fail(svg.status(), kExitFailure);
+  engine::Status written = WriteText(o.out_trajectories, *svg, "--out-trajectories");
+  if (!written.ok()) return Fail(written, kExitFailure);
+  if (o.out_risk.empty()) return kExitOk;
+  const figures::AgentTrace& t = fig.agents[risk_agent];
+  engine::StatusOr<std::string> risk =
+      figures::BuildRiskFigure(t, "RTV and CVaR \xce\xb1 along " + t.name + " (" + t.outcome +
+                                      ", " + std::to_string(t.steps) + " steps)");
+  if (!risk.ok()) return Fail(risk.status(), kExitFailure);
+  written = WriteText(o.out_risk, *risk, "--out-risk");
+  if (!written.ok()) return Fail(written, kExitFailure);
+  return kExitOk;
+}
+
+void ReportFigure(const FigureOptions& o, const FigureSetup& setup,
+                  const std::vector<engine::EpisodeRecord>& records, size_t risk_agent) {
+  const std::vector<engine::AgentSpec>& agents = setup.agents;
+  if (!o.json) {
+    for (size_t k = 0; k < agents.size(); ++k) {
+      const engine::EpisodeRecord& r = records[k];
+      std::printf("%-10s %-9s %4d steps  return %7.2f  mean RTV %.4f  mean alpha %.3f\n",
+                  agents[k].name.c_str(), OutcomeLabel(r.outcome), r.steps,
+                  static_cast<double>(r.episode_return), static_cast<double>(r.mean_rtv),
+                  static_cast<double>(r.mean_alpha));
+    }
+    std::printf("wrote %s%s%s\n", o.out_trajectories.c_str(), o.out_risk.empty() ? "" : " and ",
+                o.out_risk.c_str());
+    return;
+  }
+  nlohmann::json rows = nlohmann::json::array();
+  for (size_t k = 0; k < agents.size(); ++k) {
+    const engine::EpisodeRecord& r = records[k];
+    rows.push_back({{"agent", agents[k].name},
+                    {"outcome", OutcomeLabel(r.outcome)},
+                    {"steps", r.steps},
+                    {"return", json_out::Num(static_cast<double>(r.episode_return))},
+                    {"mean_rtv", json_out::Num(static_cast<double>(r.mean_rtv))},
+                    {"mean_alpha", json_out::Num(static_cast<double>(r.mean_alpha))}});
+  }
+  nlohmann::json report = {
+      {"episode", o.episode},
+      {"n_obs", o.n_obs},
+      {"seed", setup.config.seed},
+      {"preset", setup.config.env.preset},
+      {"trajectories_svg", o.out_trajectories},
+      {"risk_svg", o.out_risk.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.out_risk)},
+      {"risk_agent", agents[risk_agent].name},
+      {"agents", rows}};
+  std::cout << report.dump(2) << "\n";
+}
+
+int RunFigure(const FigureOptions& o) {
+  engine::StatusOr<FigureSetup> setup = SetUpFigure(o);
+  if (!setup.ok()) return Fail(setup.status(), kExitBadInput);
+  engine::StatusOr<engine::EvalResult> result = engine::RunEvaluation(setup->config, setup->agents);
   if (!result.ok()) return Fail(result.status(), kExitBadInput);
-
-  std::vector<const engine::EpisodeRecord*> records(agents->size(), nullptr);
-  for (const engine::EpisodeRecord& rec : result->episodes)
-    if (rec.episode == o.episode) records[static_cast<size_t>(rec.agent)] = &rec;
-  for (const engine::EpisodeRecord* rec : records)
-    if (rec == nullptr)
-      return Fail(engine::Status::Internal("the evaluator returned no record for the episode"),
-                  kExitFailure);
-
-  const double dt_s = config.env.dt_s;
+  engine::StatusOr<std::vector<engine::EpisodeRecord>> records =
+      PickEpisode(&result.value(), o.episode, setup->agents.size());
+  if (!records.ok()) return Fail(records.status(), kExitFailure);
+  const engine::EvalConfig& config = setup->config;
   figures::TrajectoryFigureInput fig;
-  fig.world = records[0]->world;  // the same world for every agent (paired evaluation)
+  fig.world = records->front().world;  // the same world for every agent (paired evaluation)
   fig.goal_radius_m = config.env.goal_radius_m;
   fig.marker_every_s = 1.0;
   fig.title = "Evaluation environment " + std::to_string(o.episode) + " (n_obs " +
               std::to_string(o.n_obs) + ", seed " + std::to_string(o.seed) + ", " +
               config.env.preset + " preset)";
   size_t risk_agent = 0;
-  for (size_t k = 0; k < agents->size(); ++k) {
-    fig.agents.push_back(ToTrace(*records[k], (*agents)[k].name, dt_s));
-    if ((*agents)[k].kind == engine::AgentKind::kArt) risk_agent = k;
+  for (size_t k = 0; k < setup->agents.size(); ++k) {
+    fig.agents.push_back(ToTrace((*records)[k], setup->agents[k].name, config.env.dt_s));
+    if (setup->agents[k].kind == engine::AgentKind::kArt) risk_agent = k;
   }
-  if ((*agents)[risk_agent].kind != engine::AgentKind::kArt) risk_agent = 0;
-
-  engine::StatusOr<std::string> svg = figures::BuildTrajectoryFigure(fig);
-  if (!svg.ok()) return Fail(svg.status(), kExitFailure);
-  engine::Status written = WriteText(o.out_trajectories, *svg, "--out-trajectories");
-  if (!written.ok()) return Fail(written, kExitFailure);
-  if (!o.out_risk.empty()) {
-    const figures::AgentTrace& t = fig.agents[risk_agent];
-    engine::StatusOr<std::string> risk =
-        figures::BuildRiskFigure(t, "RTV and CVaR \xce\xb1 along " + t.name + " (" + t.outcome +
-                                        ", " + std::to_string(t.steps) + " steps)");
-    if (!risk.ok()) return Fail(risk.status(), kExitFailure);
-    written = WriteText(o.out_risk, *risk, "--out-risk");
-    if (!written.ok()) return Fail(written, kExitFailure);
-  }
-
-  if (o.json) {
-    nlohmann::json rows = nlohmann::json::array();
-    for (size_t k = 0; k < agents->size(); ++k) {
-      const engine::EpisodeRecord& r = *records[k];
-      rows.push_back({{"agent", (*agents)[k].name},
-                      {"outcome", OutcomeLabel(r.outcome)},
-                      {"steps", r.steps},
-                      {"return", json_out::Num(static_cast<double>(r.episode_return))},
-                      {"mean_rtv", json_out::Num(static_cast<double>(r.mean_rtv))},
-                      {"mean_alpha", json_out::Num(static_cast<double>(r.mean_alpha))}});
-    }
-    nlohmann::json report = {
-        {"episode", o.episode},
-        {"n_obs", o.n_obs},
-        {"seed", config.seed},
-        {"preset", config.env.preset},
-        {"trajectories_svg", o.out_trajectories},
-        {"risk_svg", o.out_risk.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.out_risk)},
-        {"risk_agent", (*agents)[risk_agent].name},
-        {"agents", rows}};
-    std::cout << report.dump(2) << "\n";
-  } else {
-    for (size_t k = 0; k < agents->size(); ++k) {
-      const engine::EpisodeRecord& r = *records[k];
-      std::printf("%-10s %-9s %4d steps  return %7.2f  mean RTV %.4f  mean alpha %.3f\n",
-                  (*agents)[k].name.c_str(), OutcomeLabel(r.outcome), r.steps,
-                  static_cast<double>(r.episode_return), static_cast<double>(r.mean_rtv),
-                  static_cast<double>(r.mean_alpha));
-    }
-    std::printf("wrote %s%s%s\n", o.out_trajectories.c_str(), o.out_risk.empty() ? "" : " and ",
-                o.out_risk.c_str());
-  }
+  if (const int code = WriteFigures(o, fig, risk_agent); code != kExitOk) return code;
+  ReportFigure(o, *setup, *records, risk_agent);
   return kExitOk;
 }
 
