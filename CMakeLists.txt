@@ -9,7 +9,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-# Local builds tune for this CPU (AVX-512 here); portable builds (Docker, CI artifacts) turn it off.
+# Local builds tune for the building CPU; portable builds (the container image) turn it off.
 option(ARTIQN_NATIVE "Compile with -march=native" ON)
 option(ARTIQN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ARTIQN_WERROR "Treat warnings as errors" OFF)

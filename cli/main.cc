@@ -10,7 +10,7 @@
 
 int main(int argc, char** argv) {
   // Eigen allocates GEMM packing buffers per product; without these glibc trims and re-faults
-  // them every time and a 512x512 product loses most of its speed (build-notes).
+  // them every time and a 512x512 product loses most of its speed.
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
 

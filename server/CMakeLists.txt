@@ -5,7 +5,7 @@ add_subdirectory(ws)
 add_subdirectory(jobs)
 
 # httplib is linked through pkg-config only: its .pc carries the OpenSSL/zlib/brotli defines the
-# compiled library was built with (build-notes).
+# compiled library was built with; without them the header's types differ from the library's.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # The OpenAPI document is embedded so the binary serves it wherever it runs.

@@ -62,7 +62,7 @@ constexpr PaperRow kPaper[] = {
      {5.32, 8.26, 11.76}},
 };
 constexpr int kPaperNObs[] = {2, 6, 12};
-// The targets for ART-IQN at n_obs 2, 6, 12.
+// The reproduction's targets for ART-IQN at n_obs 2, 6, 12 (docs/reproduction/table2.md).
 constexpr double kTargetSuccess[] = {0.92, 0.85, 0.80};
 
 const PaperRow* FindPaper(const std::string& agent) {

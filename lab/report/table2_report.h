@@ -2,7 +2,7 @@
 // --with-episodes` (one per training seed, same suite), markdown tables of our numbers beside
 // the paper's, per seed and aggregated (mean over seeds with a Student-t 95% interval), the
 // paired comparison of ART-IQN against every other agent on the same environments (pooled over
-// seeds), and the targets marked met or not.
+// seeds), and the reproduction's success targets for ART-IQN marked met or not.
 #pragma once
 
 #include <string>

@@ -26,8 +26,8 @@ using nlohmann::json;
 class RunsListCache {
  public:
   using Body = std::shared_ptr<const std::string>;
-  // Only a pointer is copied under the lock: with dozens of workers on 2 cores a thread preempted
-  // while holding it would stall every other reader (measured as a p99 of tens of ms).
+  // Only a pointer is copied under the lock: with dozens of workers on few cores a thread
+  // preempted while holding a longer lock stalls every other reader.
   Body Get(const std::string& key, uint64_t version) {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = entries_.find(key);

@@ -27,18 +27,16 @@ void Linear::InitPytorchDefault(Rng* rng) {
 }
 
 // The products are split over the learn threads here, each block a one-thread Eigen product,
-// rather than left to Eigen's own parallel GEMM: at the learning step's shapes (256 or 512 rows,
-// width 512) an even split by rows ran 0.97-1.24x the speed of Eigen's two threads on one
-// product repeated (`artiqn bench --only sgemm`: sgemm_row_split_vs_eigen_2t, five runs), and the
-// whole reference learning step 4-6% faster (A/B in the same minutes; there the weights come
-// from L3 and each thread packs all of W). Each output row is computed by one thread, and a
-// one-thread product's depth blocking depends only on the depth, so on cuts that are multiples of
+// rather than left to Eigen's own parallel product: at the learning step's shapes the row split
+// is as fast or faster, and the whole learning step faster (figures in docs/architecture.md,
+// Threads; `artiqn bench --only sgemm` measures it). Each output row is computed by one thread, and
+// a one-thread product's depth blocking depends only on the depth, so on cuts that are multiples of
 // CoreBalance::kRowGranule the sums run in the same order whatever the thread count or the
 // balance's shares: an IQN trains to the same weights on one and two threads.
 constexpr Eigen::Index kMinRowsToSplit = 64;
-// A decision's K = 32 rows (K = 64 in the paper preset) while training: split 16 and 16 they ran
-// 1.4x faster than on one thread (270 against 385 us per reference-preset decision), and faster
-// than split by output features instead (300 us), where each thread packs only half of W.
+// A decision's K = 32 rows (K = 64 in the paper preset) while training: split in two they run
+// faster than on one thread, and faster than a split by output features, where each thread
+// packs only half of W (docs/architecture.md, Threads).
 constexpr Eigen::Index kMinRowsToSplitForward = 32;
 
 namespace {

@@ -40,7 +40,7 @@ AdamStep MakeAdamStep(const AdamConfig& c, int64_t step_count) {
 }
 
 // Eigen arrays so the sqrt and the division vectorise (a scalar loop keeps std::sqrt's errno
-// path and runs ~5x slower); the per-element operations and their order are the formula's.
+// path and does not vectorise); the per-element operations and their order are the formula's.
 void ApplyAdam(const AdamStep& a, float* value, const float* grad, float* m, float* v,
                Eigen::Index n) {
   Eigen::Map<Eigen::ArrayXf> p(value, n);

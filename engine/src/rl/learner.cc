@@ -78,7 +78,7 @@ class IqnLearner final : public NetLearner<IqnNet, IqnWorkspace> {
     if (config_.target_rule == TargetRule::kCvarAlpha) SelectCvarActions(batch, rng);
 
     // Each product uses the learn threads. Running the two forwards side by side on one thread
-    // each was measured slower (14.9 vs 10.3 ms per step), so they run one after the other.
+    // each was slower (docs/architecture.md, Threads), so they run one after the other.
     target_.Forward(batch.next_states, target_taus_, &target_ws_);
     online_.Forward(batch.states, taus_, &online_ws_);
 

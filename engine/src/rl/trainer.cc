@@ -114,7 +114,7 @@ Status Trainer::PlayEpisode(const TrainCallbacks& callbacks, double run_start_s,
     if (rng_.Uniform01f() < Epsilon()) {
       action = static_cast<int>(rng_.UniformInt(0, kNumActions - 1));
     } else {
-      // On the learn threads too: a 32-row decision split 16 and 16 ran 1.4x faster than on one.
+      // On the learn threads too: a 32-row decision split in two runs faster than on one thread.
       action = pilot_->DecideOnInput(history_.data(), &rng_).action;
     }
     step = env_.Step(action);

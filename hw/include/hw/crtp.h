@@ -1,8 +1,9 @@
 // CRTP, the Crazyflie's packet protocol: one header byte (port, link bits, channel) and up to 30
 // data bytes. This header has the packet type, the port numbers and the small platform/link
 // messages used to connect (protocol version, echo). The commander, log, param and localization
-// codecs are in crtp_*.h. All layouts are little-endian and packed, written from the protocol
-// brief (shared/crazyflie-protocol.md). Thread-safe: plain values and pure functions.
+// codecs are in crtp_*.h. All layouts are little-endian and packed, as the Crazyflie firmware
+// and Bitcraze's cflib have them (tests/cflib holds the emulator to cflib). Thread-safe: plain
+// values and pure functions.
 #pragma once
 
 #include <array>

@@ -1,8 +1,7 @@
 // CoreBalance: how the learn threads share a split pass's rows when their cores run at different
-// speeds. The two vCPUs of this machine did: one thread's rows took up to 22% longer than the
-// other's, and which core was slower changed from minute to minute, so an even split left the
-// faster thread waiting (20% of its time in one training run). Every split is timed, and the next
-// one gives each thread rows in proportion to its recent speed.
+// speeds, as the vCPUs of a shared host do (which one is slower changes from minute to minute,
+// so an even split leaves the faster thread waiting; docs/architecture.md, Threads). Every split
+// is timed, and the next one gives each thread rows in proportion to its recent speed.
 //
 // Cuts are multiples of kRowGranule rows, and a block is either empty or at least that long: a
 // one-thread Eigen product then sums every output row in the same order wherever the cut falls
