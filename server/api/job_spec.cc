@@ -87,9 +87,9 @@ engine::StatusOr<json> ValidateEval(const json& config, JobRequest* out) {
     // A fixed map is one row per agent, labelled with its obstacle count.
     if (config.contains("n_obs"))
       return Bad("config.n_obs", "is not used with a map: its rows carry the map's obstacle count");
-    engine::StatusOr<engine::World> world = engine::ParseMapJson(spec->map_json);
-    if (!world.ok()) return Bad("config.map", world.status().message());
-    norm["n_obs"] = {world->obstacles.size()};
+    // EvalSpec's reader has already checked the map against the engine's own reader.
+    const json& obstacles = norm["map"].value("obstacles", json::array());
+    norm["n_obs"] = {obstacles.is_array() ? obstacles.size() : 0};
   }
   if (out->iqn.empty() && out->dqn.empty())
     return Bad("config.iqn", "an evaluation needs an iqn and/or a dqn model");
