@@ -14,6 +14,7 @@
 namespace server {
 namespace {
 
+using job_protocol::JobStatus;
 using nlohmann::json;
 
 double UnixNow() {
@@ -94,8 +95,9 @@ engine::Status ServerApp::Open() {
   JobCallbacks cb;
   cb.on_started = [this](int64_t job, int64_t pid) { OnStarted(job, pid); };
   cb.on_line = [this](int64_t job, const std::string& line) { OnLine(job, line); };
-  cb.on_finished = [this](int64_t job, const std::string& status, int code,
-                          const std::string& err) { OnFinished(job, status, code, err); };
+  cb.on_finished = [this](int64_t job, JobStatus status, int code, const std::string& err) {
+    OnFinished(job, status, code, err);
+  };
   runner_ = std::make_unique<JobRunner>(ro, cb);
   return engine::Status::Ok();
 }
@@ -351,7 +353,7 @@ void ServerApp::OnStarted(int64_t job_id, int64_t pid) {
   PublishJobEvent(job_id, run_id, "running", {{"status", "running"}, {"pid", pid}});
 }
 
-void ServerApp::OnFinished(int64_t job_id, const std::string& status, int exit_code,
+void ServerApp::OnFinished(int64_t job_id, JobStatus status, int exit_code,
                            const std::string& runner_error) {
   ingest_->Flush();  // every event of the job is stored before its end is
   int64_t run_id = 0;
@@ -362,16 +364,18 @@ void ServerApp::OnFinished(int64_t job_id, const std::string& status, int exit_c
     // A job that exited with a code after saying why it failed is best explained by its own
     // words; the runner's account (signals, lost heartbeats) is kept otherwise.
     const std::string& reported = jobs_[job_id].reported_error;
-    if (status == "failed" && !reported.empty() && runner_error.rfind("exit code ", 0) == 0)
+    if (status == JobStatus::kFailed && !reported.empty() &&
+        runner_error.rfind("exit code ", 0) == 0)
       error = reported;
   }
-  if (status == "succeeded") {
+  if (status == JobStatus::kSucceeded) {
     engine::StatusOr<RunRecord> run = store_->GetRun(run_id);
     if (run.ok()) (void)store_->SetRunProgress(run_id, 1.0, run->summary_json);
   }
-  (void)store_->FinishJob(job_id, status, exit_code, error);
-  PublishJobEvent(job_id, run_id, status,
-                  {{"status", status}, {"exit_code", exit_code}, {"error", error}});
+  const std::string name = JobStatusName(status);
+  (void)store_->FinishJob(job_id, name, exit_code, error);
+  PublishJobEvent(job_id, run_id, name,
+                  {{"status", name}, {"exit_code", exit_code}, {"error", error}});
   {
     std::lock_guard<std::mutex> lock(mutex_);
     jobs_[job_id].finished = true;

@@ -58,7 +58,7 @@ class ServerApp {
  private:
   void OnStarted(int64_t job_id, int64_t pid);
   void OnLine(int64_t job_id, const std::string& line);  // server_app_events.cc, with its steps
-  void OnFinished(int64_t job_id, const std::string& status, int exit_code,
+  void OnFinished(int64_t job_id, job_protocol::JobStatus status, int exit_code,
                   const std::string& error);
   void PublishJobEvent(int64_t job_id, int64_t run_id, const std::string& type,
                        const nlohmann::json& data);

@@ -53,6 +53,7 @@ constexpr int kTickMs = 100;                        // supervisor and reader pol
 // before the job thread stops reading.
 constexpr auto kDrainAfterExit = std::chrono::seconds(2);
 constexpr auto kSendTimeout = std::chrono::seconds(1);
+using job_protocol::JobStatus;
 using job_protocol::kExitCancelled;
 constexpr int kNoExitCode = -1;  // the job never ran (cancelled while queued, start failure)
 
@@ -209,7 +210,7 @@ struct Job {
 struct JobRunner::Impl {
   struct Report {
     int64_t job_id;
-    std::string status;
+    JobStatus status;
     int exit_code;
     std::string error;
   };
@@ -247,7 +248,7 @@ struct JobRunner::Impl {
     cv.notify_all();
   }
 
-  void Finish(int64_t job_id, const std::string& status, int exit_code, const std::string& error) {
+  void Finish(int64_t job_id, JobStatus status, int exit_code, const std::string& error) {
     if (callbacks.on_finished) callbacks.on_finished(job_id, status, exit_code, error);
   }
 
@@ -335,7 +336,7 @@ struct JobRunner::Impl {
     std::unique_lock<std::mutex> lock(mu);
     if (!child.ok()) {
       lock.unlock();
-      Finish(id, "failed", kNoExitCode, "cannot start job: " + child.status().message());
+      Finish(id, JobStatus::kFailed, kNoExitCode, "cannot start job: " + child.status().message());
       lock.lock();
       running.erase(id);
       Notify();
@@ -423,42 +424,44 @@ struct JobRunner::Impl {
   }
 
   struct Outcome {
-    std::string status;
+    JobStatus status;
     int exit_code;
     std::string error;
   };
 
   // REQUIRES: job->reaped (its fields no longer change).
   Outcome FinalOutcome(const Job& job) const {
-    if (job.status_lost) return {"failed", kNoExitCode, "exit status lost (reaped elsewhere)"};
+    if (job.status_lost)
+      return {JobStatus::kFailed, kNoExitCode, "exit status lost (reaped elsewhere)"};
     const int st = job.wait_status;
     if (WIFEXITED(st)) {
       const int code = WEXITSTATUS(st);
-      if (!job.line_error.empty()) return {"failed", code, job.line_error};
-      if (job.cancel_requested) return {"cancelled", code, "cancelled by request"};
-      if (code == 0) return {"succeeded", 0, ""};
-      if (code == kExitCancelled) return {"cancelled", code, "cancelled by the job (exit code 3)"};
+      if (!job.line_error.empty()) return {JobStatus::kFailed, code, job.line_error};
+      if (job.cancel_requested) return {JobStatus::kCancelled, code, "cancelled by request"};
+      if (code == 0) return {JobStatus::kSucceeded, 0, ""};
+      if (code == kExitCancelled)
+        return {JobStatus::kCancelled, code, "cancelled by the job (exit code 3)"};
       std::string error = "exit code " + std::to_string(code);
       const std::string last = LastLineOf(job.stderr_path);
       if (!last.empty()) error += ": " + last;
-      return {"failed", code, error};
+      return {JobStatus::kFailed, code, error};
     }
     const int sig = WIFSIGNALED(st) ? WTERMSIG(st) : 0;
     const int code = 128 + sig;
-    if (!job.line_error.empty()) return {"failed", code, job.line_error};
+    if (!job.line_error.empty()) return {JobStatus::kFailed, code, job.line_error};
     if (job.heartbeat_killed) {
-      return {"failed", code,
+      return {JobStatus::kFailed, code,
               "no heartbeat for " + FormatSeconds(options.heartbeat_timeout_s) + "s"};
     }
     if (job.cancel_requested) {
-      return {"cancelled", code,
+      return {JobStatus::kCancelled, code,
               job.grace_killed
                   ? "killed after " + FormatSeconds(options.cancel_grace_s) + " s grace"
                   : "cancelled by request"};
     }
     std::string error = "killed by signal " + std::to_string(sig);
     if (const char* name = SignalName(sig)) error += std::string(" (") + name + ")";
-    return {"failed", code, error};
+    return {JobStatus::kFailed, code, error};
   }
 
   void JobThread(std::shared_ptr<Job> job) {
@@ -567,14 +570,14 @@ void JobRunner::Submit(const JobLaunch& launch) {
   std::unique_lock<std::mutex> lock(impl_->mu);
   if (impl_->stop_supervisor) {  // after Shutdown: nobody else would report it
     lock.unlock();
-    impl_->Finish(launch.job_id, "cancelled", kNoExitCode, "job runner is shut down");
+    impl_->Finish(launch.job_id, JobStatus::kCancelled, kNoExitCode, "job runner is shut down");
     return;
   }
   if (impl_->stopping) {
     impl_->pending.push_back(
-        {launch.job_id, "cancelled", kNoExitCode, "job runner is shutting down"});
+        {launch.job_id, JobStatus::kCancelled, kNoExitCode, "job runner is shutting down"});
   } else if (impl_->Known(launch.job_id)) {
-    impl_->pending.push_back({launch.job_id, "failed", kNoExitCode,
+    impl_->pending.push_back({launch.job_id, JobStatus::kFailed, kNoExitCode,
                               "duplicate job id " + std::to_string(launch.job_id)});
   } else {
     impl_->queue.push_back(launch);
@@ -589,7 +592,8 @@ bool JobRunner::Cancel(int64_t job_id) {
                              [&](const JobLaunch& l) { return l.job_id == job_id; });
   if (queued != queue.end()) {
     queue.erase(queued);
-    impl_->pending.push_back({job_id, "cancelled", kNoExitCode, "cancelled before start"});
+    impl_->pending.push_back(
+        {job_id, JobStatus::kCancelled, kNoExitCode, "cancelled before start"});
     impl_->Notify();
     return true;
   }
@@ -655,7 +659,7 @@ void JobRunner::Shutdown() {
     impl_->stopping = true;
     for (const JobLaunch& l : impl_->queue) {
       impl_->pending.push_back(
-          {l.job_id, "cancelled", kNoExitCode, "cancelled: job runner shutting down"});
+          {l.job_id, JobStatus::kCancelled, kNoExitCode, "cancelled: job runner shutting down"});
     }
     impl_->queue.clear();
     for (auto& [id, job] : impl_->running) impl_->RequestCancel(job.get());

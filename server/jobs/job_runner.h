@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "engine/status.h"
+#include "server/jobs/job_protocol.h"
 
 namespace server {
 
@@ -34,12 +35,12 @@ struct JobRunnerOptions {
 struct JobCallbacks {
   std::function<void(int64_t job_id, int64_t pid)> on_started;
   std::function<void(int64_t job_id, const std::string& line)> on_line;  // one stdout line
-  // status: succeeded | failed | cancelled; error explains failed/cancelled. exit_code: the
+  // status: kSucceeded, kFailed or kCancelled; error explains failed/cancelled. exit_code: the
   // child's exit status, 128 + N when a signal N ended it, -1 when it never ran (cancelled while
   // queued, could not start). Called exactly once per submitted job, after its last on_line; the
   // job holds its slot until on_finished returns. Callbacks run on runner threads, never under
   // the runner's lock (they may call Submit/Cancel/SendCommand, but not Shutdown).
-  std::function<void(int64_t job_id, const std::string& status, int exit_code,
+  std::function<void(int64_t job_id, job_protocol::JobStatus status, int exit_code,
                      const std::string& error)>
       on_finished;
 };

@@ -258,7 +258,7 @@ TEST_F(JobRunnerTest, CallbacksMayCallBackIntoTheRunner) {
   std::unique_ptr<JobRunner> runner;
   server::JobCallbacks callbacks = rec_.Callbacks();
   auto record_finished = callbacks.on_finished;
-  callbacks.on_finished = [&](int64_t id, const std::string& status, int code,
+  callbacks.on_finished = [&](int64_t id, job_protocol::JobStatus status, int code,
                               const std::string& error) {
     if (id == 1) runner->Submit(Launch(2));  // chain the next job from the callback
     runner->Cancel(id);                      // a no-op, but must not deadlock

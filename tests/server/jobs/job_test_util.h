@@ -56,12 +56,12 @@ class Recorder {
       lines_[job].push_back(line);
       cv_.notify_all();
     };
-    c.on_finished = [this](int64_t job, const std::string& status, int exit_code,
+    c.on_finished = [this](int64_t job, server::job_protocol::JobStatus status, int exit_code,
                            const std::string& error) {
       std::lock_guard<std::mutex> lock(mu_);
       if (finished_.count(job))
         errors_.push_back("on_finished twice for job " + std::to_string(job));
-      finished_[job] = {status, exit_code, error};
+      finished_[job] = {server::job_protocol::JobStatusName(status), exit_code, error};
       order_.push_back("finish " + std::to_string(job));
       if (pids_.count(job)) --running_;
       cv_.notify_all();
