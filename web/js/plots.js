@@ -154,6 +154,128 @@ function restyleLegend(u) {
 // The hidden series of a plot, as indices (1 = the first after x).
 const hiddenOf = (u) => new Set(u.series.map((s, i) => (i > 0 && !s.show ? i : 0)).filter(Boolean));
 
+// The card around a plot: its title and the PNG / SVG buttons; uPlot draws into `box`.
+function plotCard(parent, id, title) {
+  const png = h('button', { type: 'button', class: 'small plot-png', title: 'Download this plot as a PNG image', 'data-testid': `png-${id}` }, 'PNG');
+  const svg = h('button', { type: 'button', class: 'small plot-svg', title: 'Download this plot as an SVG drawing (vector: axes, shown series, legend)', 'data-testid': `svg-${id}` }, 'SVG');
+  const box = h('div', { class: 'plot', 'data-plot': id, 'data-points': '0', 'data-view': 'full' },
+    h('div', { class: 'plot-head' }, title ? h('h3', {}, title) : h('span'), png, svg));
+  parent.appendChild(box);
+  return { box, png, svg };
+}
+
+// The card's view state for the address and the tests: the reader's own window or the full range.
+function showView(plot, u) {
+  const { box, view, linked } = plot;
+  box.dataset.view = view.user ? 'user' : 'full';
+  box.dataset.xMin = String(u.scales.x.min);
+  box.dataset.xMax = String(u.scales.x.max);
+  // A window waiting for the data is not the reader's "full range" yet; a scale without
+  // data (min and max null) says nothing.
+  const { min, max } = u.scales.x;
+  if (linked && !plot.pendingZoom && Number.isFinite(min) && Number.isFinite(max)) linked.setZoom(view.user ? [min, max] : null);
+}
+
+// The x window a link brought, once the plot has data to show in it.
+function applyLinkZoom(plot, d) {
+  if (!plot.pendingZoom || !d[0].length) return;
+  const [min, max] = plot.pendingZoom;
+  plot.pendingZoom = null;
+  plot.view.user = true;
+  plot.u.setScale('x', { min, max });
+}
+
+// uPlot's options: the reader's view controls, the hooks that track it, the themed axes.
+function plotOptions(plot, { width, height, legend, xLabel, yLabel, xInteger, xRange, scales, axes, series, plugins, syncKey, follow }) {
+  const { view, linked, defaultsOff } = plot;
+  const controls = viewControls(view, follow);
+  // Plots sharing a cursor zoom together (uPlot replays the drag on each); a double-click on one
+  // resets them all, so each leaves the reader's view then, not only the one clicked.
+  const sync = syncKey ? {
+    key: syncKey,
+    filters: { pub: () => true, sub: (type) => { if (type === 'dblclick') view.user = false; return true; } },
+  } : null;
+  return {
+    width,
+    height,
+    legend: { show: legend },
+    cursor: { drag: controls.drag, bind: controls.bind, ...(sync ? { sync } : {}) },
+    hooks: {
+      // A finished drag is the user's zoom (uPlot applies it right after this hook).
+      setSelect: [(u) => { if (u.select.width > 2 || u.select.height > 2) view.user = true; }],
+      setScale: [(u, key) => { if (key === 'x') showView(plot, u); }],
+      setSeries: [(u) => { if (linked) linked.setHidden(hiddenOf(u), defaultsOff); }],
+    },
+    scales: { x: { time: false, ...(xRange ? { range: xRange } : {}) }, ...scales },
+    axes: axes || [
+      { ...AXIS, label: xLabel, labelSize: xLabel ? 18 : 0, ...(xInteger ? { incrs: INTEGER_INCRS } : {}) },
+      { ...AXIS, label: yLabel, labelSize: yLabel ? 18 : 0, size: axisSize },
+    ],
+    series: [{ label: xLabel || 'x' }, ...series],
+    plugins,
+  };
+}
+
+// The series as shown: a link's hidden (or shown) series over the plot's own defaults, themed.
+function linkedSeries(series, linked) {
+  const defaultsOff = new Set(series.map((s, j) => (s.show === false ? j + 1 : 0)).filter(Boolean));
+  const off = linked && linked.hidden();
+  const shown = series.map((s, j) => themedSeries(off ? { ...s, show: !off.has(j + 1) } : s));
+  return { defaultsOff, shown };
+}
+
+function wireDownloads({ png, svg }, u, name, plugins) {
+  png.addEventListener('click', () => downloadPng(u, name));
+  // What the plugins draw goes into the SVG too, where they say how (a `svg(u)` function).
+  const extras = plugins.map((p) => p.svg).filter(Boolean);
+  svg.addEventListener('click', () => downloadSvg(fileName(name, 'svg'), plotSvg(u, name, extras)));
+}
+
+// Follow the card's width (window resizes, sidebars) without redrawing every pixel change.
+function followWidth(box, u, width, height) {
+  let lastWidth = width;
+  const ro = new ResizeObserver(() => {
+    const w = Math.max(240, box.clientWidth - 14);
+    if (Math.abs(w - lastWidth) >= 4) {
+      lastWidth = w;
+      u.setSize({ width: w, height });
+    }
+  });
+  ro.observe(box);
+  return ro;
+}
+
+// Ctrl-wheel (a trackpad pinch sends the same) zooms x around the cursor; a plain wheel
+// scrolls the page as everywhere else.
+function ctrlWheelZoom(u, view) {
+  u.over.addEventListener('wheel', (e) => {
+    if (!e.ctrlKey) return;
+    e.preventDefault();
+    const { min, max } = u.scales.x;
+    const at = u.posToVal(e.offsetX, 'x');
+    const f = e.deltaY < 0 ? 0.8 : 1.25;
+    view.user = true;
+    u.setScale('x', { min: at - (at - min) * f, max: at + (max - at) * f });
+  }, { passive: false });
+}
+
+// New data keeps the reader's view: with follow() its window slides to the newest point.
+function setPlotData(plot, d, resetScales, follow) {
+  const { u, view } = plot;
+  if (view.user && resetScales) {
+    const { min, max } = u.scales.x;
+    u.setData(d, false);  // keeps every scale as the user left it
+    const xs = d[0];
+    const newest = xs.length ? xs[xs.length - 1] : null;
+    if (follow() && Number.isFinite(newest) && newest > max) u.setScale('x', { min: newest - (max - min), max: newest });
+  } else {
+    u.setData(d, resetScales);
+  }
+  applyLinkZoom(plot, d);
+  plot.box.dataset.points = String(d[0].length);
+  showView(plot, u);
+}
+
 // A titled plot card appended to `parent`. `series` excludes the x series (added here).
 // `link` (view_state.js linkedView) keeps the reader's x zoom and hidden series in the address
 // and applies the ones a link brings. Returns {u, el, setData(data, resetScales), redraw(),
@@ -164,121 +286,36 @@ export function makePlot(parent, {
   follow = () => false, link = null,
 }) {
   const id = testId || title;
-  const png = h('button', { type: 'button', class: 'small plot-png', title: 'Download this plot as a PNG image', 'data-testid': `png-${id}` }, 'PNG');
-  const svg = h('button', { type: 'button', class: 'small plot-svg', title: 'Download this plot as an SVG drawing (vector: axes, shown series, legend)', 'data-testid': `svg-${id}` }, 'SVG');
-  const box = h('div', { class: 'plot', 'data-plot': id, 'data-points': '0', 'data-view': 'full' },
-    h('div', { class: 'plot-head' }, title ? h('h3', {}, title) : h('span'), png, svg));
-  parent.appendChild(box);
+  const card = plotCard(parent, id, title);
+  const { box } = card;
   const width = Math.max(240, box.clientWidth - 14);
-  const view = { user: false };
-  const controls = viewControls(view, follow);
   const linked = link ? link.plot(id) : null;
-  // The series a link hides (or shows), over the plot's own defaults.
-  const defaultsOff = new Set(series.map((s, j) => (s.show === false ? j + 1 : 0)).filter(Boolean));
-  const off = linked && linked.hidden();
-  const allSeries = series.map((s, j) => themedSeries(off ? { ...s, show: !off.has(j + 1) } : s));
-  let pendingZoom = linked ? linked.takeZoom() : null;
-  const showView = (u) => {
-    box.dataset.view = view.user ? 'user' : 'full';
-    box.dataset.xMin = String(u.scales.x.min);
-    box.dataset.xMax = String(u.scales.x.max);
-    // A window waiting for the data is not the reader's "full range" yet; a scale without
-    // data (min and max null) says nothing.
-    const { min, max } = u.scales.x;
-    if (linked && !pendingZoom && Number.isFinite(min) && Number.isFinite(max)) linked.setZoom(view.user ? [min, max] : null);
-  };
-  // Plots sharing a cursor zoom together (uPlot replays the drag on each); a double-click on one
-  // resets them all, so each leaves the reader's view then, not only the one clicked.
-  const sync = syncKey ? {
-    key: syncKey,
-    filters: { pub: () => true, sub: (type) => { if (type === 'dblclick') view.user = false; return true; } },
-  } : null;
-  const opts = {
-    width,
-    height,
-    legend: { show: legend },
-    cursor: { drag: controls.drag, bind: controls.bind, ...(sync ? { sync } : {}) },
-    hooks: {
-      // A finished drag is the user's zoom (uPlot applies it right after this hook).
-      setSelect: [(u) => { if (u.select.width > 2 || u.select.height > 2) view.user = true; }],
-      setScale: [(u, key) => { if (key === 'x') showView(u); }],
-      setSeries: [(u) => { if (linked) linked.setHidden(hiddenOf(u), defaultsOff); }],
-    },
-    scales: { x: { time: false, ...(xRange ? { range: xRange } : {}) }, ...scales },
-    axes: axes || [
-      { ...AXIS, label: xLabel, labelSize: xLabel ? 18 : 0, ...(xInteger ? { incrs: INTEGER_INCRS } : {}) },
-      { ...AXIS, label: yLabel, labelSize: yLabel ? 18 : 0, size: axisSize },
-    ],
-    series: [{ label: xLabel || 'x' }, ...allSeries],
-    plugins,
-  };
+  const { defaultsOff, shown } = linkedSeries(series, linked);
+  // One plain object for what the hooks and the handle share; `u` is set once uPlot exists.
+  const plot = { box, u: null, view: { user: false }, linked, defaultsOff, pendingZoom: linked ? linked.takeZoom() : null };
+  const opts = plotOptions(plot, { width, height, legend, xLabel, yLabel, xInteger, xRange, scales, axes, series: shown, plugins, syncKey, follow });
   const initial = data || [[], ...series.map(() => [])];
   const u = new uPlot(opts, initial, box);
+  plot.u = u;
   box.uplot = u;  // for the browser tests: what is drawn, not what was meant to be
   legendKeys(u);
-  // The x window a link brought, once the plot has data to show in it.
-  const applyLinkZoom = (d) => {
-    if (!pendingZoom || !d[0].length) return;
-    const [min, max] = pendingZoom;
-    pendingZoom = null;
-    view.user = true;
-    u.setScale('x', { min, max });
-  };
-  applyLinkZoom(initial);
-  const name = title || testId || 'plot';
-  png.addEventListener('click', () => downloadPng(u, name));
-  // What the plugins draw goes into the SVG too, where they say how (a `svg(u)` function).
-  const extras = plugins.map((p) => p.svg).filter(Boolean);
-  svg.addEventListener('click', () => downloadSvg(fileName(name, 'svg'), plotSvg(u, name, extras)));
+  applyLinkZoom(plot, initial);
+  wireDownloads(card, u, title || testId || 'plot', plugins);
   box.dataset.points = String(initial[0].length);
   const stopTheme = onThemeChange(() => {
     u.redraw(false, true);
     restyleLegend(u);
   });
-
-  // Follow the card's width (window resizes, sidebars) without redrawing every pixel change.
-  let lastWidth = width;
-  const ro = new ResizeObserver(() => {
-    const w = Math.max(240, box.clientWidth - 14);
-    if (Math.abs(w - lastWidth) >= 4) {
-      lastWidth = w;
-      u.setSize({ width: w, height });
-    }
-  });
-  ro.observe(box);
-
-  // Ctrl-wheel (a trackpad pinch sends the same) zooms x around the cursor; a plain wheel
-  // scrolls the page as everywhere else.
-  u.over.addEventListener('wheel', (e) => {
-    if (!e.ctrlKey) return;
-    e.preventDefault();
-    const { min, max } = u.scales.x;
-    const at = u.posToVal(e.offsetX, 'x');
-    const f = e.deltaY < 0 ? 0.8 : 1.25;
-    view.user = true;
-    u.setScale('x', { min: at - (at - min) * f, max: at + (max - at) * f });
-  }, { passive: false });
+  const ro = followWidth(box, u, width, height);
+  ctrlWheelZoom(u, plot.view);
 
   return {
     u,
     el: box,
-    setData(d, resetScales = true) {
-      if (view.user && resetScales) {
-        const { min, max } = u.scales.x;
-        u.setData(d, false);  // keeps every scale as the user left it
-        const xs = d[0];
-        const newest = xs.length ? xs[xs.length - 1] : null;
-        if (controls.follow() && Number.isFinite(newest) && newest > max) u.setScale('x', { min: newest - (max - min), max: newest });
-      } else {
-        u.setData(d, resetScales);
-      }
-      applyLinkZoom(d);
-      box.dataset.points = String(d[0].length);
-      showView(u);
-    },
+    setData(d, resetScales = true) { setPlotData(plot, d, resetScales, follow); },
     redraw() { u.redraw(false, false); },
     // Back to the full range of the data (what a double-click does).
-    resetView() { view.user = false; u.setData(u.data, true); showView(u); },
+    resetView() { plot.view.user = false; u.setData(u.data, true); showView(plot, u); },
     destroy() {
       stopTheme();
       ro.disconnect();
