@@ -22,11 +22,8 @@ function quantileRows(frame) {
   return rows;
 }
 
-export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeLabel = 't (s)', title = 'Arena', link = null } = {}) {
-  let markerT = null;
-  let alphaNow = NaN;
-  let chosen = -1;
-
+// The arena's card: canvas, SVG button, trail colour choice with its scale, the readout.
+function arenaCard(title) {
   const canvas = h('canvas', { class: 'arena', 'data-testid': 'arena' });
   const colorSelect = h('select', { 'aria-label': 'trail colour' },
     h('option', { value: 'rtv' }, 'RTV'), h('option', { value: 'alpha' }, 'alpha'));
@@ -35,15 +32,16 @@ export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeL
   const readout = h('div', { class: 'readout', 'data-testid': 'readout' }, '–');
   // Over the map's corner (its margin), so the button moves nothing else on the page.
   const svgButton = h('button', { type: 'button', class: 'small plot-svg arena-svg', 'data-testid': 'svg-arena', title: 'Download the arena and the trajectory as an SVG drawing' }, 'SVG');
-  const arenaBox = h('div', { class: 'arena-box' }, canvas, svgButton,
+  const box = h('div', { class: 'arena-box' }, canvas, svgButton,
     h('div', { class: 'arena-legend' }, 'trail coloured by', colorSelect, lo,
       h('span', { style: { display: 'inline-block', width: '120px', height: '10px', background: rampCss(), borderRadius: '3px' } }),
       hi),
     readout);
-  const side = h('div', { class: 'side-plots' });
-  parent.appendChild(h('div', { class: 'arena-layout' }, arenaBox, side));
+  return { box, canvas, colorSelect, lo, hi, readout, svgButton };
+}
 
-  const arena = new Arena(canvas);
+// The card's controls on its arena; returns what redraws the colour scale's ends.
+function wireArenaCard({ colorSelect, lo, hi, svgButton }, arena, title) {
   svgButton.addEventListener('click', () => downloadSvg(fileName(title, 'svg'), arena.toSvg(title)));
   const updateLegend = () => {
     const [a, b] = arena.range[arena.colorBy];
@@ -56,9 +54,12 @@ export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeL
     updateLegend();
     arena.requestDraw();
   });
+  return updateLegend;
+}
 
-  const marker = markerPlugin(() => markerT);
-  const seekHook = onSeek ? [{
+// A click on the time plot seeks to the time under the cursor.
+function seekPlugin(onSeek) {
+  return {
     hooks: {
       ready: [(u) => {
         u.over.addEventListener('click', () => {
@@ -67,9 +68,12 @@ export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeL
         });
       }],
     },
-  }] : [];
-  // RTV and alpha share one time axis: RTV on the left scale, alpha on the right one.
-  const timePlot = makePlot(side, {
+  };
+}
+
+// RTV and alpha share one time axis: RTV on the left scale, alpha on the right one.
+function timePlot(side, { timeLabel, syncKey, link, onSeek, markerAt }) {
+  return makePlot(side, {
     title: 'RTV (intrinsic uncertainty) and CVaR alpha', height: 170, xLabel: timeLabel, syncKey, testId: 'risk-time', link,
     scales: { rtv: { auto: true }, alpha: { range: [0, 1.05] } },
     axes: [
@@ -81,55 +85,89 @@ export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeL
       { label: 'RTV', scale: 'rtv', stroke: '#CC79A7', width: 1.8 },
       { label: 'alpha', scale: 'alpha', stroke: '#0072B2', width: 1.8 },
     ],
-    plugins: [marker, ...seekHook],
+    plugins: [markerPlugin(markerAt), ...(onSeek ? [seekPlugin(onSeek)] : [])],
   });
-  const distSeries = [];
+}
+
+// The return distribution per action, the chosen one drawn in orange (dist.chosen), the
+// CVaR-alpha part shaded (dist.alpha); the CVaR value of every action in a table beside it.
+function distributionPlot(side, link, dist) {
+  const series = [];
   for (let a = 0; a < N_ACTIONS; a++) {
-    distSeries.push({
+    series.push({
       label: actionLabel(a),
-      stroke: (u, si) => (si - 1 === chosen ? '#D55E00' : 'rgba(80, 92, 108, 0.40)'),
+      stroke: (u, si) => (si - 1 === dist.chosen ? '#D55E00' : 'rgba(80, 92, 108, 0.40)'),
       width: 1.2,
       points: { show: false },
     });
   }
-  const distPlot = makePlot(side, {
+  const plot = makePlot(side, {
     title: 'Return distribution per action at the RTV levels τ = i/16, i = 1…8 (its lower half)', height: 170,
     xLabel: 'τ (quantile level, 0 to 0.5 drawn)', testId: 'dist', link,
-    legend: false, series: distSeries, plugins: [cvarShadePlugin(() => alphaNow)],
+    legend: false, series, plugins: [cvarShadePlugin(() => dist.alpha)],
     scales: { x: { time: false, range: (u, min, max) => [0, Math.max(0.05, max * 1.04)] } },
   });
   const actionsBody = h('tbody');
-  const distBox = distPlot.el;
   // The CVaR value of every action beside the quantiles, so the choice can be read off.
-  distBox.appendChild(h('div', { class: 'row', style: { alignItems: 'flex-start' } },
+  plot.el.appendChild(h('div', { class: 'row', style: { alignItems: 'flex-start' } },
     h('table', { class: 'actions-table' },
       h('thead', {}, h('tr', {}, h('th', {}, 'action'), h('th', {}, 'CVaR'), h('th', {}, 'action'), h('th', {}, 'CVaR'))),
       actionsBody),
     h('div', { class: 'small muted', style: { maxWidth: '16rem' } },
       'Orange: the chosen action (highest CVaR). Shaded: τ ≤ α, the part of the distribution CVaR-α averages; with α above 0.5 it also averages levels beyond the plot.')));
-  function showDistribution(frame) {
-    const rows = quantileRows(frame);
-    distBox.classList.toggle('hidden', !rows);
-    if (!rows) return;
-    chosen = Number.isInteger(frame.action) ? frame.action : -1;
-    alphaNow = Number(frame.alpha);
-    for (let a = 0; a < distPlot.u.series.length - 1; a++) distPlot.u.series[a + 1].width = a === chosen ? 3.2 : 1.2;
-    const data = [frame.taus.slice()];
-    for (let a = 0; a < N_ACTIONS; a++) data.push(rows[a] ? rows[a].slice() : frame.taus.map(() => null));
-    distPlot.setData(data);
-    const q = frame.q || [];
-    const cells = [];
-    for (let a = 0; a < 6; a++) {
-      const b = a + 6;
-      // Only the chosen action's two cells are marked, not the other action sharing its row.
-      const mark = (x) => (x === chosen ? 'chosen-cell' : '');
-      cells.push(h('tr', {},
-        h('td', { class: mark(a) }, actionLabel(a)), h('td', { class: `num ${mark(a)}` }, num(q[a], 3)),
-        h('td', { class: mark(b) }, actionLabel(b)), h('td', { class: `num ${mark(b)}` }, num(q[b], 3))));
-    }
-    actionsBody.replaceChildren(...cells);
+  plot.el.classList.add('hidden');
+  return { plot, actionsBody };
+}
+
+// The CVaR table's rows: actions 0-5 beside 6-11.
+function actionRows(q, chosen) {
+  const rows = [];
+  for (let a = 0; a < 6; a++) {
+    const b = a + 6;
+    // Only the chosen action's two cells are marked, not the other action sharing its row.
+    const mark = (x) => (x === chosen ? 'chosen-cell' : '');
+    rows.push(h('tr', {},
+      h('td', { class: mark(a) }, actionLabel(a)), h('td', { class: `num ${mark(a)}` }, num(q[a], 3)),
+      h('td', { class: mark(b) }, actionLabel(b)), h('td', { class: `num ${mark(b)}` }, num(q[b], 3))));
   }
-  distBox.classList.add('hidden');
+  return rows;
+}
+
+function showDistribution({ plot, actionsBody }, dist, frame) {
+  const rows = quantileRows(frame);
+  plot.el.classList.toggle('hidden', !rows);
+  if (!rows) return;
+  dist.chosen = Number.isInteger(frame.action) ? frame.action : -1;
+  dist.alpha = Number(frame.alpha);
+  for (let a = 0; a < plot.u.series.length - 1; a++) plot.u.series[a + 1].width = a === dist.chosen ? 3.2 : 1.2;
+  const data = [frame.taus.slice()];
+  for (let a = 0; a < N_ACTIONS; a++) data.push(rows[a] ? rows[a].slice() : frame.taus.map(() => null));
+  plot.setData(data);
+  actionsBody.replaceChildren(...actionRows(frame.q || [], dist.chosen));
+}
+
+// One line under the arena: time, position, action, alpha, RTV, the link and the decision time.
+function readoutText(frame, extra) {
+  const link = frame.link
+    ? ` · link ${frame.link.connected ? 'up' : 'DOWN'} ${num(100 * (frame.link.quality ?? NaN), 0)}%` +
+      (frame.link.battery_v > 0 ? ` · battery ${num(frame.link.battery_v, 2)} V` : '')
+    : '';
+  const decide = Number.isFinite(frame.decide_ms) ? ` · decision ${num(frame.decide_ms, 1)} ms` : '';
+  return `t ${num(frame.t, 1)} · x ${num(frame.x, 2)} m · y ${num(frame.y, 2)} m · ` +
+    `action ${actionLabel(frame.action)} · α ${num(frame.alpha, 2)} · RTV ${sig(frame.rtv, 3)}${link}${decide}${extra}`;
+}
+
+export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeLabel = 't (s)', title = 'Arena', link = null } = {}) {
+  // What the plots' draw hooks read: the time marker, the shaded alpha, the chosen action.
+  const marks = { t: null };
+  const dist = { alpha: NaN, chosen: -1 };
+  const card = arenaCard(title);
+  const side = h('div', { class: 'side-plots' });
+  parent.appendChild(h('div', { class: 'arena-layout' }, card.box, side));
+  const arena = new Arena(card.canvas);
+  const updateLegend = wireArenaCard(card, arena, title);
+  const time = timePlot(side, { timeLabel, syncKey, link, onSeek, markerAt: () => marks.t });
+  const distribution = distributionPlot(side, link, dist);
 
   return {
     arena,
@@ -139,7 +177,7 @@ export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeL
     },
     // Whole series (t, rtv, alpha) for the time plots; the trail follows the same points.
     setSeries(t, rtv, alpha, points) {
-      timePlot.setData([t, rtv, alpha]);
+      time.setData([t, rtv, alpha]);
       let max = 0;
       for (const v of rtv) if (Number.isFinite(v) && v > max) max = v;
       arena.range.rtv = [0, max || 1];
@@ -150,16 +188,10 @@ export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeL
     showFrame(frame, extra = '') {
       if (!frame) return;
       arena.setDrone({ x: frame.x, y: frame.y, vx: frame.vx, vy: frame.vy, lasers: frame.lasers });
-      showDistribution(frame);
-      markerT = frame.t;
-      timePlot.redraw();
-      const link = frame.link
-        ? ` · link ${frame.link.connected ? 'up' : 'DOWN'} ${num(100 * (frame.link.quality ?? NaN), 0)}%` +
-          (frame.link.battery_v > 0 ? ` · battery ${num(frame.link.battery_v, 2)} V` : '')
-        : '';
-      const decide = Number.isFinite(frame.decide_ms) ? ` · decision ${num(frame.decide_ms, 1)} ms` : '';
-      readout.textContent = `t ${num(frame.t, 1)} · x ${num(frame.x, 2)} m · y ${num(frame.y, 2)} m · ` +
-        `action ${actionLabel(frame.action)} · α ${num(frame.alpha, 2)} · RTV ${sig(frame.rtv, 3)}${link}${decide}${extra}`;
+      showDistribution(distribution, dist, frame);
+      marks.t = frame.t;
+      time.redraw();
+      card.readout.textContent = readoutText(frame, extra);
     },
     setTrailEnd(i) {
       arena.trailEnd = i;
@@ -167,8 +199,8 @@ export function createRiskPanel(parent, { syncKey = 'risk', onSeek = null, timeL
     },
     destroy() {
       arena.destroy();
-      timePlot.destroy();
-      distPlot.destroy();
+      time.destroy();
+      distribution.plot.destroy();
     },
   };
 }
