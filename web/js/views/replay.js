@@ -9,19 +9,11 @@ import { createRiskPanel } from '../riskpanel.js';
 import { linkedView } from '../view_state.js';
 import { num } from '../format.js';
 
-export async function mountReplay(container, { id, query }) {
-  const episode = /^\d{1,9}$/.test(query.get('episode') || '') ? Number(query.get('episode')) : 1;
-  let run;
-  try {
-    run = await api.run(id);
-  } catch (err) {
-    container.append(h('h1', {}, `Replay of run ${id}`), h('p', { class: 'form-error' }, err.message));
-    return null;
-  }
-  document.title = `Replay ${run.name} #${episode} · ART-IQN`;
-  const isEval = run.kind === 'eval';
-  const go = (n) => { location.hash = `#/runs/${id}/replay?episode=${n}`; };
+const SPEEDS = [0.5, 1, 2, 4, 8];
 
+// The head: the run and episode, previous / next and a picker that go to another episode.
+function replayHeader(container, id, run, episode) {
+  const go = (n) => { location.hash = `#/runs/${id}/replay?episode=${n}`; };
   const picker = h('select', { 'aria-label': 'episode', 'data-testid': 'episode-picker' });
   const prev = h('button', { type: 'button', disabled: episode <= 1 }, '← previous');
   const next = h('button', { type: 'button' }, 'next →');
@@ -34,8 +26,11 @@ export async function mountReplay(container, { id, query }) {
       h('div', {}, h('div', { class: 'kind' }, `${run.kind} run ${run.id} · replay`),
         h('h1', {}, `${run.name}: episode ${episode}`), info),
       h('div', { class: 'actions' }, prev, picker, next, h('a', { class: 'button', href: `#/runs/${id}` }, 'Back to the run')))));
+  return { picker, next, info };
+}
 
-  // The episode list (evaluations) names every stored episode; a flight has one.
+// The episode list (evaluations) names every stored episode; a flight has one.
+function loadEpisodeList(id, episode, { picker, next, info }) {
   api.episodes(id, 10000, 0).then(({ episodes }) => {
     const list = episodes.length ? episodes : [{ idx: 1 }];
     picker.replaceChildren(...list.map((e) => h('option', { value: String(e.idx), selected: e.idx === episode },
@@ -44,7 +39,10 @@ export async function mountReplay(container, { id, query }) {
     const me = list.find((e) => e.idx === episode);
     if (me && me.agent) info.textContent = `${me.agent} · n_obs ${me.n_obs} · outcome ${me.outcome} · return ${num(me.return, 2)} · ${me.steps} steps`;
   }).catch(() => {});
+}
 
+// The episode's trajectory and its drawable steps, or null after saying why there is none.
+async function loadSteps(container, id, episode) {
   let traj;
   try {
     traj = await api.trajectory(id, episode);
@@ -58,72 +56,110 @@ export async function mountReplay(container, { id, query }) {
     return null;
   }
   if (!traj.world) container.append(h('p', { class: 'muted small' }, 'This trajectory was stored without its map: only the arena walls are drawn.'));
+  return { world: traj.world, steps };
+}
 
+function playerControls(count) {
+  return {
+    slider: h('input', { type: 'range', min: '0', max: String(count - 1), value: '0', step: '1', 'aria-label': 'time', 'data-testid': 'slider' }),
+    play: h('button', { type: 'button', 'data-testid': 'play' }, '▶ play'),
+    speed: h('select', { 'aria-label': 'speed' }, SPEEDS.map((s) => h('option', { value: String(s), selected: s === 1 }, `${s}×`))),
+    position: h('span', { class: 'readout', 'data-testid': 'position' }),
+  };
+}
+
+// The nearest step to a time on the plots.
+function nearestStep(t, tv) {
+  let best = 0;
+  for (let i = 0; i < t.length; i++) if (Math.abs(t[i] - tv) < Math.abs(t[best] - tv)) best = i;
+  return best;
+}
+
+// Moves the replay to step i: arena, plots' marker, slider, position, and the address.
+function showStep(player, i) {
+  const { steps, panel, ui } = player;
+  player.index = Math.max(0, Math.min(steps.length - 1, i));
+  const s = steps[player.index];
+  const n = steps[Math.min(steps.length - 1, player.index + 1)];
+  // Evaluation steps carry no velocity: the heading is the way to the next point (0.1 s on).
+  const frame = Number.isFinite(s.vx) ? s : { ...s, vx: (n.x - s.x) * 10, vy: (n.y - s.y) * 10 };
+  panel.setTrailEnd(player.index);
+  panel.showFrame(frame);
+  ui.slider.value = String(player.index);
+  ui.position.textContent = `${player.index + 1} / ${steps.length}`;
+  if (player.started) player.link.set('step', player.index);
+}
+
+function stopPlaying(player) {
+  clearInterval(player.timer);
+  player.timer = null;
+  player.ui.play.textContent = '▶ play';
+}
+
+function togglePlaying(player) {
+  const { ui, steps } = player;
+  if (player.timer) return stopPlaying(player);
+  if (player.index >= steps.length - 1) showStep(player, 0);
+  ui.play.textContent = '❚❚ pause';
+  player.timer = setInterval(() => {
+    if (player.index >= steps.length - 1) return stopPlaying(player);
+    showStep(player, player.index + 1);
+  }, 100 / Number(ui.speed.value));
+}
+
+// Slider, play / pause, speed, and the keys (arrows step, Space plays); returns the key listener.
+function wirePlayer(player) {
+  const { ui } = player;
+  ui.slider.addEventListener('input', () => showStep(player, Number(ui.slider.value)));
+  ui.play.addEventListener('click', () => togglePlaying(player));
+  ui.speed.addEventListener('change', () => { if (player.timer) { stopPlaying(player); ui.play.click(); } });
+  const onKey = (ev) => {
+    if (ev.target && ['INPUT', 'SELECT', 'TEXTAREA'].includes(ev.target.tagName) && ev.target !== ui.slider) return;
+    if (ev.key === 'ArrowRight' && ev.target !== ui.slider) { showStep(player, player.index + 1); ev.preventDefault(); }
+    if (ev.key === 'ArrowLeft' && ev.target !== ui.slider) { showStep(player, player.index - 1); ev.preventDefault(); }
+    if (ev.key === ' ') { ui.play.click(); ev.preventDefault(); }
+  };
+  document.addEventListener('keydown', onKey);
+  return onKey;
+}
+
+export async function mountReplay(container, { id, query }) {
+  const episode = /^\d{1,9}$/.test(query.get('episode') || '') ? Number(query.get('episode')) : 1;
+  let run;
+  try {
+    run = await api.run(id);
+  } catch (err) {
+    container.append(h('h1', {}, `Replay of run ${id}`), h('p', { class: 'form-error' }, err.message));
+    return null;
+  }
+  document.title = `Replay ${run.name} #${episode} · ART-IQN`;
+  loadEpisodeList(id, episode, replayHeader(container, id, run, episode));
+  const traj = await loadSteps(container, id, episode);
+  if (!traj) return null;
+  const { steps } = traj;
   const t = steps.map((s) => s.t);
-  const slider = h('input', { type: 'range', min: '0', max: String(steps.length - 1), value: '0', step: '1', 'aria-label': 'time', 'data-testid': 'slider' });
-  const play = h('button', { type: 'button', 'data-testid': 'play' }, '▶ play');
-  const speed = h('select', { 'aria-label': 'speed' }, [0.5, 1, 2, 4, 8].map((s) => h('option', { value: String(s), selected: s === 1 }, `${s}×`)));
-  const position = h('span', { class: 'readout', 'data-testid': 'position' });
-
-  let index = 0;
-  let started = false;  // the first show() is the link's step (or 0): not the reader's move
-  const link = linkedView(query);
-  const panel = createRiskPanel(container, {
+  // started: the first showStep() is the link's step (or 0), not the reader's move.
+  const player = { steps, index: 0, started: false, timer: null, link: linkedView(query), ui: playerControls(steps.length), panel: null };
+  player.panel = createRiskPanel(container, {
     syncKey: `replay-${id}`,
-    timeLabel: isEval ? 'step' : 't (s)',
+    timeLabel: run.kind === 'eval' ? 'step' : 't (s)',
     title: `${run.name} episode ${episode}`,
-    link,
-    onSeek: (tv) => {
-      let best = 0;
-      for (let i = 0; i < t.length; i++) if (Math.abs(t[i] - tv) < Math.abs(t[best] - tv)) best = i;
-      show(best);
-    },
+    link: player.link,
+    onSeek: (tv) => showStep(player, nearestStep(t, tv)),
   });
-  container.appendChild(h('div', { class: 'panel slider-row' }, play, speed, slider, position));
+  const { ui, panel } = player;
+  container.appendChild(h('div', { class: 'panel slider-row' }, ui.play, ui.speed, ui.slider, ui.position));
   panel.setWorld(traj.world || null);
   panel.setSeries(t, steps.map((s) => (Number.isFinite(s.rtv) ? s.rtv : null)), steps.map((s) => (Number.isFinite(s.alpha) ? s.alpha : null)),
     steps.map((s) => ({ x: s.x, y: s.y, rtv: s.rtv, alpha: s.alpha })));
-
-  function show(i) {
-    index = Math.max(0, Math.min(steps.length - 1, i));
-    const s = steps[index];
-    const n = steps[Math.min(steps.length - 1, index + 1)];
-    // Evaluation steps carry no velocity: the heading is the way to the next point (0.1 s on).
-    const frame = Number.isFinite(s.vx) ? s : { ...s, vx: (n.x - s.x) * 10, vy: (n.y - s.y) * 10 };
-    panel.setTrailEnd(index);
-    panel.showFrame(frame);
-    slider.value = String(index);
-    position.textContent = `${index + 1} / ${steps.length}`;
-    if (started) link.set('step', index);
-  }
-  slider.addEventListener('input', () => show(Number(slider.value)));
-
-  let timer = null;
-  const stopPlay = () => { clearInterval(timer); timer = null; play.textContent = '▶ play'; };
-  play.addEventListener('click', () => {
-    if (timer) return stopPlay();
-    if (index >= steps.length - 1) show(0);
-    play.textContent = '❚❚ pause';
-    timer = setInterval(() => {
-      if (index >= steps.length - 1) return stopPlay();
-      show(index + 1);
-    }, 100 / Number(speed.value));
-  });
-  speed.addEventListener('change', () => { if (timer) { stopPlay(); play.click(); } });
-  const onKey = (ev) => {
-    if (ev.target && ['INPUT', 'SELECT', 'TEXTAREA'].includes(ev.target.tagName) && ev.target !== slider) return;
-    if (ev.key === 'ArrowRight' && ev.target !== slider) { show(index + 1); ev.preventDefault(); }
-    if (ev.key === 'ArrowLeft' && ev.target !== slider) { show(index - 1); ev.preventDefault(); }
-    if (ev.key === ' ') { play.click(); ev.preventDefault(); }
-  };
-  document.addEventListener('keydown', onKey);
+  const onKey = wirePlayer(player);
   // A link's step, else the first.
-  show(/^\d{1,9}$/.test(query.get('step') || '') ? Number(query.get('step')) : 0);
-  started = true;
+  showStep(player, /^\d{1,9}$/.test(query.get('step') || '') ? Number(query.get('step')) : 0);
+  player.started = true;
 
   return () => {
-    link.destroy();
-    stopPlay();
+    player.link.destroy();
+    stopPlaying(player);
     document.removeEventListener('keydown', onKey);
     panel.destroy();
   };
