@@ -274,6 +274,19 @@ async function drawn(testId) {
   }));
 }
 
+// The return plot as drawn once its smoothed line is near `want` (episode -> value) wherever it
+// has a point: the training page redraws on the animation frame after a change of the
+// smoothing, so a read right after setting it can still see the old line. After 10 s it is
+// returned as it is, for the assertions to say what differs.
+async function smoothedReturnDrawn(want, near) {
+  let d = null;
+  await waitUntil('the smoothed return redrawn', async () => {
+    d = await drawn('return');
+    return d.data[0].every((x, i) => d.data[2][i] === null || near(d.data[2][i], want.get(x)));
+  }, 10000).catch(() => {});
+  return d;
+}
+
 async function setSmoothing(weight) {
   await state.page.locator('[data-testid=smoothing]').evaluate((el, w) => {
     el.value = String(w);
@@ -293,7 +306,7 @@ step('a training page smooths, rescales and re-bases its x axis as the reader ch
 
   // Smoothing 0: the smoothed line is every episode's own return.
   await setSmoothing(0);
-  let d = await drawn('return');
+  let d = await smoothedReturnDrawn(returnOf, (got, want) => Math.abs(got - want) < 1e-9);
   const pairs = d.data[0].map((x, i) => [x, d.data[2][i]]).filter(([, y]) => y !== null);
   assert.equal(pairs.length, episodes.length);
   for (const [x, y] of pairs) assert.ok(Math.abs(y - returnOf.get(x)) < 1e-9, `episode ${x}: ${y} vs ${returnOf.get(x)}`);
@@ -301,7 +314,13 @@ step('a training page smooths, rescales and re-bases its x axis as the reader ch
   // 0.6: TensorBoard's debiased EMA, computed here from the API's returns.
   await setSmoothing(0.6);
   assert.equal(await page.textContent('[data-testid=smoothing-value]'), '0.60');
-  d = await drawn('return');
+  const ema = new Map();
+  episodes.reduce((acc, e, n) => {
+    const next = 0.6 * acc + 0.4 * e.return;
+    ema.set(e.episode, next / (1 - 0.6 ** (n + 1)));
+    return next;
+  }, 0);
+  d = await smoothedReturnDrawn(ema, (got, want) => Math.abs(got - want) < 1e-6 * Math.max(1, Math.abs(want)));
   let last = 0;
   episodes.forEach((e, n) => {
     last = 0.6 * last + 0.4 * e.return;
