@@ -10,6 +10,56 @@ import { mountEvalRun } from './eval_run.js';
 import { mountFlightRun } from './flight_run.js';
 import { annotationPanel } from '../run_notes.js';
 
+function runTimes(r) {
+  return `created ${when(r.created_at)}` + (r.started_at ? ` · started ${when(r.started_at)}` : '') +
+    (r.finished_at ? ` · finished ${when(r.finished_at)}` : '');
+}
+
+// A button that runs `act` once per click: disabled meanwhile, enabled again if it fails.
+function actionButton(label, attrs, act) {
+  const btn = h('button', { type: 'button', ...attrs }, label);
+  btn.addEventListener('click', async () => {
+    btn.disabled = true;
+    try {
+      await act();
+    } catch (err) {
+      toast(err.message, { error: true });
+      btn.disabled = false;
+    }
+  });
+  return btn;
+}
+
+async function cancelJobOf(r) {
+  const job = await jobOfRun(r.id);
+  if (!job) throw new Error('no job for this run');
+  await api.cancel(job.id);
+  toast(`Cancelling job ${job.id}`);
+}
+
+// What can be done with the run in its current status: cancel, follow-ups, links.
+function runActions(r) {
+  const items = [];
+  if (!TERMINAL.has(r.status)) items.push(actionButton('Cancel job', { 'data-testid': 'cancel' }, () => cancelJobOf(r)));
+  // A cancelled training saves its model too.
+  if (r.kind === 'train' && (r.status === 'succeeded' || r.status === 'cancelled')) {
+    const algo = r.config && r.config.algo === 'dqn' ? 'dqn' : 'iqn';
+    items.push(h('a', { class: 'button', href: `#/launch?kind=eval&${algo}=${r.id}` }, 'Evaluate this model'));
+    if (algo === 'iqn') items.push(h('a', { class: 'button', href: `#/launch?kind=flight&model=${r.id}` }, 'Fly it'));
+    items.push(h('a', { class: 'button', href: `/api/v1/runs/${r.id}/model` }, 'Download model'));
+  }
+  if (r.kind === 'train' && ['interrupted', 'cancelled', 'failed'].includes(r.status)) {
+    items.push(actionButton('Resume from checkpoint', {}, async () => {
+      await api.resume(r.id);
+      toast('Resumed from the last checkpoint');
+    }));
+  }
+  items.push(h('a', { class: 'button', href: `#/compare?runs=${r.id}` }, 'Compare…'));
+  if (r.kind !== 'train') items.push(h('a', { class: 'button', href: `#/runs/${r.id}/replay?episode=1` }, 'Replay'));
+  items.push(h('a', { class: 'button', href: `/api/v1/runs/${r.id}/report`, target: '_blank', rel: 'noopener' }, 'Report JSON'));
+  return items;
+}
+
 export function runHeader(container, run) {
   const badge = h('span', { 'data-testid': 'run-status' }, statusBadge(run.status));
   const bar = h('span', {}, progressBar(run.progress, run.status === 'succeeded'));
@@ -18,65 +68,14 @@ export function runHeader(container, run) {
   const errorEl = h('div', { class: 'small', style: { color: 'var(--bad)' } }, run.error || '');
   const actionsEl = h('div', { class: 'actions' });
   const times = h('div', { class: 'small muted' });
-  const el = h('div', { class: 'panel' },
+  container.appendChild(h('div', { class: 'panel' },
     h('div', { class: 'run-head' },
       h('div', {},
         h('div', { class: 'kind' }, `${run.kind} run ${run.id}`),
         h('h1', { 'data-testid': 'run-name' }, run.name),
         h('div', { class: 'row' }, badge, bar, pctEl, outcome),
         times, errorEl, annotationPanel(run)),
-      actionsEl));
-  container.appendChild(el);
-
-  function renderTimes(r) {
-    times.textContent = `created ${when(r.created_at)}` + (r.started_at ? ` · started ${when(r.started_at)}` : '') +
-      (r.finished_at ? ` · finished ${when(r.finished_at)}` : '');
-  }
-
-  function renderActions(r) {
-    const items = [];
-    if (!TERMINAL.has(r.status)) {
-      const cancel = h('button', { type: 'button', 'data-testid': 'cancel' }, 'Cancel job');
-      cancel.addEventListener('click', async () => {
-        cancel.disabled = true;
-        try {
-          const job = await jobOfRun(r.id);
-          if (!job) throw new Error('no job for this run');
-          await api.cancel(job.id);
-          toast(`Cancelling job ${job.id}`);
-        } catch (err) {
-          toast(err.message, { error: true });
-          cancel.disabled = false;
-        }
-      });
-      items.push(cancel);
-    }
-    // A cancelled training saves its model too.
-    if (r.kind === 'train' && (r.status === 'succeeded' || r.status === 'cancelled')) {
-      const algo = r.config && r.config.algo === 'dqn' ? 'dqn' : 'iqn';
-      items.push(h('a', { class: 'button', href: `#/launch?kind=eval&${algo}=${r.id}` }, 'Evaluate this model'));
-      if (algo === 'iqn') items.push(h('a', { class: 'button', href: `#/launch?kind=flight&model=${r.id}` }, 'Fly it'));
-      items.push(h('a', { class: 'button', href: `/api/v1/runs/${r.id}/model` }, 'Download model'));
-    }
-    if (r.kind === 'train' && ['interrupted', 'cancelled', 'failed'].includes(r.status)) {
-      const resume = h('button', { type: 'button' }, 'Resume from checkpoint');
-      resume.addEventListener('click', async () => {
-        resume.disabled = true;
-        try {
-          await api.resume(r.id);
-          toast('Resumed from the last checkpoint');
-        } catch (err) {
-          toast(err.message, { error: true });
-          resume.disabled = false;
-        }
-      });
-      items.push(resume);
-    }
-    items.push(h('a', { class: 'button', href: `#/compare?runs=${r.id}` }, 'Compare…'));
-    if (r.kind !== 'train') items.push(h('a', { class: 'button', href: `#/runs/${r.id}/replay?episode=1` }, 'Replay'));
-    items.push(h('a', { class: 'button', href: `/api/v1/runs/${r.id}/report`, target: '_blank', rel: 'noopener' }, 'Report JSON'));
-    actionsEl.replaceChildren(...items);
-  }
+      actionsEl)));
 
   function update(r) {
     badge.replaceChildren(statusBadge(r.status));
@@ -84,8 +83,8 @@ export function runHeader(container, run) {
     pctEl.textContent = pct(r.progress);
     outcome.textContent = r.outcome ? `outcome: ${r.outcome}` : '';
     errorEl.textContent = r.error || '';
-    renderTimes(r);
-    renderActions(r);
+    times.textContent = runTimes(r);
+    actionsEl.replaceChildren(...runActions(r));
   }
   update(run);
 
