@@ -79,6 +79,13 @@ void AddServeCommand(CLI::App* app, int* exit_code) {
   cmd->add_option("--heartbeat-timeout", o->server.heartbeat_timeout_s,
                   "seconds without a job line")
       ->check(CLI::Range(1.0, 3600.0));
+  cmd->add_option("--request-head-timeout-s", o->server.request_head_timeout_s,
+                  "seconds from a connection's accept or last response to a complete request "
+                  "head, else it is closed (0 = none)")
+      ->check(CLI::Range(0.0, 3600.0));
+  cmd->add_option("--keep-alive-timeout-s", o->server.keep_alive_timeout_s,
+                  "seconds an idle kept-alive connection waits for its next request")
+      ->check(CLI::Range(1, 3600));
   cmd->callback([o, exit_code] { *exit_code = RunServe(*o); });
 }
 

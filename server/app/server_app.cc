@@ -107,6 +107,8 @@ engine::Status ServerApp::Start() {
   ho.port = options_.port;
   ho.web_dir = options_.web_dir;
   ho.token = options_.token;
+  ho.request_head_timeout_s = options_.request_head_timeout_s;
+  ho.keep_alive_timeout_s = options_.keep_alive_timeout_s;
   http_ = std::make_unique<HttpServer>(ho, ApiRoutes(this));
   ENGINE_RETURN_IF_ERROR(http_->Start());
 
@@ -480,6 +482,10 @@ std::string ServerApp::PrometheusText() {
   }
   out << "artiqn_http_request_duration_seconds_sum " << s.latency_sum_us.load() / 1e6 << "\n";
   out << "artiqn_http_request_duration_seconds_count " << cumulative << "\n";
+  out << "# HELP artiqn_http_connections_closed_total Connections the server closed, by reason.\n"
+         "# TYPE artiqn_http_connections_closed_total counter\n";
+  out << "artiqn_http_connections_closed_total{reason=\"request_head_timeout\"} "
+      << s.closed_request_head_timeout.load() << "\n";
   return out.str();
 }
 

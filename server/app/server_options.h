@@ -24,6 +24,8 @@ struct ServerOptions {
   std::vector<std::string> allowed_origins;  // default: the server's own http origin
   double heartbeat_timeout_s = 30.0;
   double cancel_grace_s = 10.0;
+  double request_head_timeout_s = 10.0;  // HttpServerOptions'; 0 = no deadline
+  int keep_alive_timeout_s = 5;
 
   // Fills the defaults that depend on other fields; checks ranges and the loopback rule.
   engine::Status Finalize();

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "server/http/connection_reaper.h"
 #include "server/http/elastic_pool.h"
 
 namespace server {
@@ -88,6 +89,10 @@ class PoolTaskQueue : public httplib::TaskQueue {
   ElasticPool* pool_;
 };
 
+std::string PeerKey(const httplib::Request& req) {
+  return req.remote_addr + ":" + std::to_string(req.remote_port);
+}
+
 // What the dashboard loads, as (URL prefix, folder under web_dir). web_dir also holds
 // package.json, the README and the dev-only npm packages (playwright-core, the browser tests'
 // driver): mounting the whole folder served all of them.
@@ -140,6 +145,7 @@ struct HttpServer::Impl {
   ElasticPool pool{ElasticPoolOptions{}};
   std::vector<Route> routes;
   httplib::Server server;
+  std::unique_ptr<ConnectionReaper> reaper;  // when request_head_timeout_s > 0
   std::thread thread;
   int port = 0;
   HttpStats stats;
@@ -165,6 +171,7 @@ engine::Status HttpServer::Start() {
   svr.new_task_queue = [impl] { return new PoolTaskQueue(&impl->pool); };
   svr.set_payload_max_length(impl->options.max_body_bytes);
   svr.set_keep_alive_max_count(10000);
+  svr.set_keep_alive_timeout(impl->options.keep_alive_timeout_s);
   // Headers and body leave in separate writes: without TCP_NODELAY, Nagle and delayed ACKs
   // add ~40 ms to every keep-alive response.
   svr.set_tcp_nodelay(true);
@@ -252,6 +259,23 @@ engine::Status HttpServer::Start() {
   if (impl->port <= 0)
     return engine::Status::IoError("cannot listen on " + impl->options.host + ":" +
                                    std::to_string(impl->options.port));
+  if (impl->options.request_head_timeout_s > 0) {
+    ConnectionReaperOptions ro;
+    ro.local_port = impl->port;
+    ro.request_head_timeout_s = impl->options.request_head_timeout_s;
+    impl->reaper = std::make_unique<ConnectionReaper>(ro, &impl->stats.closed_request_head_timeout);
+    ConnectionReaper* reaper = impl->reaper.get();
+    // Both run on the connection's thread: a complete head (before any body) and the end of
+    // its response, whatever the status, so a request being handled is never reaped.
+    svr.set_pre_routing_handler([reaper](const httplib::Request& req, httplib::Response&) {
+      reaper->RequestStarted(PeerKey(req));
+      return httplib::Server::HandlerResponse::Unhandled;
+    });
+    svr.set_logger([reaper](const httplib::Request& req, const httplib::Response&) {
+      reaper->RequestFinished(PeerKey(req));
+    });
+    reaper->Start();
+  }
   impl->thread = std::thread([impl] { impl->server.listen_after_bind(); });
   for (int i = 0; i < 500 && !svr.is_running(); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -260,6 +284,7 @@ engine::Status HttpServer::Start() {
 
 void HttpServer::Stop() {
   if (!impl_) return;
+  if (impl_->reaper) impl_->reaper->Stop();
   impl_->server.stop();
   if (impl_->thread.joinable()) impl_->thread.join();
 }

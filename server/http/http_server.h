@@ -21,6 +21,11 @@ struct HttpServerOptions {
   std::string web_dir;  // the dashboard's folder, "/" = its index.html; empty = no static files
   std::string token;    // when set, mutating routes need "Authorization: Bearer <token>"
   size_t max_body_bytes = 1 << 20;
+  // From a connection's accept, or from the last response on it, to its next complete request
+  // head; a connection over time is closed (slowloris, idle keep-alive). 0 = no deadline.
+  double request_head_timeout_s = 10.0;
+  // httplib's wait for the first byte of the next request on a kept-alive connection.
+  int keep_alive_timeout_s = 5;
 };
 
 // Request counters for /metrics, filled by the server.
@@ -31,6 +36,9 @@ struct HttpStats {
   static constexpr int kBuckets = 8;
   std::atomic<int64_t> latency_buckets[kBuckets] = {};
   std::atomic<int64_t> latency_sum_us{0};
+  // Connections the server closed because no complete request head came within
+  // request_head_timeout_s.
+  std::atomic<int64_t> closed_request_head_timeout{0};
 };
 
 class HttpServer {
