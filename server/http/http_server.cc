@@ -89,6 +89,14 @@ class PoolTaskQueue : public httplib::TaskQueue {
   ElasticPool* pool_;
 };
 
+// httplib 0.11.4 listens with a backlog of 5, fixed when libcpp-httplib was compiled. Linux
+// takes a second listen() on a listening socket as a new backlog, and the socket is a protected
+// member, so this is the one reason to subclass.
+class BackloggedServer : public httplib::Server {
+ public:
+  bool SetListenBacklog(int backlog) { return ::listen(svr_sock_, backlog) == 0; }
+};
+
 std::string PeerKey(const httplib::Request& req) {
   return req.remote_addr + ":" + std::to_string(req.remote_port);
 }
@@ -144,7 +152,7 @@ struct HttpServer::Impl {
   HttpServerOptions options;
   ElasticPool pool{ElasticPoolOptions{}};
   std::vector<Route> routes;
-  httplib::Server server;
+  BackloggedServer server;
   std::unique_ptr<ConnectionReaper> reaper;  // when request_head_timeout_s > 0
   std::thread thread;
   int port = 0;
@@ -164,7 +172,7 @@ int HttpServer::port() const { return impl_->port; }
 
 engine::Status HttpServer::Start() {
   Impl* impl = impl_.get();
-  httplib::Server& svr = impl->server;
+  BackloggedServer& svr = impl->server;
   // Each connection holds a worker while it lives (keep-alive waits, long polls on
   // GET /jobs/{id}?wait=): a fixed pool of 32 let 32 idle clients stall every new request for
   // the 5 s keep-alive timeout. The elastic pool gives each connection a thread (up to 1024).
@@ -259,6 +267,9 @@ engine::Status HttpServer::Start() {
   if (impl->port <= 0)
     return engine::Status::IoError("cannot listen on " + impl->options.host + ":" +
                                    std::to_string(impl->options.port));
+  if (!svr.SetListenBacklog(impl->options.listen_backlog))
+    std::fprintf(stderr, "artiqn serve: cannot raise the listen backlog to %d\n",
+                 impl->options.listen_backlog);
   if (impl->options.request_head_timeout_s > 0) {
     ConnectionReaperOptions ro;
     ro.local_port = impl->port;

@@ -26,6 +26,10 @@ struct HttpServerOptions {
   double request_head_timeout_s = 10.0;
   // httplib's wait for the first byte of the next request on a kept-alive connection.
   int keep_alive_timeout_s = 5;
+  // Connections the kernel queues until the server accepts them. httplib's own is 5: a burst of
+  // new connections (a benchmark's start, a dashboard reload) overflowed it and waited for TCP
+  // retransmits (0.2-1 s and more).
+  int listen_backlog = 1024;
 };
 
 // Request counters for /metrics, filled by the server.
