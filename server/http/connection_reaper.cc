@@ -64,7 +64,9 @@ int ConnectionReaper::ReapOnce() {
       std::lock_guard<std::mutex> lock(mutex_);
       if (busy_.count(c.peer) != 0) return;
     }
-    if (shutdown(c.fd, SHUT_RDWR) == 0) ++reaped;
+    if (shutdown(c.fd, SHUT_RDWR) != 0) return;
+    ++reaped;
+    closed_->fetch_add(1, std::memory_order_relaxed);  // now: its client may be looking
   });
   // httplib calls the logger after every response it starts, so marks pair up; should one not,
   // the mark of a connection gone since before this scan would exempt a later connection from
@@ -74,7 +76,6 @@ int ConnectionReaper::ReapOnce() {
     for (auto it = busy_.begin(); it != busy_.end();)
       it = live.count(it->first) == 0 && it->second < scan_start ? busy_.erase(it) : std::next(it);
   }
-  closed_->fetch_add(reaped, std::memory_order_relaxed);
   return reaped;
 }
 
