@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "server/http/connection_reaper.h"
 #include "server/http/elastic_pool.h"
 
 namespace server {
@@ -88,6 +89,18 @@ class PoolTaskQueue : public httplib::TaskQueue {
   ElasticPool* pool_;
 };
 
+// httplib 0.11.4 listens with a backlog of 5, fixed when libcpp-httplib was compiled. Linux
+// takes a second listen() on a listening socket as a new backlog, and the socket is a protected
+// member, so this is the one reason to subclass.
+class BackloggedServer : public httplib::Server {
+ public:
+  bool SetListenBacklog(int backlog) { return ::listen(svr_sock_, backlog) == 0; }
+};
+
+std::string PeerKey(const httplib::Request& req) {
+  return req.remote_addr + ":" + std::to_string(req.remote_port);
+}
+
 // What the dashboard loads, as (URL prefix, folder under web_dir). web_dir also holds
 // package.json, the README and the dev-only npm packages (playwright-core, the browser tests'
 // driver): mounting the whole folder served all of them.
@@ -139,7 +152,8 @@ struct HttpServer::Impl {
   HttpServerOptions options;
   ElasticPool pool{ElasticPoolOptions{}};
   std::vector<Route> routes;
-  httplib::Server server;
+  BackloggedServer server;
+  std::unique_ptr<ConnectionReaper> reaper;  // when request_head_timeout_s > 0
   std::thread thread;
   int port = 0;
   HttpStats stats;
@@ -158,13 +172,14 @@ int HttpServer::port() const { return impl_->port; }
 
 engine::Status HttpServer::Start() {
   Impl* impl = impl_.get();
-  httplib::Server& svr = impl->server;
+  BackloggedServer& svr = impl->server;
   // Each connection holds a worker while it lives (keep-alive waits, long polls on
   // GET /jobs/{id}?wait=): a fixed pool of 32 let 32 idle clients stall every new request for
   // the 5 s keep-alive timeout. The elastic pool gives each connection a thread (up to 1024).
   svr.new_task_queue = [impl] { return new PoolTaskQueue(&impl->pool); };
   svr.set_payload_max_length(impl->options.max_body_bytes);
   svr.set_keep_alive_max_count(10000);
+  svr.set_keep_alive_timeout(impl->options.keep_alive_timeout_s);
   // Headers and body leave in separate writes: without TCP_NODELAY, Nagle and delayed ACKs
   // add ~40 ms to every keep-alive response.
   svr.set_tcp_nodelay(true);
@@ -252,6 +267,26 @@ engine::Status HttpServer::Start() {
   if (impl->port <= 0)
     return engine::Status::IoError("cannot listen on " + impl->options.host + ":" +
                                    std::to_string(impl->options.port));
+  if (!svr.SetListenBacklog(impl->options.listen_backlog))
+    std::fprintf(stderr, "artiqn serve: cannot raise the listen backlog to %d\n",
+                 impl->options.listen_backlog);
+  if (impl->options.request_head_timeout_s > 0) {
+    ConnectionReaperOptions ro;
+    ro.local_port = impl->port;
+    ro.request_head_timeout_s = impl->options.request_head_timeout_s;
+    impl->reaper = std::make_unique<ConnectionReaper>(ro, &impl->stats.closed_request_head_timeout);
+    ConnectionReaper* reaper = impl->reaper.get();
+    // Both run on the connection's thread: a complete head (before any body) and the end of
+    // its response, whatever the status, so a request being handled is never reaped.
+    svr.set_pre_routing_handler([reaper](const httplib::Request& req, httplib::Response&) {
+      reaper->RequestStarted(PeerKey(req));
+      return httplib::Server::HandlerResponse::Unhandled;
+    });
+    svr.set_logger([reaper](const httplib::Request& req, const httplib::Response&) {
+      reaper->RequestFinished(PeerKey(req));
+    });
+    reaper->Start();
+  }
   impl->thread = std::thread([impl] { impl->server.listen_after_bind(); });
   for (int i = 0; i < 500 && !svr.is_running(); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -260,6 +295,7 @@ engine::Status HttpServer::Start() {
 
 void HttpServer::Stop() {
   if (!impl_) return;
+  if (impl_->reaper) impl_->reaper->Stop();
   impl_->server.stop();
   if (impl_->thread.joinable()) impl_->thread.join();
 }
