@@ -74,6 +74,7 @@ struct Golden {
 // One row per build signature that has been recorded (see the top of the file for how).
 constexpr Golden kGoldens[] = {
     {"gcc-12 eigen-3.4.0 avx2+fma", 0x21000d95u, 0xdd48135eu},
+    {"gcc-12 eigen-3.4.0 avx512f+fma", 0x750a7afeu, 0x48c33973u},
     {"gcc-12 eigen-3.4.0 x86-64 cpu-fma", 0x14439095u, 0x2b9c8e4eu},  // ARTIQN_NATIVE=OFF
 };
 
