@@ -21,6 +21,8 @@ void AddBenchCommand(CLI::App* app, int* exit_code);
 // run-job --spec FILE: one server job as a child process (run_job_command.cc).
 void AddRunJobCommand(CLI::App* app, int* exit_code);
 void AddServeCommand(CLI::App* app, int* exit_code);
+// sweep --server URL --file F [--wait]: a sweep submitted to a running server (sweep_command.cc).
+void AddSweepCommand(CLI::App* app, int* exit_code);
 // fly --model M: one live flight without the server (fly_command.cc).
 void AddFlyCommand(CLI::App* app, int* exit_code);
 void AddFakeCrazyflieCommand(CLI::App* app, int* exit_code);  // fake_crazyflie_command.cc

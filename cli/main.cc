@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   cli::AddBenchCommand(&app, &exit_code);
   cli::AddRunJobCommand(&app, &exit_code);
   cli::AddServeCommand(&app, &exit_code);
+  cli::AddSweepCommand(&app, &exit_code);
   cli::AddFlyCommand(&app, &exit_code);
   cli::AddFakeCrazyflieCommand(&app, &exit_code);
   cli::AddFigureCommand(&app, &exit_code);

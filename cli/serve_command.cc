@@ -71,6 +71,9 @@ void AddServeCommand(CLI::App* app, int* exit_code) {
   cmd->add_option("--token", o->server.token, "bearer token for mutating calls (or ARTIQN_TOKEN)");
   cmd->add_option("--max-jobs", o->server.max_jobs, "jobs running at once")
       ->check(CLI::Range(1, 64));
+  cmd->add_option("--max-sweep-points", o->server.max_sweep_points,
+                  "jobs one sweep may launch (a larger grid is refused)")
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--web", o->server.web_dir, "dashboard folder (default: the source tree's web/)");
   cmd->add_option("--migrations", o->server.migrations_dir, "migrations folder");
   cmd->add_option("--models", o->server.models_dir, "folder of models/NAME.model references");

@@ -42,6 +42,7 @@ class RouteList {
 
 std::vector<Route> JobRoutes(ServerApp* app);     // /jobs: launch, list, wait, cancel, command
 std::vector<Route> RunRoutes(ServerApp* app);     // /runs, /tags: the stored runs and their data
+std::vector<Route> SweepRoutes(ServerApp* app);   // /sweeps: grids of jobs
 std::vector<Route> SystemRoutes(ServerApp* app);  // /compare, /health, /metrics, /openapi.json
 
 }  // namespace server

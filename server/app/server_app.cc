@@ -59,6 +59,7 @@ engine::Status ServerApp::Open() {
   if (!version.ok()) return version.status();
   store_ = std::make_unique<RunStore>(db_.get());
   scenarios_ = std::make_unique<ScenarioStore>(db_.get());
+  sweeps_ = std::make_unique<SweepStore>(db_.get());
   engine::StatusOr<std::vector<int64_t>> interrupted =
       store_->MarkInterrupted("the server stopped while this run was queued or running");
   if (!interrupted.ok()) return interrupted.status();

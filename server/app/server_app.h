@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/api/job_spec.h"
+#include "server/api/sweep_spec.h"
 #include "server/app/event_ingest.h"
 #include "server/app/server_options.h"
 #include "server/http/http_server.h"
@@ -22,6 +23,7 @@
 #include "server/store/db.h"
 #include "server/store/run_store.h"
 #include "server/store/scenario_store.h"
+#include "server/store/sweep_store.h"
 #include "server/ws/ws_hub.h"
 #include "server/ws/ws_server.h"
 
@@ -44,12 +46,19 @@ class ServerApp {
   engine::StatusOr<std::pair<int64_t, int64_t>> Launch(const JobRequest& request);  // {job, run}
   engine::StatusOr<int64_t> Resume(int64_t run_id);                                 // new job id
   engine::Status Cancel(int64_t job_id);
+  // Every point of a planned sweep as its own job, in order; returns the sweep's id. A point
+  // that cannot launch (a model it names is missing) cancels the points before it and deletes
+  // the sweep, so nothing of a refused sweep runs.
+  engine::StatusOr<int64_t> LaunchSweep(const SweepPlan& plan);
+  // Cancels every queued or running job of the sweep's runs; returns how many.
+  engine::StatusOr<int> CancelSweep(int64_t sweep_id);
   engine::Status Command(int64_t job_id, const nlohmann::json& command);
   // Waits until the job is finished or `seconds` pass. True when finished.
   bool WaitJob(int64_t job_id, double seconds);
 
   RunStore* store() { return store_.get(); }
   ScenarioStore* scenarios() { return scenarios_.get(); }
+  SweepStore* sweeps() { return sweeps_.get(); }
   WsHub* hub() { return hub_.get(); }
   const ServerOptions& options() const { return options_; }
   std::string PrometheusText();
@@ -81,6 +90,7 @@ class ServerApp {
   std::unique_ptr<Db> db_;
   std::unique_ptr<RunStore> store_;
   std::unique_ptr<ScenarioStore> scenarios_;
+  std::unique_ptr<SweepStore> sweeps_;
   std::unique_ptr<WsHub> hub_;
   std::unique_ptr<EventIngest> ingest_;
   std::unique_ptr<JobRunner> runner_;

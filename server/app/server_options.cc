@@ -19,6 +19,8 @@ engine::Status ServerOptions::Finalize() {
     return engine::Status::InvalidArgument("--ws-port", "must differ from --port");
   if (max_jobs < 1 || max_jobs > 64)
     return engine::Status::InvalidArgument("--max-jobs", "must be in [1, 64]");
+  if (max_sweep_points < 1 || max_sweep_points > 1000)
+    return engine::Status::InvalidArgument("--max-sweep-points", "must be in [1, 1000]");
   if (request_head_timeout_s < 0 || request_head_timeout_s > 3600)
     return engine::Status::InvalidArgument("--request-head-timeout-s", "must be in [0, 3600]");
   if (keep_alive_timeout_s < 1 || keep_alive_timeout_s > 3600)

@@ -17,6 +17,7 @@ struct ServerOptions {
   std::string db_path;         // default: <data_dir>/artiqn.db
   std::string token;           // bearer token for mutating calls (required off loopback)
   int max_jobs = 1;            // jobs running at once; the rest queue
+  int max_sweep_points = 64;   // jobs one sweep may launch, in [1, kMaxSweepPoints]
   std::string web_dir;         // default: <source>/web
   std::string migrations_dir;  // default: <source>/migrations
   std::string models_dir;      // default: <source>/models ("models/FILE" references)

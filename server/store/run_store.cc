@@ -302,6 +302,16 @@ StatusOr<JobRecord> RunStore::GetJob(int64_t id) {
   return JobFromRow(rows->front());
 }
 
+StatusOr<JobRecord> RunStore::LatestJob(int64_t run_id) {
+  StatusOr<std::vector<DbRow>> rows =
+      db_->Query(std::string("SELECT ") + kJobColumns +
+                     " FROM jobs WHERE run_id = ?1 ORDER BY id DESC LIMIT 1",
+                 {run_id});
+  if (!rows.ok()) return rows.status();
+  if (rows->empty()) return Status::NotFound("run " + std::to_string(run_id) + " not found");
+  return JobFromRow(rows->front());
+}
+
 StatusOr<std::vector<JobRecord>> RunStore::ListJobs(int limit) {
   StatusOr<std::vector<DbRow>> rows =
       db_->Query(std::string("SELECT ") + kJobColumns + " FROM jobs ORDER BY id DESC LIMIT ?1",

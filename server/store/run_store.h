@@ -107,6 +107,8 @@ class RunStore {
   engine::StatusOr<std::pair<std::vector<RunRecord>, int64_t>> ListRuns(const RunQuery& query);
   engine::StatusOr<JobRecord> GetJob(int64_t id);
   engine::StatusOr<std::vector<JobRecord>> ListJobs(int limit);  // newest first, [1, 500]
+  // The run's newest job (a resumed run has several). NotFound for an unknown run.
+  engine::StatusOr<JobRecord> LatestJob(int64_t run_id);
   // Deletes a run and everything it owns. NotFound for an unknown id.
   engine::Status DeleteRun(int64_t id);
   // Sets the given fields of a run's annotation in one transaction (ValidateRunAnnotation first;

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/app/server_app.h"
+#include "tests/server/app/route_call.h"
 #include "tests/testutil/status_asserts.h"
 #include "tests/testutil/temp_dir.h"
 
@@ -30,41 +31,9 @@ class RoutesTest : public ::testing::Test {
     routes_ = ApiRoutes(app_.get());
   }
 
-  // "GET /api/v1/runs?kind=x" -> the response of the route that pattern and method match, or a
-  // 404 / 405 as the server answers paths and methods it does not have.
   HttpResponse Call(const std::string& method, const std::string& target,
                     const std::string& body = "") {
-    HttpRequest req;
-    req.method = method;
-    req.body = body;
-    const size_t q = target.find('?');
-    req.path = target.substr(0, q);
-    if (q != std::string::npos) {
-      std::string rest = target.substr(q + 1);
-      for (size_t start = 0; start <= rest.size();) {
-        const size_t amp = std::min(rest.find('&', start), rest.size());
-        const std::string pair = rest.substr(start, amp - start);
-        const size_t eq = pair.find('=');
-        if (!pair.empty())
-          req.query[pair.substr(0, eq)] = eq == std::string::npos ? "" : pair.substr(eq + 1);
-        start = amp + 1;
-      }
-    }
-    HttpResponse res;
-    bool path_known = false;
-    for (const Route& r : routes_) {
-      const std::regex pattern(
-          std::regex_replace(r.pattern, std::regex(R"(\{[a-z_]+\})"), "([^/]+)"));
-      std::smatch m;
-      if (!std::regex_match(req.path, m, pattern)) continue;
-      path_known = true;
-      if (r.method != method) continue;
-      for (size_t i = 1; i < m.size(); ++i) req.path_params.push_back(m[i]);
-      r.handler(req, &res);
-      return res;
-    }
-    res.status = path_known ? 405 : 404;
-    return res;
+    return testutil::CallRoute(routes_, method, target, body);
   }
 
   testutil::TempDir dir_{"artiqn_routes"};

@@ -1,5 +1,6 @@
 // The server end to end: a real `artiqn serve` process on ephemeral loopback ports, a real HTTP
 // client, a real SQLite file, real job child processes.
+#include <fstream>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -427,6 +428,45 @@ TEST(ServerToken, BeyondLoopbackNeedsATokenAndMutationsCheckIt) {
   Reply ok =
       Call(*c, "POST", "/api/v1/jobs", TrainBody("t", 50), {{"Authorization", "Bearer s3cret"}});
   EXPECT_EQ(ok.status, 201) << ok.text;
+}
+
+// `artiqn sweep` against a real server with real run-job children: a two-seed sweep of tiny
+// trainings is followed to its end (exit 0, both runs succeeded, each with its seed), a refused
+// one exits 2 naming the field and queues nothing.
+TEST(SweepCommand, FollowsASweepToItsEndAndRefusesABadGrid) {
+  const std::string dir = MakeTempDir("artiqn_sweep");
+  ServerProcess s(dir, {"--token", "s3cret"});
+  ASSERT_TRUE(s.Start());
+  const std::string server = " --server http://127.0.0.1:" + std::to_string(s.http_port());
+  const std::string good = dir + "/good.json", bad = dir + "/bad.json";
+  std::ofstream(good) << R"({"kind": "train", "name": "two", "base": )" << kTinyTrain
+                      << R"(, "frames": 60}, "grid": {"seed": [5, 6]}})";
+  std::ofstream(bad) << R"({"kind": "train", "grid": {"seed": [5, -6]}})";
+  const std::string bin = std::string(ARTIQN_BINARY) + " sweep --token s3cret --poll-s 0.1";
+  const std::string out = dir + "/out.json", err = dir + "/err.txt";
+  int status =
+      std::system((bin + server + " --file " + good + " --wait >" + out + " 2>" + err).c_str());
+  ASSERT_EQ(WEXITSTATUS(status), 0) << testutil::ReadFile(err);
+  const json ended = json::parse(testutil::ReadFile(out));
+  EXPECT_EQ(ended["status"], "succeeded");
+  ASSERT_EQ(ended["points"].size(), 2u);
+  auto c = s.Client();
+  for (const json& p : ended["points"]) {
+    EXPECT_EQ(p["status"], "succeeded");
+    Reply run = Call(*c, "GET", "/api/v1/runs/" + std::to_string(p["run_id"].get<int64_t>()));
+    EXPECT_EQ(run.body["config"]["seed"], p["values"]["seed"]) << run.text;
+  }
+  status = std::system((bin + server + " --file " + bad + " >" + out + " 2>" + err).c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_NE(testutil::ReadFile(err).find("grid.seed[1]"), std::string::npos)
+      << testutil::ReadFile(err);
+  EXPECT_EQ(Call(*c, "GET", "/api/v1/sweeps").body["sweeps"].size(), 1u);
+  // Without the token the server refuses, and the command says so.
+  status = std::system((std::string(ARTIQN_BINARY) + " sweep" + server + " --file " + good + " >" +
+                        out + " 2>" + err)
+                           .c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  EXPECT_NE(testutil::ReadFile(err).find("401"), std::string::npos) << testutil::ReadFile(err);
 }
 
 }  // namespace
