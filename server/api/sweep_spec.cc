@@ -33,7 +33,8 @@ Status ReadGrid(const json& grid, size_t max_points, size_t* points) {
   *points = 1;
   for (const auto& [key, values] : grid.items()) {
     const std::string field = "grid." + key;
-    if (!IsKeyPath(key)) return Bad(field, "must be a config key or a dotted path (env.safety_margin_m)");
+    if (!IsKeyPath(key))
+      return Bad(field, "must be a config key or a dotted path (env.safety_margin_m)");
     if (!values.is_array() || values.empty()) return Bad(field, "must be a non-empty list");
     std::set<std::string> seen;
     for (size_t i = 0; i < values.size(); ++i) {
