@@ -11,7 +11,6 @@
 #include <map>
 #include <mutex>
 #include <optional>
-#include <set>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -29,6 +28,8 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include "server/ws/ws_query.h"
+
 namespace server {
 
 namespace asio = boost::asio;
@@ -44,7 +45,6 @@ constexpr auto kHandshakeTimeout = std::chrono::seconds(5);  // WebSocket accept
 constexpr auto kIdleTimeout = std::chrono::seconds(20);      // pinged at half; closed after
 constexpr auto kStopGrace = std::chrono::milliseconds(1000);
 constexpr auto kAcceptRetry = std::chrono::milliseconds(100);
-constexpr size_t kMaxTopics = 32;
 constexpr size_t kMaxHeaderBytes = 8 * 1024;
 constexpr size_t kReadMessageMax = 64 * 1024;  // clients have nothing big to say
 constexpr const char* kServerName = "artiqn-ws";
@@ -60,73 +60,6 @@ bool AsciiIEquals(std::string_view a, std::string_view b) {
   return true;
 }
 
-int HexValue(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
-
-// One query component, %XX-decoded ('+' is a space). False on a broken escape.
-bool PercentDecode(std::string_view in, std::string* out) {
-  out->clear();
-  for (size_t i = 0; i < in.size(); ++i) {
-    if (in[i] == '+') {
-      out->push_back(' ');
-    } else if (in[i] == '%') {
-      if (i + 2 >= in.size()) return false;
-      const int hi = HexValue(in[i + 1]);
-      const int lo = HexValue(in[i + 2]);
-      if (hi < 0 || lo < 0) return false;
-      out->push_back(static_cast<char>(hi * 16 + lo));
-      i += 2;
-    } else {
-      out->push_back(in[i]);
-    }
-  }
-  return true;
-}
-
-// key -> decoded value; the first occurrence of a key wins.
-bool ParseQuery(std::string_view query, std::map<std::string, std::string>* params) {
-  while (!query.empty()) {
-    const size_t amp = query.find('&');
-    const std::string_view pair = query.substr(0, amp);
-    query = amp == std::string_view::npos ? std::string_view() : query.substr(amp + 1);
-    if (pair.empty()) continue;
-    const size_t eq = pair.find('=');
-    std::string key, value;
-    if (!PercentDecode(pair.substr(0, eq), &key)) return false;
-    if (eq != std::string_view::npos && !PercentDecode(pair.substr(eq + 1), &value)) return false;
-    params->emplace(std::move(key), std::move(value));
-  }
-  return true;
-}
-
-// A decimal integer >= 0 of at most 18 digits.
-bool ParseDecimal(std::string_view s, int64_t* value) {
-  if (s.empty() || s.size() > 18) return false;
-  int64_t v = 0;
-  for (char c : s) {
-    if (c < '0' || c > '9') return false;
-    v = v * 10 + (c - '0');
-  }
-  *value = v;
-  return true;
-}
-
-// "jobs" or "run:<positive integer>" (written back without leading zeros).
-bool ParseTopic(std::string_view s, std::string* topic) {
-  if (s == "jobs") {
-    *topic = "jobs";
-    return true;
-  }
-  int64_t id = 0;
-  if (s.substr(0, 4) != "run:" || !ParseDecimal(s.substr(4), &id) || id <= 0) return false;
-  *topic = "run:" + std::to_string(id);
-  return true;
-}
-
 // Compares secrets in time independent of where they differ (only the length leaks).
 bool ConstantTimeEquals(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
@@ -138,11 +71,6 @@ bool ConstantTimeEquals(std::string_view a, std::string_view b) {
   return diff == 0;
 }
 
-struct Subscription {
-  std::vector<std::string> topics;
-  int64_t since = -1;
-};
-
 struct Rejection {
   http::status status = http::status::ok;
   std::string body;
@@ -151,7 +79,7 @@ struct Rejection {
 
 // Checks an upgrade request in the order path, upgrade, origin, token, topics, since.
 Rejection CheckUpgrade(const WsServerOptions& options, const http::request<http::empty_body>& req,
-                       Subscription* sub) {
+                       WsSubscription* sub) {
   const std::string_view target = View(req.target());
   const size_t question = target.find('?');
   const std::string_view path = target.substr(0, question);
@@ -194,30 +122,8 @@ Rejection CheckUpgrade(const WsServerOptions& options, const http::request<http:
               "missing or wrong token (?token= or Authorization: Bearer)"};
     }
   }
-  const auto topics = params.find("topics");
-  if (topics == params.end() || topics->second.empty()) {
-    return {http::status::bad_request, "topics: required, e.g. ?topics=run:1,jobs"};
-  }
-  std::set<std::string> seen;
-  std::string_view list = topics->second;
-  while (true) {
-    const size_t comma = list.find(',');
-    const std::string_view item = list.substr(0, comma);
-    std::string topic;
-    if (!ParseTopic(item, &topic)) {
-      return {http::status::bad_request,
-              "topics: '" + std::string(item.substr(0, 64)) + "' is not jobs or run:<id>"};
-    }
-    if (seen.insert(topic).second) sub->topics.push_back(topic);
-    if (comma == std::string_view::npos) break;
-    list = list.substr(comma + 1);
-  }
-  if (sub->topics.size() > kMaxTopics) {
-    return {http::status::bad_request, "topics: at most " + std::to_string(kMaxTopics)};
-  }
-  const auto since = params.find("since");
-  if (since != params.end() && !ParseDecimal(since->second, &sub->since)) {
-    return {http::status::bad_request, "since: must be an integer >= 0"};
+  if (std::string error = ParseWsSubscription(params, sub); !error.empty()) {
+    return {http::status::bad_request, std::move(error)};
   }
   return {};
 }
@@ -325,7 +231,7 @@ class Session : public std::enable_shared_from_this<Session> {
     if (ec || finished_ || core_->stopping()) return Finish();
     request_ = parser_->release();
     parser_.reset();
-    Subscription sub;
+    WsSubscription sub;
     const Rejection rejection = CheckUpgrade(core_->options(), request_, &sub);
     if (!rejection.ok()) return Reject(rejection);
     asio::post(core_->registrar(),
@@ -347,7 +253,7 @@ class Session : public std::enable_shared_from_this<Session> {
   }
 
   // On the registrar thread: the replay may read the store, so not on the I/O thread.
-  void Register(const Subscription& sub) {
+  void Register(const WsSubscription& sub) {
     if (finished_flag_) return;
     std::weak_ptr<Session> weak = shared_from_this();
     const int64_t id = core_->hub()->AddClient(sub.topics, sub.since, [weak] {
