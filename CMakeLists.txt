@@ -13,6 +13,13 @@ endif()
 option(ARTIQN_NATIVE "Compile with -march=native" ON)
 option(ARTIQN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ARTIQN_WERROR "Treat warnings as errors" OFF)
+# The libFuzzer targets of tests/fuzz under ASan and UBSan, in a build of their own (scripts/fuzz
+# makes build-fuzz/ with clang): every library is compiled for fuzzing there, so nothing else
+# should be built in it.
+option(ARTIQN_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(ARTIQN_FUZZ)
+  include(tests/fuzz/fuzz_flags.cmake)
+endif()
 
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED)  # the learning step splits its products' rows over OpenMP threads
@@ -60,4 +67,7 @@ add_subdirectory(cli)
 if(ARTIQN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(ARTIQN_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
