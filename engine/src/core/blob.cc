@@ -94,6 +94,10 @@ double ByteReader::F64() {
 }
 bool ByteReader::Raw(void* out, size_t size) {
   if (!Take(size)) return false;
+  // An empty destination (an empty vector's data()) may be null, and memcpy from or to null is
+  // undefined even for zero bytes (tests/fuzz/model_file_fuzz found it: a container without a
+  // payload).
+  if (size == 0) return true;
   std::memcpy(out, data_ + pos_, size);
   pos_ += size;
   return true;
