@@ -2,6 +2,7 @@
 
 #include <cstring>
 #include <ctime>
+#include <limits>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -62,10 +63,35 @@ json InfoToJson(const ModelInfo& info) {
   return j;
 }
 
+// A non-negative integer header field in [lo, hi]; when absent, *out keeps its default unless
+// the field is required. Not json::get<int>() or value(): they cast any number, and a double
+// beyond the target type's range ("seed": 1e30) is undefined behaviour, while a count out of
+// range ("k_policy": -3) sizes the pilot's matrices (both found by tests/fuzz/model_file_fuzz).
+template <class T>
+Status ReadCount(const json& object, const std::string& prefix, const char* key, bool required,
+                 uint64_t lo, uint64_t hi, T* out) {
+  if (!object.contains(key)) {
+    return required ? Status::Corrupt("model header: " + prefix + key + " is missing")
+                    : Status::Ok();
+  }
+  const json& v = object[key];
+  const bool non_negative =
+      v.is_number_unsigned() || (v.is_number_integer() && v.get<int64_t>() >= 0);
+  if (!non_negative || v.get<uint64_t>() < lo || v.get<uint64_t>() > hi) {
+    return Status::Corrupt("model header: " + prefix + key + " must be an integer in [" +
+                           std::to_string(lo) + ", " + std::to_string(hi) + "], got " + v.dump());
+  }
+  *out = static_cast<T>(v.get<uint64_t>());
+  return Status::Ok();
+}
+
 StatusOr<ModelInfo> InfoFromJson(const std::string& text) {
   const json j = json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object())
     return Status::Corrupt("model header is not a JSON object");
+  constexpr uint64_t kIntMax = std::numeric_limits<int>::max();
+  constexpr uint64_t kInt64Max = std::numeric_limits<int64_t>::max();
+  constexpr uint64_t kUint64Max = std::numeric_limits<uint64_t>::max();
   try {
     ModelInfo info;
     const std::string algo = j.at("algo").get<std::string>();
@@ -77,10 +103,12 @@ StatusOr<ModelInfo> InfoFromJson(const std::string& text) {
       return Status::Corrupt("model header: unknown algo \"" + algo + "\"");
     }
     const json& net = j.at("net");
-    info.net.obs_dim = net.at("obs_dim").get<int>();
-    info.net.hidden = net.at("hidden").get<int>();
-    info.net.n_cos = net.at("n_cos").get<int>();
-    info.net.n_actions = net.at("n_actions").get<int>();
+    if (!net.is_object()) return Status::Corrupt("model header: net must be an object");
+    ENGINE_RETURN_IF_ERROR(ReadCount(net, "net.", "obs_dim", true, 0, kIntMax, &info.net.obs_dim));
+    ENGINE_RETURN_IF_ERROR(ReadCount(net, "net.", "hidden", true, 0, kIntMax, &info.net.hidden));
+    ENGINE_RETURN_IF_ERROR(ReadCount(net, "net.", "n_cos", true, 0, kIntMax, &info.net.n_cos));
+    ENGINE_RETURN_IF_ERROR(
+        ReadCount(net, "net.", "n_actions", true, 0, kIntMax, &info.net.n_actions));
     if (Status s = info.net.Validate(); !s.ok())
       return Status::Corrupt("model header: net." + s.field() + " " + s.message());
     // The input is the last L observations (obs_history.h).
@@ -89,20 +117,32 @@ StatusOr<ModelInfo> InfoFromJson(const std::string& text) {
                              " times a history length in [1, " + std::to_string(kMaxObsHistory) +
                              "]");
     info.preset = j.value("preset", "");
-    info.seed = j.value("seed", uint64_t{0});
-    info.frames = j.value("frames", int64_t{0});
-    info.episodes = j.value("episodes", int64_t{0});
+    ENGINE_RETURN_IF_ERROR(ReadCount(j, "", "seed", false, 0, kUint64Max, &info.seed));
+    ENGINE_RETURN_IF_ERROR(ReadCount(j, "", "frames", false, 0, kInt64Max, &info.frames));
+    ENGINE_RETURN_IF_ERROR(ReadCount(j, "", "episodes", false, 0, kInt64Max, &info.episodes));
     info.wall_time_s = j.value("wall_time_s", 0.0);
     info.build_rev = j.value("build_rev", "");
     info.created_utc = j.value("created_utc", "");
-    info.k_policy = j.value("k_policy", 64);
-    info.rtv_levels = j.value("rtv_levels", 16);
+    // The pilot sizes its tau matrix from these: the training config's limits (config_json.cc),
+    // and an even number of RTV levels (TrainConfig::Validate).
+    ENGINE_RETURN_IF_ERROR(ReadCount(j, "", "k_policy", false, 1, 1024, &info.k_policy));
+    ENGINE_RETURN_IF_ERROR(ReadCount(j, "", "rtv_levels", false, 2, 1024, &info.rtv_levels));
+    if (info.rtv_levels % 2 != 0)
+      return Status::Corrupt("model header: rtv_levels must be even, got " +
+                             std::to_string(info.rtv_levels));
     if (j.contains("train_config")) info.train_config_json = j["train_config"].dump();
     if (j.contains("selection")) {
       const json& sel = j["selection"];
-      info.selection = ModelSelection{
-          sel.at("heldout_success").get<double>(), sel.at("heldout_seed").get<uint64_t>(),
-          sel.at("heldout_episodes").get<int>(), sel.value("final_frames", int64_t{0})};
+      if (!sel.is_object()) return Status::Corrupt("model header: selection must be an object");
+      ModelSelection selection;
+      selection.heldout_success = sel.at("heldout_success").get<double>();
+      ENGINE_RETURN_IF_ERROR(ReadCount(sel, "selection.", "heldout_seed", true, 0, kUint64Max,
+                                       &selection.heldout_seed));
+      ENGINE_RETURN_IF_ERROR(ReadCount(sel, "selection.", "heldout_episodes", true, 0, kIntMax,
+                                       &selection.heldout_episodes));
+      ENGINE_RETURN_IF_ERROR(ReadCount(sel, "selection.", "final_frames", false, 0, kInt64Max,
+                                       &selection.final_frames));
+      info.selection = selection;
     }
     if (j.contains("tuned_ewaf")) {
       const json& t = j["tuned_ewaf"];

@@ -1,8 +1,11 @@
 #include "engine/rl/model.h"
 
+#include <cstdint>
 #include <cstdio>
 
 #include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
 
 #include "engine/blob.h"
 
@@ -128,6 +131,60 @@ TEST(ModelFile, RefusesWeightsThatDoNotMatchTheHeader) {
   StatusOr<Model> r = ParseModel(BuildContainer("ARTIQNMD", header, c->payload));
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("architecture"), std::string::npos) << r.status().message();
+}
+
+// The header's integers are read as integers in their range, never cast from any number: a
+// double beyond an int's range was undefined behaviour, and a K or an RTV level count the pilot
+// cannot size its matrices with reached it (tests/fuzz/corpus/model_file_fuzz/regression-*).
+TEST(ModelFile, RefusesHeaderIntegersOutOfTheirRange) {
+  Model m = TinyIqnModel(7);
+  StatusOr<Container> c = ParseContainer("ARTIQNMD", "model file", SerializeModel(&m));
+  ASSERT_TRUE(c.ok());
+  const nlohmann::json good = nlohmann::json::parse(c->header_json);
+  struct Bad {
+    const char* pointer;  // JSON pointer into the header
+    nlohmann::json value;
+    const char* field;
+  };
+  const Bad bad[] = {
+      {"/net/obs_dim", 1e20, "net.obs_dim"},
+      {"/net/hidden", 16.5, "net.hidden"},
+      {"/seed", 1e30, "seed"},
+      {"/frames", -1, "frames"},
+      {"/k_policy", 0, "k_policy"},
+      {"/k_policy", -3, "k_policy"},
+      {"/k_policy", 100000000, "k_policy"},
+      {"/rtv_levels", 0, "rtv_levels"},
+      {"/rtv_levels", 3, "rtv_levels"},
+      {"/episodes", "12", "episodes"},
+  };
+  for (const Bad& b : bad) {
+    nlohmann::json header = good;
+    header[nlohmann::json::json_pointer(b.pointer)] = b.value;
+    StatusOr<Model> r = ParseModel(BuildContainer("ARTIQNMD", header.dump(), c->payload));
+    ASSERT_FALSE(r.ok()) << b.pointer << " = " << b.value.dump();
+    EXPECT_EQ(r.status().code(), StatusCode::kCorrupt);
+    EXPECT_NE(r.status().message().find(b.field), std::string::npos) << r.status().message();
+  }
+  // Absent optional counts keep their defaults; the largest seed still reads.
+  nlohmann::json header = good;
+  header.erase("k_policy");
+  header["seed"] = UINT64_MAX;
+  StatusOr<ModelInfo> info = ReadModelInfo(BuildContainer("ARTIQNMD", header.dump(), c->payload));
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  EXPECT_EQ(info->k_policy, 64);
+  EXPECT_EQ(info->seed, UINT64_MAX);
+}
+
+// A container may hold no payload at all (reading it must not copy into an empty vector's
+// null data(): tests/fuzz/corpus/model_file_fuzz/regression-empty-payload).
+TEST(ModelFile, AContainerWithoutPayloadReadsBackEmpty) {
+  StatusOr<Container> c =
+      ParseContainer("ARTIQNMD", "model file", BuildContainer("ARTIQNMD", "", {}));
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_TRUE(c->header_json.empty());
+  EXPECT_TRUE(c->payload.empty());
+  EXPECT_FALSE(ParseModel(BuildContainer("ARTIQNMD", "", {})).ok());
 }
 
 TEST(ModelFile, DefaultPilotConfigFollowsThePreset) {
