@@ -66,7 +66,8 @@ json InfoToJson(const ModelInfo& info) {
 // A non-negative integer header field in [lo, hi]; when absent, *out keeps its default unless
 // the field is required. Not json::get<int>() or value(): they cast any number, and a double
 // beyond the target type's range ("seed": 1e30) is undefined behaviour, while a count out of
-// range ("k_policy": -3) sizes the pilot's matrices (both found by tests/fuzz/model_file_fuzz).
+// range ("k_policy": -3) sizes the pilot's matrices (tests/fuzz/model_file_fuzz's regression
+// inputs hold both).
 template <class T>
 Status ReadCount(const json& object, const std::string& prefix, const char* key, bool required,
                  uint64_t lo, uint64_t hi, T* out) {
