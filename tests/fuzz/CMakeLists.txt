@@ -28,3 +28,4 @@ artiqn_fuzz_target(fake_firmware_fuzz hw)
 # The emulator's firmware is private to hw/ (hw/src); only its test-side users reach in.
 target_include_directories(fake_firmware_fuzz PRIVATE ${CMAKE_SOURCE_DIR}/hw/src)
 artiqn_fuzz_target(radio_link_fuzz hw)
+artiqn_fuzz_target(checkpoint_fuzz engine_rl)
