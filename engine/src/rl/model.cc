@@ -10,6 +10,7 @@
 #include "engine/blob.h"
 #include "engine/rl/config_json.h"
 #include "engine/rl/obs_history.h"
+#include "rl/header_count.h"
 
 namespace engine {
 namespace {
@@ -63,29 +64,6 @@ json InfoToJson(const ModelInfo& info) {
   return j;
 }
 
-// A non-negative integer header field in [lo, hi]; when absent, *out keeps its default unless
-// the field is required. Not json::get<int>() or value(): they cast any number, and a double
-// beyond the target type's range ("seed": 1e30) is undefined behaviour, while a count out of
-// range ("k_policy": -3) sizes the pilot's matrices (tests/fuzz/model_file_fuzz's regression
-// inputs hold both).
-template <class T>
-Status ReadCount(const json& object, const std::string& prefix, const char* key, bool required,
-                 uint64_t lo, uint64_t hi, T* out) {
-  if (!object.contains(key)) {
-    return required ? Status::Corrupt("model header: " + prefix + key + " is missing")
-                    : Status::Ok();
-  }
-  const json& v = object[key];
-  const bool non_negative =
-      v.is_number_unsigned() || (v.is_number_integer() && v.get<int64_t>() >= 0);
-  if (!non_negative || v.get<uint64_t>() < lo || v.get<uint64_t>() > hi) {
-    return Status::Corrupt("model header: " + prefix + key + " must be an integer in [" +
-                           std::to_string(lo) + ", " + std::to_string(hi) + "], got " + v.dump());
-  }
-  *out = static_cast<T>(v.get<uint64_t>());
-  return Status::Ok();
-}
-
 StatusOr<ModelInfo> InfoFromJson(const std::string& text) {
   const json j = json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object())
@@ -105,11 +83,14 @@ StatusOr<ModelInfo> InfoFromJson(const std::string& text) {
     }
     const json& net = j.at("net");
     if (!net.is_object()) return Status::Corrupt("model header: net must be an object");
-    ENGINE_RETURN_IF_ERROR(ReadCount(net, "net.", "obs_dim", true, 0, kIntMax, &info.net.obs_dim));
-    ENGINE_RETURN_IF_ERROR(ReadCount(net, "net.", "hidden", true, 0, kIntMax, &info.net.hidden));
-    ENGINE_RETURN_IF_ERROR(ReadCount(net, "net.", "n_cos", true, 0, kIntMax, &info.net.n_cos));
     ENGINE_RETURN_IF_ERROR(
-        ReadCount(net, "net.", "n_actions", true, 0, kIntMax, &info.net.n_actions));
+        ReadHeaderCount(net, "model header: net.", "obs_dim", true, 0, kIntMax, &info.net.obs_dim));
+    ENGINE_RETURN_IF_ERROR(
+        ReadHeaderCount(net, "model header: net.", "hidden", true, 0, kIntMax, &info.net.hidden));
+    ENGINE_RETURN_IF_ERROR(
+        ReadHeaderCount(net, "model header: net.", "n_cos", true, 0, kIntMax, &info.net.n_cos));
+    ENGINE_RETURN_IF_ERROR(ReadHeaderCount(net, "model header: net.", "n_actions", true, 0, kIntMax,
+                                           &info.net.n_actions));
     if (Status s = info.net.Validate(); !s.ok())
       return Status::Corrupt("model header: net." + s.field() + " " + s.message());
     // The input is the last L observations (obs_history.h).
@@ -118,16 +99,21 @@ StatusOr<ModelInfo> InfoFromJson(const std::string& text) {
                              " times a history length in [1, " + std::to_string(kMaxObsHistory) +
                              "]");
     info.preset = j.value("preset", "");
-    ENGINE_RETURN_IF_ERROR(ReadCount(j, "", "seed", false, 0, kUint64Max, &info.seed));
-    ENGINE_RETURN_IF_ERROR(ReadCount(j, "", "frames", false, 0, kInt64Max, &info.frames));
-    ENGINE_RETURN_IF_ERROR(ReadCount(j, "", "episodes", false, 0, kInt64Max, &info.episodes));
+    ENGINE_RETURN_IF_ERROR(
+        ReadHeaderCount(j, "model header: ", "seed", false, 0, kUint64Max, &info.seed));
+    ENGINE_RETURN_IF_ERROR(
+        ReadHeaderCount(j, "model header: ", "frames", false, 0, kInt64Max, &info.frames));
+    ENGINE_RETURN_IF_ERROR(
+        ReadHeaderCount(j, "model header: ", "episodes", false, 0, kInt64Max, &info.episodes));
     info.wall_time_s = j.value("wall_time_s", 0.0);
     info.build_rev = j.value("build_rev", "");
     info.created_utc = j.value("created_utc", "");
     // The pilot sizes its tau matrix from these: the training config's limits (config_json.cc),
     // and an even number of RTV levels (TrainConfig::Validate).
-    ENGINE_RETURN_IF_ERROR(ReadCount(j, "", "k_policy", false, 1, 1024, &info.k_policy));
-    ENGINE_RETURN_IF_ERROR(ReadCount(j, "", "rtv_levels", false, 2, 1024, &info.rtv_levels));
+    ENGINE_RETURN_IF_ERROR(
+        ReadHeaderCount(j, "model header: ", "k_policy", false, 1, 1024, &info.k_policy));
+    ENGINE_RETURN_IF_ERROR(
+        ReadHeaderCount(j, "model header: ", "rtv_levels", false, 2, 1024, &info.rtv_levels));
     if (info.rtv_levels % 2 != 0)
       return Status::Corrupt("model header: rtv_levels must be even, got " +
                              std::to_string(info.rtv_levels));
@@ -137,12 +123,12 @@ StatusOr<ModelInfo> InfoFromJson(const std::string& text) {
       if (!sel.is_object()) return Status::Corrupt("model header: selection must be an object");
       ModelSelection selection;
       selection.heldout_success = sel.at("heldout_success").get<double>();
-      ENGINE_RETURN_IF_ERROR(ReadCount(sel, "selection.", "heldout_seed", true, 0, kUint64Max,
-                                       &selection.heldout_seed));
-      ENGINE_RETURN_IF_ERROR(ReadCount(sel, "selection.", "heldout_episodes", true, 0, kIntMax,
-                                       &selection.heldout_episodes));
-      ENGINE_RETURN_IF_ERROR(ReadCount(sel, "selection.", "final_frames", false, 0, kInt64Max,
-                                       &selection.final_frames));
+      ENGINE_RETURN_IF_ERROR(ReadHeaderCount(sel, "model header: selection.", "heldout_seed", true,
+                                             0, kUint64Max, &selection.heldout_seed));
+      ENGINE_RETURN_IF_ERROR(ReadHeaderCount(sel, "model header: selection.", "heldout_episodes",
+                                             true, 0, kIntMax, &selection.heldout_episodes));
+      ENGINE_RETURN_IF_ERROR(ReadHeaderCount(sel, "model header: selection.", "final_frames", false,
+                                             0, kInt64Max, &selection.final_frames));
       info.selection = selection;
     }
     if (j.contains("tuned_ewaf")) {

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
 #include "engine/blob.h"
 #include "engine/rl/config_json.h"
 #include "engine/version.h"
+#include "rl/header_count.h"
 
 namespace engine {
 namespace {
@@ -318,13 +320,18 @@ StatusOr<std::unique_ptr<Trainer>> Trainer::Resume(const std::vector<uint8_t>& c
   StatusOr<TrainConfig> config = TrainConfigFromJson(header["train_config"].dump());
   if (!config.ok()) return Status::Corrupt("checkpoint config: " + config.status().ToString());
   std::unique_ptr<Trainer> t(new Trainer(*config));
+  constexpr uint64_t kInt64Max = std::numeric_limits<int64_t>::max();
+  const std::string what = "checkpoint header: ";
+  ENGINE_RETURN_IF_ERROR(ReadHeaderCount(header, what, "frames", true, 0, kInt64Max, &t->frames_));
+  ENGINE_RETURN_IF_ERROR(ReadHeaderCount(header, what, "next_checkpoint_frames", true, 0, kInt64Max,
+                                         &t->next_checkpoint_frames_));
+  t->next_heldout_frames_ = t->config_.heldout_every_frames;  // absent in older checkpoints
+  ENGINE_RETURN_IF_ERROR(ReadHeaderCount(header, what, "next_heldout_frames", false, 0, kInt64Max,
+                                         &t->next_heldout_frames_));
+  ENGINE_RETURN_IF_ERROR(
+      ReadHeaderCount(header, what, "nan_losses", false, 0, kInt64Max, &t->nan_losses_));
   try {
-    t->frames_ = header.at("frames").get<int64_t>();
-    t->next_checkpoint_frames_ = header.at("next_checkpoint_frames").get<int64_t>();
-    t->next_heldout_frames_ =
-        header.value("next_heldout_frames", t->config_.heldout_every_frames);  // absent: older
     t->wall_time_s_ = header.at("wall_time_s").get<double>();
-    t->nan_losses_ = header.value("nan_losses", int64_t{0});
     for (char ch : header.value("recent_outcomes", std::string())) {  // absent in old checkpoints
       if (ch < '1' || ch > '3' || t->recent_outcomes_.size() >= kOutcomeWindow)
         return Status::Corrupt("checkpoint header: recent_outcomes is not valid");

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "tests/engine/rl/tiny_config.h"
 
 namespace engine {
@@ -229,6 +231,29 @@ TEST(Trainer, ResumeRefusesDamagedCheckpoints) {
   EXPECT_EQ(Trainer::Resume(cut).status().code(), StatusCode::kCorrupt);
   bytes[bytes.size() / 3] ^= 1;
   EXPECT_EQ(Trainer::Resume(bytes).status().code(), StatusCode::kCorrupt);
+}
+
+// The header's frame counters are integers in range, never cast from any number: "frames": 1e30
+// was undefined behaviour (tests/fuzz/corpus/checkpoint_fuzz/regression-*).
+TEST(Trainer, ResumeRefusesHeaderCountsOutOfRange) {
+  auto t = std::move(Trainer::Create(TinyTrainConfig(2)).value());
+  StatusOr<Container> c = ParseContainer("ARTIQNCK", "checkpoint", t->Checkpoint());
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  const nlohmann::json good = nlohmann::json::parse(c->header_json);
+  for (const char* key :
+       {"frames", "next_checkpoint_frames", "next_heldout_frames", "nan_losses"}) {
+    for (const nlohmann::json& bad :
+         {nlohmann::json(1e30), nlohmann::json(-1e30), nlohmann::json(-1), nlohmann::json(2.5)}) {
+      nlohmann::json header = good;
+      header[key] = bad;
+      StatusOr<std::unique_ptr<Trainer>> r =
+          Trainer::Resume(BuildContainer("ARTIQNCK", header.dump(), c->payload));
+      ASSERT_FALSE(r.ok()) << key << " = " << bad.dump();
+      EXPECT_EQ(r.status().code(), StatusCode::kCorrupt);
+      EXPECT_NE(r.status().message().find(key), std::string::npos) << r.status().message();
+    }
+  }
+  EXPECT_TRUE(Trainer::Resume(BuildContainer("ARTIQNCK", good.dump(), c->payload)).ok());
 }
 
 TEST(Trainer, EpsilonDecaysLinearlyThenHolds) {
