@@ -2,6 +2,7 @@
 
 #include <cstring>
 #include <ctime>
+#include <limits>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 #include "engine/blob.h"
 #include "engine/rl/config_json.h"
 #include "engine/rl/obs_history.h"
+#include "rl/header_count.h"
 
 namespace engine {
 namespace {
@@ -66,6 +68,9 @@ StatusOr<ModelInfo> InfoFromJson(const std::string& text) {
   const json j = json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object())
     return Status::Corrupt("model header is not a JSON object");
+  constexpr uint64_t kIntMax = std::numeric_limits<int>::max();
+  constexpr uint64_t kInt64Max = std::numeric_limits<int64_t>::max();
+  constexpr uint64_t kUint64Max = std::numeric_limits<uint64_t>::max();
   try {
     ModelInfo info;
     const std::string algo = j.at("algo").get<std::string>();
@@ -77,10 +82,15 @@ StatusOr<ModelInfo> InfoFromJson(const std::string& text) {
       return Status::Corrupt("model header: unknown algo \"" + algo + "\"");
     }
     const json& net = j.at("net");
-    info.net.obs_dim = net.at("obs_dim").get<int>();
-    info.net.hidden = net.at("hidden").get<int>();
-    info.net.n_cos = net.at("n_cos").get<int>();
-    info.net.n_actions = net.at("n_actions").get<int>();
+    if (!net.is_object()) return Status::Corrupt("model header: net must be an object");
+    ENGINE_RETURN_IF_ERROR(
+        ReadHeaderCount(net, "model header: net.", "obs_dim", true, 0, kIntMax, &info.net.obs_dim));
+    ENGINE_RETURN_IF_ERROR(
+        ReadHeaderCount(net, "model header: net.", "hidden", true, 0, kIntMax, &info.net.hidden));
+    ENGINE_RETURN_IF_ERROR(
+        ReadHeaderCount(net, "model header: net.", "n_cos", true, 0, kIntMax, &info.net.n_cos));
+    ENGINE_RETURN_IF_ERROR(ReadHeaderCount(net, "model header: net.", "n_actions", true, 0, kIntMax,
+                                           &info.net.n_actions));
     if (Status s = info.net.Validate(); !s.ok())
       return Status::Corrupt("model header: net." + s.field() + " " + s.message());
     // The input is the last L observations (obs_history.h).
@@ -89,20 +99,37 @@ StatusOr<ModelInfo> InfoFromJson(const std::string& text) {
                              " times a history length in [1, " + std::to_string(kMaxObsHistory) +
                              "]");
     info.preset = j.value("preset", "");
-    info.seed = j.value("seed", uint64_t{0});
-    info.frames = j.value("frames", int64_t{0});
-    info.episodes = j.value("episodes", int64_t{0});
+    ENGINE_RETURN_IF_ERROR(
+        ReadHeaderCount(j, "model header: ", "seed", false, 0, kUint64Max, &info.seed));
+    ENGINE_RETURN_IF_ERROR(
+        ReadHeaderCount(j, "model header: ", "frames", false, 0, kInt64Max, &info.frames));
+    ENGINE_RETURN_IF_ERROR(
+        ReadHeaderCount(j, "model header: ", "episodes", false, 0, kInt64Max, &info.episodes));
     info.wall_time_s = j.value("wall_time_s", 0.0);
     info.build_rev = j.value("build_rev", "");
     info.created_utc = j.value("created_utc", "");
-    info.k_policy = j.value("k_policy", 64);
-    info.rtv_levels = j.value("rtv_levels", 16);
+    // The pilot sizes its tau matrix from these: the training config's limits (config_json.cc),
+    // and an even number of RTV levels (TrainConfig::Validate).
+    ENGINE_RETURN_IF_ERROR(
+        ReadHeaderCount(j, "model header: ", "k_policy", false, 1, 1024, &info.k_policy));
+    ENGINE_RETURN_IF_ERROR(
+        ReadHeaderCount(j, "model header: ", "rtv_levels", false, 2, 1024, &info.rtv_levels));
+    if (info.rtv_levels % 2 != 0)
+      return Status::Corrupt("model header: rtv_levels must be even, got " +
+                             std::to_string(info.rtv_levels));
     if (j.contains("train_config")) info.train_config_json = j["train_config"].dump();
     if (j.contains("selection")) {
       const json& sel = j["selection"];
-      info.selection = ModelSelection{
-          sel.at("heldout_success").get<double>(), sel.at("heldout_seed").get<uint64_t>(),
-          sel.at("heldout_episodes").get<int>(), sel.value("final_frames", int64_t{0})};
+      if (!sel.is_object()) return Status::Corrupt("model header: selection must be an object");
+      ModelSelection selection;
+      selection.heldout_success = sel.at("heldout_success").get<double>();
+      ENGINE_RETURN_IF_ERROR(ReadHeaderCount(sel, "model header: selection.", "heldout_seed", true,
+                                             0, kUint64Max, &selection.heldout_seed));
+      ENGINE_RETURN_IF_ERROR(ReadHeaderCount(sel, "model header: selection.", "heldout_episodes",
+                                             true, 0, kIntMax, &selection.heldout_episodes));
+      ENGINE_RETURN_IF_ERROR(ReadHeaderCount(sel, "model header: selection.", "final_frames", false,
+                                             0, kInt64Max, &selection.final_frames));
+      info.selection = selection;
     }
     if (j.contains("tuned_ewaf")) {
       const json& t = j["tuned_ewaf"];
