@@ -14,10 +14,11 @@ configure_file(api/openapi_doc.cc.in ${CMAKE_CURRENT_BINARY_DIR}/openapi_doc.cc 
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS api/openapi.json)
 file(GLOB server_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/api/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/http/*.cc)
-# The POST /jobs body reader is a library of its own, so the fuzz build (tests/fuzz) takes it
-# without httplib and the rest of the server.
-list(REMOVE_ITEM server_srcs ${CMAKE_CURRENT_SOURCE_DIR}/api/job_spec.cc)
-add_library(artiqn_job_spec STATIC api/job_spec.cc)
+# The POST /jobs and /sweeps body readers are a library of their own, so the fuzz build
+# (tests/fuzz) takes them without httplib and the rest of the server.
+list(REMOVE_ITEM server_srcs ${CMAKE_CURRENT_SOURCE_DIR}/api/job_spec.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/api/sweep_spec.cc)
+add_library(artiqn_job_spec STATIC api/job_spec.cc api/sweep_spec.cc)
 target_include_directories(artiqn_job_spec PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(artiqn_job_spec PUBLIC artiqn_flight engine nlohmann_json::nlohmann_json
                                       PRIVATE artiqn_flags)
