@@ -229,7 +229,7 @@ engine::StatusOr<JobRequest> ParseJobRequest(const std::string& body) {
       if (!v.is_object()) return Bad("config", "must be a JSON object");
       config = v;
     } else {
-      return Bad(key, "unknown field");
+      return key.empty() ? Bad("body", "has an empty key") : Bad(key, "unknown field");
     }
   }
   if (req.kind.empty()) return Bad("kind", "is required");

@@ -151,7 +151,7 @@ StatusOr<SweepPlan> PlanSweep(const std::string& body, size_t max_points) {
       }
       plan.executor = v.get<std::string>();
     } else {
-      return Bad(key, "unknown field");
+      return key.empty() ? Bad("body", "has an empty key") : Bad(key, "unknown field");
     }
   }
   if (plan.kind.empty()) return Bad("kind", "is required");

@@ -8,7 +8,10 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   engine::StatusOr<server::JobRequest> request = server::ParseJobRequest(fuzz::Text(data, size));
-  if (!request.ok()) return 0;
+  if (!request.ok()) {
+    FUZZ_CHECK(!request.status().field().empty(), "a refusal names its field");
+    return 0;
+  }
   if (request->kind == "eval") {
     (void)server::EvalWorkerConfig(*request, "models/iqn.model", "models/dqn.model").dump();
   } else if (request->kind == "flight") {

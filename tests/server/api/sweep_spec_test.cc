@@ -56,6 +56,8 @@ TEST(SweepSpecTest, EveryRefusalNamesTheSweepsOwnField) {
       {{{"grid", {{"seed", {1}}}}}, "kind"},
       {{{"kind", "train"}, {"grid", {{"seed", {1}}}}, {"executor", "cloud"}}, "executor"},
       {{{"kind", "train"}, {"grid", {{"seed", {1}}}}, {"extra", 1}}, "extra"},
+      {{{"kind", "train"}, {"grid", {{"seed", {1}}}}, {"", 1}},
+       "body"},  // found by sweep_spec_fuzz
       {{{"kind", "train"}, {"name", ""}, {"grid", {{"seed", {1}}}}}, "name"},
       {{{"kind", "train"}, {"base", 5}, {"grid", {{"seed", {1}}}}}, "base"},
       {{{"kind", "train"}}, "grid"},
