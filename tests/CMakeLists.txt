@@ -113,3 +113,10 @@ add_test(NAME cflib_client
          COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/cflib)
 set_tests_properties(cflib_client PROPERTIES LABELS hw TIMEOUT 240
                      ENVIRONMENT "ARTIQN_BIN=$<TARGET_FILE:artiqn>")
+
+# A real one-node Slurm cluster (tests/slurm/cluster: munged, slurmctld and slurmd from
+# Debian's slurm-wlm and munge, on free loopback ports, all in a temporary directory) and the
+# job states, reasons and exit codes the server's Slurm executor relies on (docs/slurm.md).
+# Skipped (77) without Slurm's binaries or root; about 100 s, mostly waiting for a time limit.
+add_test(NAME slurm_cluster COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/cluster_test.sh)
+set_tests_properties(slurm_cluster PROPERTIES LABELS slurm TIMEOUT 300 SKIP_RETURN_CODE 77)
