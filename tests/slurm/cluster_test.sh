@@ -5,9 +5,9 @@
 #
 #   tests/slurm/cluster_test.sh     # exit 0: all passed, 1: a check failed, 77: skipped
 #
-# Two clusters run side by side: A for the job scenarios and B, whose slurmd the test kills,
-# for a node failure. The one-minute TIMEOUT job runs on A while everything else happens, so
-# the whole test takes about 70 s.
+# Two clusters run side by side: A for the job scenarios and B, whose daemons the test kills
+# and restarts (node failure, slurmctld restart, MinJobAge). The one-minute TIMEOUT job runs
+# on A while everything else happens; it ends 60-90 s later, so the test takes about 100 s.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cluster="$here/cluster"
@@ -146,6 +146,21 @@ kill -9 "$pid"
 wait_state "$killed_job" FAILED 15 || true
 check "kill -9" "$(summary "$killed_job")" "FAILED JobLaunchFailure 0:9"
 
+# --- kill -9 of a child of the batch shell: the shell goes on and its status is the job's.
+child_job="$(submit --wrap 'sleep 60; exit $?')"
+wait_state "$child_job" RUNNING 15 || true
+child=""
+for _ in $(seq 50); do # listpids names the shell and its child; the child's parent is the shell
+  for p in $(scontrol listpids "$child_job" 2>/dev/null | awk '$3 == "batch" {print $1}'); do
+    [[ "$(ps -o comm= -p "$p")" == sleep ]] && child="$p"
+  done
+  [[ -n "$child" ]] && break
+  sleep 0.1
+done
+kill -9 "${child:-0}" || true
+wait_state "$child_job" FAILED 15 || true
+check "kill -9 of the script's child" "$(summary "$child_job")" "FAILED NonZeroExitCode 137:0"
+
 # --- Formats the server can parse: squeue -o with a separator, and squeue --json (which in
 # 22.05 ignores -j and every other filter: it lists all jobs slurmctld remembers).
 check "squeue -o" "$(squeue -h -t all -j "$fail_job" -o '%i|%T|%r')" "$fail_job|FAILED|NonZeroExitCode"
@@ -182,6 +197,43 @@ for _ in $(seq 50); do
   sleep 0.2
 done
 check "orphaned step of the failed job" "${steps:-gone}" gone
+
+# --- B again, while A's time limit runs out: slurmctld restarts under a running job and
+# recovers it from StateSaveLocation (re-attaching clients see the same job RUNNING).
+# Runs a command (or a function of this file) as a client of cluster B.
+on_b() { SLURM_CONF="$b/slurm.conf" "$@"; }
+restart_job="$(on_b sbatch --parsable -o /dev/null --wrap 'exec sleep 300')"
+on_b wait_state "$restart_job" RUNNING 15 || true
+ctld="$(cat "$b/slurmctld.pid")"
+kill -TERM "$ctld"
+while kill -0 "$ctld" 2>/dev/null; do sleep 0.1; done
+set +e
+down="$(on_b squeue -h -j "$restart_job" -o %T 2>&1)"
+rc=$?
+set -e
+check "squeue while slurmctld is down" "$rc: $down" \
+  "1: slurm_load_jobs error: Unable to contact slurm controller (connect failure)"
+ARTIQN_SLURM_CLUSTER="$b" SLURM_CONF="$b/slurm.conf" slurmctld -f "$b/slurm.conf"
+state=""
+for _ in $(seq 50); do
+  state="$(on_b squeue -h -j "$restart_job" -o %T 2>/dev/null || true)"
+  [[ -n "$state" ]] && break
+  sleep 0.2
+done
+check "job after slurmctld's restart" "$state" RUNNING
+
+# --- B: a finished job is forgotten MinJobAge s after its end (300 in the fixture; 2 here,
+# set through scontrol reconfigure); then only "Invalid job id" is left of it.
+on_b scancel "$restart_job"
+sed -i 's/^MinJobAge=.*/MinJobAge=2/' "$b/slurm.conf"
+on_b scontrol reconfigure
+gone=""
+for _ in $(seq 60); do
+  gone="$(on_b scontrol show job "$nf_job" 2>&1 || true)"
+  [[ "$gone" == *"Invalid job id"* ]] && break
+  sleep 0.5
+done
+check "a job after MinJobAge" "$gone" "slurm_load_jobs error: Invalid job id specified"
 
 # --- TIMEOUT (A): the job sleeps 300 s under a one-minute limit.
 wait_state "$timeout_job" TIMEOUT 120 && echo "time sbatch --time=1 -> TIMEOUT: $(elapsed "$timeout_t0") s"
