@@ -31,13 +31,11 @@ TEST(ElasticPool, ATaskIsNotDelayedByTasksThatBlock) {
   EXPECT_EQ(pool.threads(), 0);
 }
 
-TEST(ElasticPool, TheThreadCapHoldsAndQueuedTasksRunInOrder) {
+TEST(ElasticPool, TheThreadCapHolds) {
   ElasticPool pool({1, 4, 30.0});
   std::promise<void> release;
   std::shared_future<void> gate = release.get_future().share();
-  std::atomic<int> running{0}, most{0};
-  std::vector<int> order;
-  std::mutex order_mutex;
+  std::atomic<int> running{0}, most{0}, done{0};
   for (int i = 0; i < 12; ++i) {
     pool.Submit([&, gate, i] {
       const int now = ++running;
@@ -45,28 +43,38 @@ TEST(ElasticPool, TheThreadCapHoldsAndQueuedTasksRunInOrder) {
       while (now > seen && !most.compare_exchange_weak(seen, now)) {
       }
       if (i < 4) gate.wait();
-      {
-        std::lock_guard<std::mutex> lock(order_mutex);
-        order.push_back(i);
-      }
       --running;
+      ++done;
     });
   }
   std::this_thread::sleep_for(100ms);
   EXPECT_EQ(pool.threads(), 4);
   EXPECT_EQ(pool.peak_threads(), 4);
-  {
-    std::lock_guard<std::mutex> lock(order_mutex);
-    EXPECT_TRUE(order.empty());  // the four threads are held; the rest wait
-  }
+  EXPECT_EQ(done.load(), 0);  // the four threads are held; the rest wait
   release.set_value();
   pool.Shutdown();  // runs the queued tasks first
   EXPECT_LE(most.load(), 4);
-  ASSERT_EQ(order.size(), 12u);
-  std::vector<int> queued;  // the tasks that waited for a thread run in the order they came
-  for (int i : order)
-    if (i >= 4) queued.push_back(i);
-  EXPECT_EQ(queued, (std::vector<int>{4, 5, 6, 7, 8, 9, 10, 11}));
+  EXPECT_EQ(done.load(), 12);
+}
+
+// With one thread, what waits runs in the order it came. (With more, tasks taken in order can
+// finish in any order, so only a single thread shows the queue's order from outside.)
+TEST(ElasticPool, QueuedTasksRunInTheOrderTheyCame) {
+  ElasticPool pool({1, 1, 30.0});
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  std::vector<int> order;
+  std::mutex order_mutex;
+  for (int i = 0; i < 12; ++i) {
+    pool.Submit([&, gate, i] {
+      if (i == 0) gate.wait();
+      std::lock_guard<std::mutex> lock(order_mutex);
+      order.push_back(i);
+    });
+  }
+  release.set_value();
+  pool.Shutdown();
+  EXPECT_EQ(order, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11}));
 }
 
 TEST(ElasticPool, IdleThreadsEndDownToTheMinimum) {
