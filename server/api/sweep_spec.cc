@@ -52,24 +52,6 @@ Status ReadGrid(const json& grid, size_t max_points, size_t* points) {
   return Status::Ok();
 }
 
-// The field of a point's refusal, in the sweep's words: the grid value that caused it, or the
-// base's field.
-std::string SweepField(const std::string& job_field, const json& grid,
-                       const std::vector<size_t>& at, const std::string& message) {
-  const std::string config_field = job_field.rfind("config.", 0) == 0 ? job_field.substr(7) : "";
-  size_t axis = 0;
-  for (const auto& [key, values] : grid.items()) {
-    const bool hit = config_field == key || config_field.rfind(key + ".", 0) == 0 ||
-                     config_field.rfind(key + "[", 0) == 0;
-    if (hit) {
-      if (message == "unknown field") return "grid." + key;
-      return "grid." + key + "[" + std::to_string(at[axis]) + "]";
-    }
-    ++axis;
-  }
-  return config_field.empty() ? job_field : "base." + config_field;
-}
-
 std::string PointName(const std::string& sweep_name, const json& values) {
   std::string name = sweep_name;
   for (const auto& [key, v] : values.items()) {
@@ -95,13 +77,31 @@ StatusOr<SweepPoint> MakePoint(const SweepPlan& plan, const std::vector<size_t>&
   StatusOr<JobRequest> request = ParseJobRequest(body.dump());
   if (!request.ok()) {
     const Status& s = request.status();
-    return Bad(SweepField(s.field(), plan.grid, at, s.message()), s.message());
+    return Bad(SweepField(s.field(), s.message(), plan.grid, point.values), s.message());
   }
   point.request = std::move(request.value());
   return point;
 }
 
 }  // namespace
+
+std::string SweepField(const std::string& job_field, const std::string& message, const json& grid,
+                       const json& values) {
+  if (job_field.rfind("config.", 0) != 0) return job_field;
+  const std::string config_field = job_field.substr(7);
+  for (const auto& [key, axis] : grid.items()) {
+    const bool hit = config_field == key || config_field.rfind(key + ".", 0) == 0 ||
+                     config_field.rfind(key + "[", 0) == 0;
+    if (!hit) continue;
+    if (message == "unknown field") return "grid." + key;
+    for (size_t i = 0; i < axis.size(); ++i) {
+      if (axis[i] == values.value(key, json()))
+        return "grid." + key + "[" + std::to_string(i) + "]";
+    }
+    return "grid." + key;
+  }
+  return "base." + config_field;
+}
 
 Status SetAtPath(const std::string& key, const json& value, json* config) {
   json* at = config;

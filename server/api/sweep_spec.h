@@ -39,6 +39,12 @@ struct SweepPlan {
 // max_points: the server's limit, in [1, kMaxSweepPoints].
 engine::StatusOr<SweepPlan> PlanSweep(const std::string& body, size_t max_points);
 
+// A single job's refusal of `job_field` ("config.seed") in a sweep's words, for the point with
+// these grid values: "grid.seed[1]" when the grid sets that key (just "grid.KEY" for an unknown
+// field), else "base.seed". Each axis holds no value twice, so the value finds its index.
+std::string SweepField(const std::string& job_field, const std::string& message,
+                       const nlohmann::json& grid, const nlohmann::json& values);
+
 // `config` with the value at a dotted key ("env.safety_margin_m") set; InvalidArgument naming
 // grid.<key> when a step of the path is not an object in the base.
 engine::Status SetAtPath(const std::string& key, const nlohmann::json& value,

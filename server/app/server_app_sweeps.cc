@@ -6,22 +6,6 @@ namespace server {
 
 using nlohmann::json;
 
-namespace {
-// A launch's refusal of "config.<key>" in the sweep's words: the grid value of this point when
-// the grid sets that key, else the base's.
-std::string SweepField(const std::string& field, const SweepPlan& plan, const SweepPoint& point) {
-  if (field.rfind("config.", 0) != 0) return field;
-  const std::string key = field.substr(7);
-  if (plan.grid.contains(key)) {
-    const json& values = plan.grid[key];
-    for (size_t i = 0; i < values.size(); ++i) {
-      if (values[i] == point.values[key]) return "grid." + key + "[" + std::to_string(i) + "]";
-    }
-  }
-  return "base." + key;
-}
-}  // namespace
-
 engine::StatusOr<int64_t> ServerApp::LaunchSweep(const SweepPlan& plan) {
   SweepRecord record;
   record.name = plan.name;
@@ -42,7 +26,7 @@ engine::StatusOr<int64_t> ServerApp::LaunchSweep(const SweepPlan& plan) {
       const engine::Status& s = ids.status();
       if (s.code() != engine::StatusCode::kInvalidArgument) return s;
       return engine::Status::InvalidArgument(
-          SweepField(s.field(), plan, plan.points[i]),
+          SweepField(s.field(), s.message(), plan.grid, plan.points[i].values),
           "point " + std::to_string(i) + " " + plan.points[i].values.dump() + ": " + s.message());
     }
     launched_jobs.push_back(ids->first);
@@ -58,9 +42,7 @@ engine::StatusOr<int> ServerApp::CancelSweep(int64_t sweep_id) {
   for (const SweepPointRecord& p : sweep->points) {
     if (!p.run_id) continue;
     engine::StatusOr<JobRecord> job = store_->LatestJob(*p.run_id);
-    if (job.ok() && !job_protocol::IsTerminalStatusName(job->status) && Cancel(job->id).ok()) {
-      ++cancelled;
-    }
+    if (job.ok() && Cancel(job->id).ok()) ++cancelled;  // Cancel refuses finished jobs
   }
   return cancelled;
 }

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/store/run_store.h"
+#include "server/store/run_store_internal.h"
 
 namespace server {
 
@@ -12,11 +13,6 @@ using engine::Status;
 using engine::StatusOr;
 
 namespace {
-
-bool IsObjectText(const std::string& text) {
-  const nlohmann::json doc = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  return !doc.is_discarded() && doc.is_object();
-}
 
 Status NotFoundSweep(int64_t id) { return Status::NotFound("no sweep " + std::to_string(id)); }
 
@@ -62,14 +58,13 @@ StatusOr<int64_t> SweepStore::Create(const SweepRecord& sweep) {
   if (sweep.executor != "local" && sweep.executor != "slurm") {
     return Status::InvalidArgument("executor", "must be local or slurm");
   }
-  if (!IsObjectText(sweep.base_json)) return Status::InvalidArgument("base", "must be an object");
-  if (!IsObjectText(sweep.grid_json)) return Status::InvalidArgument("grid", "must be an object");
+  nlohmann::json doc;
+  ENGINE_RETURN_IF_ERROR(store_internal::ParseObject(sweep.base_json, "base", &doc));
+  ENGINE_RETURN_IF_ERROR(store_internal::ParseObject(sweep.grid_json, "grid", &doc));
   if (sweep.points.empty()) return Status::InvalidArgument("points", "must not be empty");
   for (size_t i = 0; i < sweep.points.size(); ++i) {
-    if (!IsObjectText(sweep.points[i].values_json)) {
-      return Status::InvalidArgument("points[" + std::to_string(i) + "].values",
-                                     "must be an object");
-    }
+    ENGINE_RETURN_IF_ERROR(store_internal::ParseObject(
+        sweep.points[i].values_json, "points[" + std::to_string(i) + "].values", &doc));
   }
   int64_t id = 0;
   const Status written = db_->Transaction([&](Db* tx) -> Status {

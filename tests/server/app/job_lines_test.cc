@@ -1,16 +1,15 @@
 // What the server makes of the lines a job writes, with a shell script posing as the child: each
 // line is read once at ingest; a line the protocol refuses is kept as a warning in the run's
 // events and costs none of its neighbours.
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <sys/stat.h>
 
 #include <nlohmann/json.hpp>
 
 #include "server/app/server_app.h"
+#include "tests/server/jobs/job_test_util.h"
 #include "tests/testutil/status_asserts.h"
 #include "tests/testutil/temp_dir.h"
 
@@ -19,14 +18,11 @@ namespace {
 
 using nlohmann::json;
 
+// A child that echoes `lines` to its stdout and exits 0.
 std::string WriteChild(const std::string& dir, const std::vector<std::string>& lines) {
-  const std::string path = dir + "/child.sh";
-  std::ofstream script(path);
-  script << "#!/bin/sh\n";
-  for (const std::string& line : lines) script << "echo '" << line << "'\n";
-  script.close();
-  chmod(path.c_str(), 0755);
-  return path;
+  std::string body;
+  for (const std::string& line : lines) body += "echo '" + line + "'\n";
+  return testing_util::WriteScript(dir, "child.sh", body);
 }
 
 TEST(JobLinesTest, ARefusedLineBecomesAWarningAndItsNeighboursAreStored) {

@@ -1,17 +1,16 @@
 // The /sweeps routes through the route table, with a shell script posing as `artiqn run-job`:
 // a sweep becomes one stored run per grid point, refused grids store nothing, and a cancel
 // reaches every job of the sweep.
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <sys/stat.h>
 
 #include <nlohmann/json.hpp>
 
 #include "server/app/server_app.h"
 #include "tests/server/app/route_call.h"
+#include "tests/server/jobs/job_test_util.h"
 #include "tests/testutil/status_asserts.h"
 #include "tests/testutil/temp_dir.h"
 
@@ -24,9 +23,7 @@ class SweepRoutesTest : public ::testing::Test {
  protected:
   // A server whose jobs run `child_body` (sh), at most max_points per sweep.
   void Open(const std::string& child_body, int max_points = 64) {
-    const std::string script = dir_.path() + "/child.sh";
-    std::ofstream(script) << "#!/bin/sh\n" << child_body << "\n";
-    chmod(script.c_str(), 0755);
+    const std::string script = testing_util::WriteScript(dir_.path(), "child.sh", child_body);
     ServerOptions o;
     o.data_dir = dir_.path();
     o.migrations_dir = std::string(ARTIQN_SOURCE_DIR) + "/migrations";
