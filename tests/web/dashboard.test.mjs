@@ -502,11 +502,22 @@ async function launchEvalFromForm(seed, name, { quantiles = false, rules = false
     'the live arena has a trail');
   // With the distributions traced, the live episode shows its return distribution too, unless
   // it is one of the agents that do not learn (they have none).
-  const liveAgent = (await page.locator('[data-testid=live-episode]').textContent()).split(' · ')[0];
-  const learnt = !['Oracle', 'Reactive'].includes(liveAgent);
-  const dist = page.locator('[data-testid=live-episode-box] [data-plot=dist]');
-  assert.equal(await dist.evaluate((el) => el.classList.contains('hidden')), !(quantiles && learnt),
-    `distribution shown iff traced and learnt (${liveAgent})`);
+  // Read in one go, and waited for: episodes still streaming in replace the label and the
+  // panel one after the other, so two separate reads can straddle an update.
+  const liveShown = () => page.evaluate(() => ({
+    agent: document.querySelector('[data-testid=live-episode]').textContent.split(' · ')[0],
+    hidden: document.querySelector('[data-testid=live-episode-box] [data-plot=dist]').classList.contains('hidden'),
+  }));
+  const isLearnt = (agent) => !['Oracle', 'Reactive'].includes(agent);
+  let shown;
+  const holds = async () => {
+    shown = await liveShown();
+    return shown.hidden === !(quantiles && isLearnt(shown.agent));
+  };
+  for (const end = Date.now() + 10000; !(await holds()) && Date.now() < end;) await sleep(250);
+  assert.equal(shown.hidden, !(quantiles && isLearnt(shown.agent)),
+    `distribution shown iff traced and learnt (${shown.agent})`);
+  const learnt = isLearnt(shown.agent);
   if (quantiles && !learnt) {
     // A learnt agent's episode of the same run shows it in its replay.
     const { body: eps } = await api(`/runs/${run}/episodes?limit=100`);
