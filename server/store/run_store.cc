@@ -65,7 +65,8 @@ constexpr const char* kRunColumns =
     "build_rev, progress, created_at, started_at, finished_at, note, "
     "(SELECT group_concat(tag, char(10)) FROM run_tags WHERE run_tags.run_id = runs.id)";
 constexpr const char* kJobColumns =
-    "id, run_id, status, resume, pid, exit_code, error, created_at, started_at, finished_at";
+    "id, run_id, status, resume, pid, exit_code, error, created_at, started_at, finished_at, "
+    "executor, external_id, lines_received";
 
 bool OneOf(const std::string& value, std::initializer_list<const char*> allowed) {
   for (const char* a : allowed) {
@@ -138,6 +139,9 @@ JobRecord JobFromRow(const DbRow& r) {
   job.created_at = AsText(r[7]);
   job.started_at = AsText(r[8]);
   job.finished_at = AsText(r[9]);
+  job.executor = AsText(r[10]);
+  job.external_id = AsText(r[11]);
+  job.lines_received = AsInt(r[12]);
   return job;
 }
 
@@ -322,6 +326,18 @@ StatusOr<std::vector<JobRecord>> RunStore::ListJobs(int limit) {
   return jobs;
 }
 
+StatusOr<std::vector<JobRecord>> RunStore::ActiveRemoteJobs(const std::string& executor) {
+  StatusOr<std::vector<DbRow>> rows = db_->Query(
+      std::string("SELECT ") + kJobColumns +
+          " FROM jobs WHERE executor = ?1 AND external_id IS NOT NULL AND status IN ('queued', "
+          "'running') ORDER BY id",
+      {executor});
+  if (!rows.ok()) return rows.status();
+  std::vector<JobRecord> jobs;
+  for (const DbRow& r : *rows) jobs.push_back(JobFromRow(r));
+  return jobs;
+}
+
 Status RunStore::DeleteRun(int64_t id) {
   const VersionBump bump{&version_};
   StatusOr<int64_t> changed = db_->Run("DELETE FROM runs WHERE id = ?1", {id});
@@ -342,7 +358,7 @@ Status RunStore::MarkJobRunning(int64_t job_id, int64_t pid) {
     const std::string now = NowIso8601();
     StatusOr<int64_t> updated =
         tx->Run("UPDATE jobs SET status = 'running', pid = ?2, started_at = ?3 WHERE id = ?1",
-                {job_id, pid, now});
+                {job_id, pid > 0 ? DbValue(pid) : DbValue(nullptr), now});
     if (!updated.ok()) return updated.status();
     updated = tx->Run(
         "UPDATE runs SET status = 'running', started_at = CASE WHEN started_at IS NULL OR "
@@ -405,26 +421,31 @@ Status RunStore::SetRunProgress(int64_t run_id, double progress, const std::stri
   return Status::Ok();
 }
 
-StatusOr<std::vector<int64_t>> RunStore::MarkInterrupted(const std::string& reason) {
+StatusOr<std::vector<int64_t>> RunStore::MarkInterrupted(const std::string& reason,
+                                                         const std::string& keep_executor) {
   const VersionBump bump{&version_};
   std::vector<int64_t> run_ids;
+  // ?2: the executor whose submitted jobs are left alone ('' keeps none).
+  const std::string live_jobs =
+      "status IN ('queued', 'running') AND NOT (executor = ?2 AND external_id IS NOT NULL)";
   Status status = db_->Transaction([&](Db* tx) -> Status {
-    const std::string live =
-        "SELECT id FROM runs WHERE status IN ('queued', 'running') UNION "
-        "SELECT run_id FROM jobs WHERE status IN ('queued', 'running')";
-    StatusOr<std::vector<DbRow>> rows = tx->Query(live + " ORDER BY 1");
+    const std::string live_runs =
+        "SELECT run_id FROM jobs WHERE " + live_jobs +
+        " UNION SELECT id FROM runs WHERE status IN ('queued', 'running') AND id NOT IN "
+        "(SELECT run_id FROM jobs WHERE status IN ('queued', 'running'))";
+    StatusOr<std::vector<DbRow>> rows =
+        tx->Query(live_runs + " ORDER BY 1", {nullptr, keep_executor});
     if (!rows.ok()) return rows.status();
     for (const DbRow& r : *rows) run_ids.push_back(AsInt(r[0]));
     const std::string now = NowIso8601();
     StatusOr<int64_t> updated = tx->Run(
-        "UPDATE runs SET status = 'interrupted', error = ?1, finished_at = ?2 WHERE id IN (" +
-            live + ")",
-        {TextOrNull(reason), now});
+        "UPDATE runs SET status = 'interrupted', error = ?1, finished_at = ?3 WHERE id IN (" +
+            live_runs + ")",
+        {TextOrNull(reason), keep_executor, now});
     if (!updated.ok()) return updated.status();
     updated = tx->Run(
-        "UPDATE jobs SET status = 'interrupted', error = ?1, finished_at = ?2 "
-        "WHERE status IN ('queued', 'running')",
-        {TextOrNull(reason), now});
+        "UPDATE jobs SET status = 'interrupted', error = ?1, finished_at = ?3 WHERE " + live_jobs,
+        {TextOrNull(reason), keep_executor, now});
     return updated.status();
   });
   if (!status.ok()) return status;

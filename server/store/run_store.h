@@ -55,6 +55,9 @@ struct JobRecord {
   std::optional<int64_t> pid, exit_code;
   std::string error;
   std::string created_at, started_at, finished_at;
+  std::string executor = "local";  // local | slurm
+  std::string external_id;         // the Slurm job id, once submitted
+  int64_t lines_received = 0;      // lines taken from a remote job (run_store_remote.cc)
 };
 
 struct RunQuery {
@@ -118,9 +121,9 @@ class RunStore {
   engine::StatusOr<std::vector<std::pair<std::string, int64_t>>> ListTags();
 
   // Status changes of a job and its run, in one transaction. Finished statuses set finished_at.
-  // MarkJobRunning needs a queued job (sets pid, started_at; the run's started_at only the first
-  // time); FinishJob takes succeeded | failed | cancelled | interrupted for a queued or running
-  // job and copies status, exit code, error and finished_at to the run. Other states:
+  // MarkJobRunning needs a queued job (sets pid (none when <= 0), started_at; the run's started_at
+  // only the first time); FinishJob takes succeeded | failed | cancelled | interrupted for a queued
+  // or running job and copies status, exit code, error and finished_at to the run. Other states:
   // FailedPrecondition.
   engine::Status MarkJobRunning(int64_t job_id, int64_t pid);
   engine::Status FinishJob(int64_t job_id, const std::string& status,
@@ -129,7 +132,21 @@ class RunStore {
   engine::Status SetRunProgress(int64_t run_id, double progress, const std::string& summary_json);
   // Start-up recovery: runs and jobs left queued/running by a crash become interrupted (with
   // `reason`). Returns the affected run ids.
-  engine::StatusOr<std::vector<int64_t>> MarkInterrupted(const std::string& reason);
+  // Runs and jobs of `keep_executor` (e.g. "slurm") that have an external id are left as they
+  // are (they run on elsewhere; the server re-attaches to them).
+  engine::StatusOr<std::vector<int64_t>> MarkInterrupted(const std::string& reason,
+                                                         const std::string& keep_executor = "");
+
+  // Remote jobs (run_store_remote.cc). SetJobExecutor on a queued job: its executor and the
+  // SHA-256 (hex) of its bearer token. SetJobExternalId: the executor's id for it (Slurm's).
+  // AdvanceLinesReceived: raises lines_received to `count` (never lowers it).
+  // ActiveRemoteJobs: queued or running jobs of `executor` that have an external id.
+  engine::Status SetJobExecutor(int64_t job_id, const std::string& executor,
+                                const std::string& token_sha256);
+  engine::Status SetJobExternalId(int64_t job_id, const std::string& external_id);
+  engine::Status AdvanceLinesReceived(int64_t job_id, int64_t count);
+  engine::StatusOr<std::string> JobTokenSha256(int64_t job_id);  // "" for a local job
+  engine::StatusOr<std::vector<JobRecord>> ActiveRemoteJobs(const std::string& executor);
 
   // Appends events (one transaction for the whole batch: any error writes nothing) and the rows
   // each one's `row` adds (event_rows.h), with the event's data_json as the rows' data. seq must
