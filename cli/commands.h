@@ -20,6 +20,9 @@ void AddDecideCommand(CLI::App* app, int* exit_code);
 void AddBenchCommand(CLI::App* app, int* exit_code);
 // run-job --spec FILE: one server job as a child process (run_job_command.cc).
 void AddRunJobCommand(CLI::App* app, int* exit_code);
+// remote-job --server URL --job ID --spec F: a server job on a Slurm node, relayed back over
+// HTTP (remote_job_command.cc).
+void AddRemoteJobCommand(CLI::App* app, int* exit_code);
 void AddServeCommand(CLI::App* app, int* exit_code);
 // sweep --server URL --file F [--wait]: a sweep submitted to a running server (sweep_command.cc).
 void AddSweepCommand(CLI::App* app, int* exit_code);

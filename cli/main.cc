@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   cli::AddEvalCommand(&app, &exit_code);
   cli::AddDecideCommand(&app, &exit_code);
   cli::AddBenchCommand(&app, &exit_code);
+  cli::AddRemoteJobCommand(&app, &exit_code);
   cli::AddRunJobCommand(&app, &exit_code);
   cli::AddServeCommand(&app, &exit_code);
   cli::AddSweepCommand(&app, &exit_code);

@@ -74,6 +74,9 @@ void AddServeCommand(CLI::App* app, int* exit_code) {
   cmd->add_option("--max-sweep-points", o->server.max_sweep_points,
                   "jobs one sweep may launch (a larger grid is refused)")
       ->check(CLI::Range(1, 1000));
+  cmd->add_option("--executor-config", o->server.executor_config,
+                  "JSON file {\"slurm\": {...}}: jobs with \"executor\": \"slurm\" go to Slurm")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--web", o->server.web_dir, "dashboard folder (default: the source tree's web/)");
   cmd->add_option("--migrations", o->server.migrations_dir, "migrations folder");
   cmd->add_option("--models", o->server.models_dir, "folder of models/NAME.model references");

@@ -20,7 +20,7 @@ list(REMOVE_ITEM server_srcs ${CMAKE_CURRENT_SOURCE_DIR}/api/job_spec.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/api/sweep_spec.cc)
 add_library(artiqn_job_spec STATIC api/job_spec.cc api/sweep_spec.cc)
 target_include_directories(artiqn_job_spec PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(artiqn_job_spec PUBLIC artiqn_flight engine nlohmann_json::nlohmann_json
+target_link_libraries(artiqn_job_spec PUBLIC artiqn_flight artiqn_jobs engine nlohmann_json::nlohmann_json
                                       PRIVATE artiqn_flags)
 add_library(artiqn_server STATIC ${server_srcs} ${CMAKE_CURRENT_BINARY_DIR}/openapi_doc.cc)
 target_include_directories(artiqn_server PUBLIC ${CMAKE_SOURCE_DIR})

@@ -120,3 +120,15 @@ set_tests_properties(cflib_client PROPERTIES LABELS hw TIMEOUT 240
 # Skipped (77) without Slurm's binaries or root; about 100 s, mostly waiting for a time limit.
 add_test(NAME slurm_cluster COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/cluster_test.sh)
 set_tests_properties(slurm_cluster PROPERTIES LABELS slurm TIMEOUT 300 SKIP_RETURN_CODE 77)
+# The server's Slurm executor through that cluster: sweeps, cancel, kill -9 on the node, lost
+# heartbeats, a server restarted mid-sweep, a wrong token (tests/slurm/slurm_e2e_test.cc). One
+# cluster for the whole binary (one ctest test), so it starts once.
+add_executable(slurm_e2e_test slurm/slurm_e2e_test.cc)
+target_link_libraries(slurm_e2e_test PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+                      Boost::headers Threads::Threads GTest::gtest_main artiqn_flags)
+target_include_directories(slurm_e2e_test PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_definitions(slurm_e2e_test PRIVATE ARTIQN_BINARY="$<TARGET_FILE:artiqn>"
+                                                  ARTIQN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(slurm_e2e_test artiqn)
+add_test(NAME slurm_e2e COMMAND slurm_e2e_test)
+set_tests_properties(slurm_e2e PROPERTIES LABELS slurm TIMEOUT 900)

@@ -29,6 +29,9 @@ json JobJson(const JobRecord& job, const RunRecord* run) {
   j["error"] = job.error.empty() ? json(nullptr) : json(job.error);
   j["exit_code"] = job.exit_code ? json(*job.exit_code) : json(nullptr);
   j["pid"] = job.pid ? json(*job.pid) : json(nullptr);
+  j["executor"] = job.executor;
+  if (job.executor == "slurm")
+    j["slurm_job_id"] = job.external_id.empty() ? json(nullptr) : json(job.external_id);
   j["started_at"] = job.started_at.empty() ? json(nullptr) : json(job.started_at);
   j["finished_at"] = job.finished_at.empty() ? json(nullptr) : json(job.finished_at);
   if (run != nullptr) {

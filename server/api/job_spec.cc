@@ -10,6 +10,7 @@
 #include "engine/rl/evaluator.h"
 #include "lab/flight/flight_config.h"
 #include "server/jobs/job_protocol.h"
+#include "server/jobs/slurm_protocol.h"
 
 namespace server {
 namespace {
@@ -228,11 +229,18 @@ engine::StatusOr<JobRequest> ParseJobRequest(const std::string& body) {
     } else if (key == "config") {
       if (!v.is_object()) return Bad("config", "must be a JSON object");
       config = v;
+    } else if (key == "executor") {
+      if (!v.is_string() || (v != "local" && v != "slurm"))
+        return Bad("executor", "must be \"local\" or \"slurm\"");
+      req.executor = v.get<std::string>();
+    } else if (key == "resources") {
+      req.resources = v;
     } else {
       return key.empty() ? Bad("body", "has an empty key") : Bad(key, "unknown field");
     }
   }
   if (req.kind.empty()) return Bad("kind", "is required");
+  ENGINE_RETURN_IF_ERROR(CheckExecutor(req.kind, req.executor, req.resources));
   if (req.kind == "train") {
     engine::StatusOr<engine::TrainConfig> tc = engine::TrainConfigFromJson(config.dump());
     if (!tc.ok()) {
@@ -251,6 +259,14 @@ engine::StatusOr<JobRequest> ParseJobRequest(const std::string& body) {
     req.config = *norm;
   }
   return req;
+}
+
+Status CheckExecutor(const std::string& kind, const std::string& executor, const json& resources) {
+  if (executor == "slurm" && kind == "flight")
+    return Bad("executor", "flights run on the server that holds the radio, not on Slurm");
+  if (resources.is_null()) return Status::Ok();
+  if (executor != "slurm") return Bad("resources", "are Slurm's: set \"executor\": \"slurm\"");
+  return ParseSlurmResources(resources.dump()).status();
 }
 
 json EvalWorkerConfig(const JobRequest& request, const std::string& iqn_path,

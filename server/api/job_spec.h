@@ -1,4 +1,5 @@
-// Strict validation of POST /api/v1/jobs bodies: {"kind", "name", "config"}. The config takes
+// Strict validation of POST /api/v1/jobs bodies: {"kind", "name", "config", "executor",
+// "resources"}. The config takes
 // the same keys as the CLI flags of `artiqn train` / `artiqn eval`. Any unknown field, wrong type
 // or out-of-range value is InvalidArgument naming the field ("config.n_obs[1]").
 #pragma once
@@ -49,9 +50,14 @@ struct JobRequest {
   // flight only:
   ModelRef model;
   std::vector<Threshold> thresholds;
+  std::string executor = "local";  // local | slurm (not for flights: the radio is here)
+  nlohmann::json resources;        // slurm only: {"cpus", "mem_mb", ...} (ParseSlurmResources)
 };
 
 engine::StatusOr<JobRequest> ParseJobRequest(const std::string& body);
+// "executor" and "resources" of a job or sweep body checked together (resources are Slurm's).
+engine::Status CheckExecutor(const std::string& kind, const std::string& executor,
+                             const nlohmann::json& resources);
 // The eval config as the run-job worker reads it, with model paths filled in.
 nlohmann::json EvalWorkerConfig(const JobRequest& request, const std::string& iqn_path,
                                 const std::string& dqn_path);

@@ -9,7 +9,7 @@ namespace server {
 std::vector<Route> ApiRoutes(ServerApp* app) {
   std::vector<Route> routes;
   for (std::vector<Route> (*part)(ServerApp*) :
-       {&JobRoutes, &RunRoutes, &SweepRoutes, &SystemRoutes, &ScenarioRoutes}) {
+       {&JobRoutes, &RemoteJobRoutes, &RunRoutes, &SweepRoutes, &SystemRoutes, &ScenarioRoutes}) {
     for (Route& r : part(app)) routes.push_back(std::move(r));
   }
   return routes;

@@ -14,6 +14,7 @@
 #include "server/api/route_helpers.h"
 #include "server/app/server_app.h"
 #include "server/jobs/job_protocol.h"
+#include "server/jobs/job_token.h"
 
 namespace server {
 namespace {
@@ -293,6 +294,28 @@ void ModelRoute(RunStore* store, const HttpRequest& req, HttpResponse* res) {
   res->body.assign(bytes->begin(), bytes->end());
 }
 
+// What the run keeps: its model and latest checkpoint, each with its size and SHA-256 (so a
+// file uploaded by a remote job can be checked against the one it wrote).
+void ArtefactsRoute(RunStore* store, const HttpRequest& req, HttpResponse* res) {
+  int64_t id;
+  if (!ParseId(req.path_params[0], "id", &id, res)) return;
+  engine::StatusOr<RunRecord> run = store->GetRun(id);
+  if (!run.ok()) return WriteStatus(res, run.status());
+  json out = {{"model", nullptr}, {"checkpoint", nullptr}};
+  auto describe = [](const std::vector<uint8_t>& bytes) {
+    return json{{"bytes", bytes.size()}, {"sha256", Sha256Hex(bytes.data(), bytes.size())}};
+  };
+  engine::StatusOr<std::vector<uint8_t>> model = store->GetModel(id);
+  if (model.ok()) out["model"] = describe(*model);
+  int64_t frames = 0;
+  engine::StatusOr<std::vector<uint8_t>> ckpt = store->LatestCheckpoint(id, &frames);
+  if (ckpt.ok()) {
+    out["checkpoint"] = describe(*ckpt);
+    out["checkpoint"]["frames"] = frames;
+  }
+  Ok(res, out);
+}
+
 }  // namespace
 
 std::vector<Route> RunRoutes(ServerApp* app) {
@@ -328,6 +351,9 @@ std::vector<Route> RunRoutes(ServerApp* app) {
            [store](const HttpRequest& req, HttpResponse* res) { ReportRoute(store, req, res); });
   list.Add("GET", "/api/v1/runs/{id}/export", false, "Episodes or the eval table as csv or json",
            [store](const HttpRequest& req, HttpResponse* res) { ExportRoute(store, req, res); });
+  list.Add("GET", "/api/v1/runs/{id}/artefacts", false,
+           "The run's model and latest checkpoint: sizes and SHA-256",
+           [store](const HttpRequest& req, HttpResponse* res) { ArtefactsRoute(store, req, res); });
   list.Add("GET", "/api/v1/runs/{id}/model", false, "Download the trained model file",
            [store](const HttpRequest& req, HttpResponse* res) { ModelRoute(store, req, res); });
   return list.Take();

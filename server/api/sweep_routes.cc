@@ -76,7 +76,7 @@ void LaunchSweepRoute(ServerApp* app, const HttpRequest& req, HttpResponse* res)
       PlanSweep(body.is_discarded() ? req.body : body.dump(),
                 static_cast<size_t>(app->options().max_sweep_points));
   if (!plan.ok()) return WriteStatus(res, plan.status());
-  if (plan->executor == "slurm") {
+  if (plan->executor == "slurm" && !app->has_slurm()) {
     RefuseField(res, "executor",
                 "this server has no Slurm executor (start it with --executor-config FILE)");
     return;

@@ -72,8 +72,11 @@ StatusOr<SweepPoint> MakePoint(const SweepPlan& plan, const std::vector<size_t>&
     ENGINE_RETURN_IF_ERROR(SetAtPath(key, value, &config));
     point.values[key] = value;
   }
-  const json body = {
-      {"kind", plan.kind}, {"name", PointName(plan.name, point.values)}, {"config", config}};
+  json body = {{"kind", plan.kind},
+               {"name", PointName(plan.name, point.values)},
+               {"config", config},
+               {"executor", plan.executor}};
+  if (!plan.resources.is_null()) body["resources"] = plan.resources;
   StatusOr<JobRequest> request = ParseJobRequest(body.dump());
   if (!request.ok()) {
     const Status& s = request.status();
@@ -150,12 +153,15 @@ StatusOr<SweepPlan> PlanSweep(const std::string& body, size_t max_points) {
         return Bad("executor", "must be \"local\" or \"slurm\"");
       }
       plan.executor = v.get<std::string>();
+    } else if (key == "resources") {
+      plan.resources = v;
     } else {
       return key.empty() ? Bad("body", "has an empty key") : Bad(key, "unknown field");
     }
   }
   if (plan.kind.empty()) return Bad("kind", "is required");
   if (plan.name.empty()) plan.name = plan.kind + " sweep";
+  ENGINE_RETURN_IF_ERROR(CheckExecutor(plan.kind, plan.executor, plan.resources));
   size_t points = 0;
   ENGINE_RETURN_IF_ERROR(ReadGrid(plan.grid, max_points, &points));
 

@@ -1,8 +1,8 @@
 // Sweeps: one job per point of a grid over a base config. PlanSweep reads a POST /api/v1/sweeps
 // body, {"kind": "train" | "eval", "name", "base": {config}, "grid": {"seed": [1, 2, 3],
-// "env.safety_margin_m": [true, false]}, "executor": "local" | "slurm"}, and returns every point as
-// the JobRequest a single job with that config would be, validated by the same reader
-// (ParseJobRequest), before anything is queued. Errors name the field:
+// "env.safety_margin_m": [true, false]}, "executor": "local" | "slurm", "resources": {...}}, and
+// returns every point as the JobRequest a single job with that config would be, validated by the
+// same reader (ParseJobRequest), before anything is queued. Errors name the field:
 // "grid.env.safety_margin_m[1]" for a value the config refuses, "grid.nope" for a key no config
 // has, "base.frames" for the base.
 #pragma once
@@ -31,7 +31,8 @@ struct SweepPoint {
 struct SweepPlan {
   std::string kind;  // train | eval
   std::string name;
-  std::string executor;  // local | slurm
+  std::string executor;      // local | slurm
+  nlohmann::json resources;  // slurm only, as a job's "resources"
   nlohmann::json base, grid;
   std::vector<SweepPoint> points;  // the grid's product, its first key varying slowest
 };

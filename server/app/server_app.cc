@@ -60,8 +60,11 @@ engine::Status ServerApp::Open() {
   store_ = std::make_unique<RunStore>(db_.get());
   scenarios_ = std::make_unique<ScenarioStore>(db_.get());
   sweeps_ = std::make_unique<SweepStore>(db_.get());
-  engine::StatusOr<std::vector<int64_t>> interrupted =
-      store_->MarkInterrupted("the server stopped while this run was queued or running");
+  // Slurm jobs go on while the server is down: with the executor configured they are
+  // re-attached below (OpenSlurm), not interrupted.
+  const bool with_slurm = !options_.executor_config.empty();
+  engine::StatusOr<std::vector<int64_t>> interrupted = store_->MarkInterrupted(
+      "the server stopped while this run was queued or running", with_slurm ? "slurm" : "");
   if (!interrupted.ok()) return interrupted.status();
   for (int64_t run_id : *interrupted)
     std::fprintf(stderr,
@@ -100,6 +103,7 @@ engine::Status ServerApp::Open() {
     OnFinished(job, status, code, err);
   };
   runner_ = std::make_unique<JobRunner>(ro, cb);
+  if (with_slurm) ENGINE_RETURN_IF_ERROR(OpenSlurm());
   return engine::Status::Ok();
 }
 
@@ -133,6 +137,7 @@ engine::Status ServerApp::Start() {
 void ServerApp::Stop() {
   if (http_) http_->Stop();
   if (runner_) runner_->Shutdown();
+  if (slurm_) slurm_->Shutdown();  // the Slurm jobs go on; the next start re-attaches
   if (ingest_) ingest_->Stop();
   if (ws_) ws_->Stop();
 }
@@ -169,7 +174,9 @@ engine::StatusOr<std::string> ServerApp::MaterialiseModel(const ModelRef& ref,
   return path;
 }
 
-engine::Status ServerApp::Submit(int64_t job_id, int64_t run_id, const json& spec) {
+engine::Status ServerApp::Submit(int64_t job_id, int64_t run_id, const json& spec,
+                                 const std::string& executor, const json& resources) {
+  if (executor == "slurm") return SubmitToSlurm(job_id, run_id, spec, resources);
   runner_->Submit(JobLaunch{job_id, run_id, spec.dump()});
   PublishJobEvent(job_id, run_id, "queued", {{"status", "queued"}});
   return engine::Status::Ok();
@@ -177,6 +184,9 @@ engine::Status ServerApp::Submit(int64_t job_id, int64_t run_id, const json& spe
 
 engine::StatusOr<std::pair<int64_t, int64_t>> ServerApp::Launch(const JobRequest& request) {
   const std::string name = request.name.empty() ? request.kind : request.name;
+  if (request.executor == "slurm" && !slurm_)
+    return engine::Status::InvalidArgument(
+        "executor", "this server has no Slurm executor (start it with --executor-config FILE)");
   // Models are resolved and read before anything is stored: a bad reference, a file that is not
   // a model or a model of the wrong kind leaves no run behind, and the answer names the field
   // (never a path on the server).
@@ -256,7 +266,7 @@ engine::StatusOr<std::pair<int64_t, int64_t>> ServerApp::Launch(const JobRequest
     std::lock_guard<std::mutex> lock(mutex_);
     jobs_[job_id] = state;
   }
-  ENGINE_RETURN_IF_ERROR(Submit(job_id, run_id, spec));
+  ENGINE_RETURN_IF_ERROR(Submit(job_id, run_id, spec, request.executor, request.resources));
   return std::pair<int64_t, int64_t>{job_id, run_id};
 }
 
@@ -275,6 +285,12 @@ engine::StatusOr<int64_t> ServerApp::Resume(int64_t run_id) {
   if (!ckpt.ok())
     return engine::Status::FailedPrecondition("run " + std::to_string(run_id) +
                                               " has no checkpoint to resume from");
+  engine::StatusOr<JobRecord> last = store_->LatestJob(run_id);
+  const std::string executor = last.ok() ? last->executor : "local";
+  if (executor == "slurm" && !slurm_)
+    return engine::Status::FailedPrecondition(
+        "run " + std::to_string(run_id) +
+        " ran on Slurm, and this server has no Slurm executor (--executor-config FILE)");
   engine::StatusOr<int64_t> job = store_->CreateJob(run_id, /*resume=*/true);
   if (!job.ok()) return job.status();
   const std::string dir = runner_->JobDir(*job);
@@ -297,7 +313,7 @@ engine::StatusOr<int64_t> ServerApp::Resume(int64_t run_id) {
                {"resume_checkpoint", ckpt_path},
                {"out_dir", dir},
                {"heartbeat_s", 1.0}};
-  ENGINE_RETURN_IF_ERROR(Submit(*job, run_id, spec));
+  ENGINE_RETURN_IF_ERROR(Submit(*job, run_id, spec, executor, json()));
   return *job;
 }
 
@@ -307,7 +323,9 @@ engine::Status ServerApp::Cancel(int64_t job_id) {
   if (IsTerminal(job->status))
     return engine::Status::FailedPrecondition("job " + std::to_string(job_id) + " already " +
                                               job->status);
-  if (!runner_->Cancel(job_id))
+  const bool cancelled =
+      job->executor == "slurm" ? slurm_ && slurm_->Cancel(job_id) : runner_->Cancel(job_id);
+  if (!cancelled)
     return engine::Status::FailedPrecondition("job " + std::to_string(job_id) + " is not active");
   return engine::Status::Ok();
 }
@@ -395,8 +413,10 @@ std::string ServerApp::PrometheusText() {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& [id, s] : jobs_) finished += s.finished ? 1 : 0;
   }
-  out << "artiqn_jobs{state=\"running\"} " << runner_->running_count() << "\n";
-  out << "artiqn_jobs{state=\"queued\"} " << runner_->queued_count() << "\n";
+  const int slurm_running = slurm_ ? slurm_->running_count() : 0;
+  const int slurm_queued = slurm_ ? slurm_->queued_count() : 0;
+  out << "artiqn_jobs{state=\"running\"} " << runner_->running_count() + slurm_running << "\n";
+  out << "artiqn_jobs{state=\"queued\"} " << runner_->queued_count() + slurm_queued << "\n";
   out << "artiqn_jobs{state=\"finished\"} " << finished << "\n";
   out << "# HELP artiqn_events_stored_total Job events stored.\n# TYPE artiqn_events_stored_total "
          "counter\n";

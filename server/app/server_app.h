@@ -9,7 +9,9 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -20,6 +22,7 @@
 #include "server/http/http_server.h"
 #include "server/jobs/job_event.h"
 #include "server/jobs/job_runner.h"
+#include "server/jobs/slurm_executor.h"
 #include "server/store/db.h"
 #include "server/store/run_store.h"
 #include "server/store/scenario_store.h"
@@ -53,6 +56,21 @@ class ServerApp {
   // Cancels every queued or running job of the sweep's runs; returns how many.
   engine::StatusOr<int> CancelSweep(int64_t sweep_id);
   engine::Status Command(int64_t job_id, const nlohmann::json& command);
+
+  // Jobs that run elsewhere (server_app_remote.cc) report through these. Lines are numbered
+  // from 0 over the job's life; a batch starting beyond what was taken is FailedPrecondition,
+  // lines already taken are skipped, so a batch sent twice is stored once. Returns the count
+  // taken. `exit`: the job's own end, with its last batch.
+  engine::StatusOr<int64_t> IngestRemoteLines(int64_t job_id, int64_t first,
+                                              const std::vector<std::string>& lines,
+                                              const std::optional<RelayExit>& exit);
+  // Appends a chunk to the job's upload `name` at `offset`, which must be its current size
+  // (FailedPrecondition otherwise); returns the new size. *held: the size before.
+  engine::StatusOr<int64_t> AppendUpload(int64_t job_id, const std::string& name, int64_t offset,
+                                         const std::string& bytes, int64_t* held);
+  // A file the server prepared for the job (a model to evaluate, a checkpoint to resume).
+  engine::StatusOr<std::string> JobInputPath(int64_t job_id, const std::string& name);
+  bool has_slurm() const { return slurm_ != nullptr; }
   // Waits until the job is finished or `seconds` pass. True when finished.
   bool WaitJob(int64_t job_id, double seconds);
 
@@ -73,7 +91,13 @@ class ServerApp {
                        const nlohmann::json& data);
   engine::StatusOr<std::string> MaterialiseModel(const ModelRef& ref, const std::string& dir,
                                                  const std::string& name);
-  engine::Status Submit(int64_t job_id, int64_t run_id, const nlohmann::json& spec);
+  // Hands the job to its executor: the local runner, or Slurm (SubmitToSlurm).
+  engine::Status Submit(int64_t job_id, int64_t run_id, const nlohmann::json& spec,
+                        const std::string& executor, const nlohmann::json& resources);
+  engine::Status SubmitToSlurm(int64_t job_id, int64_t run_id, nlohmann::json spec,
+                               const nlohmann::json& resources);
+  engine::Status OpenSlurm();  // the executor config, and re-attaching to its jobs
+  void OnSlurmPending(int64_t job_id, const std::string& reason);
 
   struct JobState {
     int64_t run_id = 0;
@@ -82,8 +106,11 @@ class ServerApp {
     int64_t finished_units = 0;  // eval: episodes done
     std::string reported_error;  // the job's own "error" event: why it failed, in its words
     bool finished = false;
+    bool remote = false;         // runs elsewhere (Slurm) and reports over HTTP
+    int64_t lines_received = 0;  // remote: lines taken so far
   };
-  void KeepArtefact(int64_t job_id, int64_t run_id, JobEvent* event);
+  void KeepArtefact(int64_t job_id, const JobState& state, JobEvent* event);
+  engine::StatusOr<std::string> CheckedUpload(int64_t job_id, JobEvent* event);
   void RecordProgress(int64_t job_id, const JobState& state, const JobEvent& event);
 
   ServerOptions options_;
@@ -94,6 +121,8 @@ class ServerApp {
   std::unique_ptr<WsHub> hub_;
   std::unique_ptr<EventIngest> ingest_;
   std::unique_ptr<JobRunner> runner_;
+  std::unique_ptr<SlurmExecutor> slurm_;  // only with --executor-config
+  std::mutex remote_lines_mu_;            // one remote batch at a time (a resend may overlap)
   std::unique_ptr<WsServer> ws_;
   std::unique_ptr<HttpServer> http_;
   std::mutex mutex_;

@@ -6,6 +6,7 @@
 
 #include "engine/blob.h"
 #include "server/app/server_app.h"
+#include "server/jobs/job_token.h"
 
 namespace server {
 
@@ -41,7 +42,7 @@ void ServerApp::OnLine(int64_t job_id, const std::string& line) {
   }
   JobEvent& event = *parsed;
   if (event.type == EventType::kCheckpoint || event.type == EventType::kModel) {
-    KeepArtefact(job_id, state.run_id, &event);
+    KeepArtefact(job_id, state, &event);
   }
   if (event.type == EventType::kError && event.data.value("message", json()).is_string()) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -51,17 +52,32 @@ void ServerApp::OnLine(int64_t job_id, const std::string& line) {
   ingest_->Push(state.run_id, event.type_name, event.data.dump(), std::move(event.row));
 }
 
-// A checkpoint or model file the job wrote into its own folder goes into the store; the event
-// keeps no path (it means nothing outside the job's folder).
-void ServerApp::KeepArtefact(int64_t job_id, int64_t run_id, JobEvent* event) {
-  const json path_field = event->data.value("path", json());
-  event->data.erase("path");
-  if (!path_field.is_string()) return;
-  const std::string path = path_field.get<std::string>();
-  const std::string dir = runner_->JobDir(job_id);
-  if (path.rfind(dir + "/", 0) != 0 || path.find("..") != std::string::npos) return;
+// A checkpoint or model file the job wrote into its own folder (or, for a remote job, uploaded
+// into the server's folder for it) goes into the store; the event keeps no path (it means
+// nothing outside the job's folder).
+void ServerApp::KeepArtefact(int64_t job_id, const JobState& state, JobEvent* event) {
+  std::string path;
+  if (state.remote) {
+    engine::StatusOr<std::string> upload = CheckedUpload(job_id, event);
+    if (!upload.ok()) {
+      const char* type = job_protocol::EventTypeName(EventType::kWarning);
+      const std::string why =
+          std::string(event->type_name) + " not kept: " + upload.status().message();
+      ingest_->Push(state.run_id, type, json{{"type", type}, {"message", why}}.dump());
+      return;
+    }
+    path = *upload;
+  } else {
+    const json path_field = event->data.value("path", json());
+    event->data.erase("path");
+    if (!path_field.is_string()) return;
+    path = path_field.get<std::string>();
+    const std::string dir = runner_->JobDir(job_id);
+    if (path.rfind(dir + "/", 0) != 0 || path.find("..") != std::string::npos) return;
+  }
   engine::StatusOr<std::vector<uint8_t>> bytes = engine::ReadFileBytes(path);
   if (!bytes.ok()) return;
+  const int64_t run_id = state.run_id;
   if (event->type == EventType::kCheckpoint) {
     const auto frames = static_cast<int64_t>(NumberOr(event->data, "frames", 0.0));
     const engine::Status stored =
@@ -70,8 +86,33 @@ void ServerApp::KeepArtefact(int64_t job_id, int64_t run_id, JobEvent* event) {
     if (stored.ok()) std::remove(path.c_str());
   } else {
     const std::string header = event->data.contains("header") ? event->data["header"].dump() : "{}";
-    (void)store_->PutModel(run_id, header, *bytes);
+    if (store_->PutModel(run_id, header, *bytes).ok() && state.remote) std::remove(path.c_str());
   }
+}
+
+// A remote job's artefact event names its upload with the size and SHA-256 it sent; the file
+// is kept only when both match what arrived.
+engine::StatusOr<std::string> ServerApp::CheckedUpload(int64_t job_id, JobEvent* event) {
+  const json name = event->data.value("upload", json());
+  const json sha = event->data.value("sha256", json());
+  const json size = event->data.value("size", json());
+  for (const char* key : {"upload", "sha256", "size"}) event->data.erase(key);
+  event->data.erase("path");
+  if (!name.is_string() || !sha.is_string() || !size.is_number_integer())
+    return engine::Status::InvalidArgument("data.upload",
+                                           "a remote job names its upload, sha256 and size");
+  const std::string n = name.get<std::string>();
+  if (n.empty() || n.find('/') != std::string::npos || n.find("..") != std::string::npos)
+    return engine::Status::InvalidArgument("data.upload", "must be a plain file name");
+  const std::string path = runner_->JobDir(job_id) + "/uploads/" + n;
+  engine::StatusOr<std::vector<uint8_t>> bytes = engine::ReadFileBytes(path);
+  if (!bytes.ok()) return engine::Status::NotFound("upload " + n + " never arrived");
+  if (static_cast<int64_t>(bytes->size()) != size.get<int64_t>())
+    return engine::Status::Corrupt("upload " + n + " holds " + std::to_string(bytes->size()) +
+                                   " bytes, the job sent " + std::to_string(size.get<int64_t>()));
+  if (!SameDigest(Sha256Hex(bytes->data(), bytes->size()), sha.get<std::string>()))
+    return engine::Status::Corrupt("upload " + n + ": its SHA-256 differs from the job's");
+  return path;
 }
 
 // The run's progress in [0, 1] and its summary (the latest figures the runs list shows).

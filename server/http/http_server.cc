@@ -201,7 +201,7 @@ engine::Status HttpServer::Start() {
       req.body = hreq.body;
       req.remote_addr = hreq.remote_addr;
       HttpResponse res;
-      if (r->mutating && !impl->options.token.empty() &&
+      if (r->mutating && !r->job_token && !impl->options.token.empty() &&
           req.Header("authorization") != "Bearer " + impl->options.token) {
         WriteError(&res, 401, "unauthorized", "this call needs Authorization: Bearer <token>");
       } else {

@@ -44,6 +44,9 @@ struct Route {
   HttpHandler handler;
   bool mutating = false;  // needs the bearer token when the server has one
   std::string summary;    // one line, for the route listing
+  // Called by a job that runs elsewhere, with its own token (the handler checks it); the admin
+  // token is neither needed nor accepted.
+  bool job_token = false;
 };
 
 }  // namespace server

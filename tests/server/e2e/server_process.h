@@ -30,8 +30,11 @@ class ServerProcess {
   bool Start() {
     const std::string port_file = data_dir_ + "/ports.json";
     std::remove(port_file.c_str());
-    std::vector<std::string> args = {ARTIQN_BINARY, "serve",  "--port",  "0",           "--ws-port",
-                                     "0",           "--data", data_dir_, "--port-file", port_file};
+    std::vector<std::string> args = {ARTIQN_BINARY, "serve",
+                                     "--port",      std::to_string(fixed_http_port_),
+                                     "--ws-port",   std::to_string(fixed_ws_port_),
+                                     "--data",      data_dir_,
+                                     "--port-file", port_file};
     args.insert(args.end(), extra_.begin(), extra_.end());
     pid_ = fork();
     if (pid_ == 0) {
@@ -73,6 +76,11 @@ class ServerProcess {
     pid_ = -1;
   }
 
+  // Ports to listen on (0: any free one), e.g. to restart on the same address.
+  void set_ports(int http_port, int ws_port) {
+    fixed_http_port_ = http_port;
+    fixed_ws_port_ = ws_port;
+  }
   bool Alive() const { return pid_ > 0 && kill(pid_, 0) == 0; }
   int http_port() const { return http_port_; }
   int ws_port() const { return ws_port_; }
@@ -89,6 +97,7 @@ class ServerProcess {
   std::vector<std::string> extra_;
   pid_t pid_ = -1;
   int http_port_ = 0, ws_port_ = 0;
+  int fixed_http_port_ = 0, fixed_ws_port_ = 0;
 };
 
 }  // namespace e2e
