@@ -221,12 +221,16 @@ json JudgeThreshold(const Threshold& rule, const std::vector<json>& rows) {
   return out;
 }
 
+std::vector<json> EvalTableRows(RunStore* store, int64_t run_id) {
+  engine::StatusOr<std::vector<std::string>> rows = store->EvalRows(run_id);
+  return rows.ok() ? Rows(*rows) : std::vector<json>{};
+}
+
 engine::StatusOr<json> BuildReport(RunStore* store, int64_t run_id) {
   engine::StatusOr<RunRecord> run = store->GetRun(run_id);
   if (!run.ok()) return run.status();
   json report = {{"run", RunJson(*run)}};
-  engine::StatusOr<std::vector<std::string>> rows = store->EvalRows(run_id);
-  std::vector<json> eval = rows.ok() ? Rows(*rows) : std::vector<json>{};
+  const std::vector<json> eval = EvalTableRows(store, run_id);
   report["eval"] = eval;
   const json config = ParseOr(run->config_json, json::object());
   engine::StatusOr<std::vector<Threshold>> rules = ParseThresholds(config);

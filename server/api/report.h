@@ -20,6 +20,9 @@ std::string RunListItemJson(const RunRecord& run);
 // {"run", "config", "summary", "eval": [rows], "thresholds": [{rule, observed, bound, pass}],
 //  "pass": true|false|null (null: no thresholds)}.
 engine::StatusOr<nlohmann::json> BuildReport(RunStore* store, int64_t run_id);
+// The report's "eval": the stored Table II rows of a run, one per (agent, n_obs); none for a run
+// that has none (a training, a flight, an evaluation still running its first agent).
+std::vector<nlohmann::json> EvalTableRows(RunStore* store, int64_t run_id);
 // Judges one rule against the eval rows (exposed for tests).
 nlohmann::json JudgeThreshold(const Threshold& rule, const std::vector<nlohmann::json>& rows);
 // CSV of a run: eval rows for evaluations, episodes for training and flights.

@@ -1,12 +1,15 @@
 // The /sweeps routes: plan and launch a sweep (one job per grid point), list, read with its
-// runs' status counts, cancel, delete.
+// runs' status counts and the aggregate table over seeds, cancel, delete.
 #include <map>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "server/api/report.h"
 #include "server/api/route_helpers.h"
 #include "server/api/scenario_routes.h"
+#include "server/api/sweep_aggregate.h"
 #include "server/api/sweep_spec.h"
 #include "server/app/server_app.h"
 #include "server/jobs/job_protocol.h"
@@ -20,12 +23,17 @@ using nlohmann::json;
 // A sweep with its points, each with its run's name, status and progress, and the count of
 // runs by status; "status" is the sweep's: running while any run is queued or running, else
 // failed if any failed, cancelled if any was cancelled or interrupted, else succeeded.
-json SweepJson(const SweepRecord& sweep, RunStore* store) {
+// with_aggregate adds the aggregate table (sweep_aggregate.h), which reads every succeeded
+// evaluation's rows: GET /sweeps/{id} shows it, the list and the checks need only the counts.
+json SweepJson(const SweepRecord& sweep, RunStore* store, bool with_aggregate) {
   json points = json::array();
   std::map<std::string, int> counts;
+  std::vector<AggregatePoint> aggregate_points;
   for (const SweepPointRecord& p : sweep.points) {
     json point = {{"idx", p.idx}, {"values", json::parse(p.values_json, nullptr, false)}};
     point["run_id"] = p.run_id ? json(*p.run_id) : json(nullptr);
+    AggregatePoint agg;
+    agg.values = point["values"];
     std::string status = "deleted";
     if (p.run_id) {
       engine::StatusOr<RunRecord> run = store->GetRun(*p.run_id);
@@ -34,27 +42,37 @@ json SweepJson(const SweepRecord& sweep, RunStore* store) {
         point["name"] = run->name;
         point["progress"] = run->progress;
         point["summary"] = json::parse(run->summary_json, nullptr, false);
+        agg.run_id = run->id;
+        agg.summary = point["summary"];
+        if (with_aggregate && sweep.kind == "eval" && status == "succeeded")
+          agg.eval_rows = EvalTableRows(store, run->id);
       }
     }
     point["status"] = status;
+    agg.status = status;
     ++counts[status];
     points.push_back(std::move(point));
+    aggregate_points.push_back(std::move(agg));
   }
   auto any = [&counts](const char* status) { return counts.count(status) > 0; };
   const char* overall = any("queued") || any("running")          ? "running"
                         : any("failed")                          ? "failed"
                         : any("cancelled") || any("interrupted") ? "cancelled"
                                                                  : "succeeded";
-  return {{"id", sweep.id},
-          {"name", sweep.name},
-          {"kind", sweep.kind},
-          {"executor", sweep.executor},
-          {"base", json::parse(sweep.base_json, nullptr, false)},
-          {"grid", json::parse(sweep.grid_json, nullptr, false)},
-          {"created_at", sweep.created_at},
-          {"status", overall},
-          {"status_counts", counts},
-          {"points", points}};
+  json out = {{"id", sweep.id},
+              {"name", sweep.name},
+              {"kind", sweep.kind},
+              {"executor", sweep.executor},
+              {"base", json::parse(sweep.base_json, nullptr, false)},
+              {"grid", json::parse(sweep.grid_json, nullptr, false)},
+              {"created_at", sweep.created_at},
+              {"status", overall},
+              {"status_counts", counts},
+              {"points", points}};
+  if (with_aggregate) {
+    out["aggregate"] = SweepAggregate(sweep.kind, out["grid"], aggregate_points);
+  }
+  return out;
 }
 
 // POST /api/v1/sweeps
@@ -85,7 +103,7 @@ void LaunchSweepRoute(ServerApp* app, const HttpRequest& req, HttpResponse* res)
   if (!id.ok()) return WriteStatus(res, id.status());
   engine::StatusOr<SweepRecord> sweep = app->sweeps()->Get(*id);
   if (!sweep.ok()) return WriteStatus(res, sweep.status());
-  Ok(res, SweepJson(*sweep, app->store()), 201);
+  Ok(res, SweepJson(*sweep, app->store(), /*with_aggregate=*/true), 201);
 }
 
 // GET /api/v1/sweeps
@@ -96,7 +114,7 @@ void ListSweepsRoute(ServerApp* app, const HttpRequest& req, HttpResponse* res) 
   if (!sweeps.ok()) return WriteStatus(res, sweeps.status());
   json out = json::array();
   for (const SweepRecord& s : *sweeps) {
-    json j = SweepJson(s, app->store());
+    json j = SweepJson(s, app->store(), /*with_aggregate=*/false);
     j.erase("points");  // the list shows counts; GET /sweeps/{id} has the points
     j["points_total"] = s.points.size();
     out.push_back(std::move(j));
@@ -110,7 +128,7 @@ void GetSweepRoute(ServerApp* app, const HttpRequest& req, HttpResponse* res) {
   if (!ParseId(req.path_params[0], "id", &id, res)) return;
   engine::StatusOr<SweepRecord> sweep = app->sweeps()->Get(id);
   if (!sweep.ok()) return WriteStatus(res, sweep.status());
-  Ok(res, SweepJson(*sweep, app->store()));
+  Ok(res, SweepJson(*sweep, app->store(), /*with_aggregate=*/true));
 }
 
 // POST /api/v1/sweeps/{id}/cancel
@@ -128,7 +146,7 @@ void DeleteSweepRoute(ServerApp* app, const HttpRequest& req, HttpResponse* res)
   if (!ParseId(req.path_params[0], "id", &id, res)) return;
   engine::StatusOr<SweepRecord> sweep = app->sweeps()->Get(id);
   if (!sweep.ok()) return WriteStatus(res, sweep.status());
-  if (SweepJson(*sweep, app->store())["status"] == "running") {
+  if (SweepJson(*sweep, app->store(), /*with_aggregate=*/false)["status"] == "running") {
     return WriteError(res, 409, "conflict", "sweep is running; cancel it first");
   }
   const Status s = app->sweeps()->Delete(id);

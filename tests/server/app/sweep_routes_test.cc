@@ -93,6 +93,74 @@ TEST_F(SweepRoutesTest, ASweepIsOneStoredRunPerGridPoint) {
   EXPECT_FALSE(list["sweeps"][0].contains("points"));
 }
 
+TEST_F(SweepRoutesTest, TheSweepCarriesItsAggregateOverSeedsOfSucceededRuns) {
+  // Each run reports success_rate seed / 10 and return 10 * seed; seed 3 fails.
+  Open(R"(seed=$(grep -o '"seed":[0-9]*' "$3" | head -n 1 | cut -d: -f2)
+echo '{"type": "started", "kind": "train", "pid": 1}'
+echo "{\"type\": \"episode\", \"episode\": 1, \"frames\": 500, \"return\": $((seed * 10)), \"success_rate\": 0.$seed, \"frames_per_s\": 50}"
+[ "$seed" = 3 ] && exit 1
+echo '{"type": "done", "status": "succeeded"}')");
+  json sweep = Call("POST", "/api/v1/sweeps",
+                    {{"kind", "train"},
+                     {"base", {{"frames", 500}}},
+                     {"grid", {{"seed", {1, 2, 3}}, {"far_start", {true, false}}}}});
+  ASSERT_EQ(last_status_, 201) << sweep.dump();
+  WaitForSweep(sweep);
+  sweep = Call("GET", "/api/v1/sweeps/" + std::to_string(sweep["id"].get<int64_t>()));
+  ASSERT_EQ(last_status_, 200);
+  EXPECT_EQ(sweep["status_counts"], (json{{"failed", 2}, {"succeeded", 4}}));
+  const json& agg = sweep["aggregate"];
+  EXPECT_EQ(agg["axes"], json::array({"far_start"}));
+  ASSERT_EQ(agg["cells"].size(), 2u) << agg.dump();
+  for (const json& cell : agg["cells"]) {
+    EXPECT_EQ(cell["run_ids"].size(), 3u);
+    EXPECT_EQ(cell["n"], 2);
+    EXPECT_EQ(cell["not_succeeded"], 1);
+    const json& rate = cell["metrics"]["success_rate"];
+    EXPECT_NEAR(rate["mean"].get<double>(), 0.15, 1e-9) << cell.dump();
+    // 0.1 and 0.2: sd 0.07071, half-width 12.7062 * 0.05.
+    EXPECT_NEAR(rate["hi"].get<double>(), 0.15 + 12.7062 * 0.05, 1e-6);
+    EXPECT_NEAR(cell["metrics"]["return"]["mean"].get<double>(), 15.0, 1e-9);
+    EXPECT_DOUBLE_EQ(cell["metrics"]["frames_per_s"]["mean"].get<double>(), 50.0);
+    for (const json& id : cell["succeeded_run_ids"]) {
+      const json run = Call("GET", "/api/v1/runs/" + std::to_string(id.get<int64_t>()));
+      EXPECT_EQ(run["status"], "succeeded");
+      EXPECT_EQ(run["config"]["far_start"], cell["values"]["far_start"]);
+    }
+  }
+  const json list = Call("GET", "/api/v1/sweeps");
+  EXPECT_FALSE(list["sweeps"][0].contains("aggregate"));  // the list shows counts only
+}
+
+TEST_F(SweepRoutesTest, AnEvaluationSweepAggregatesItsStoredTableRows) {
+  // Each run stores one Table II row with success_rate seed / 10.
+  Open(R"(seed=$(grep -o '"seed":[0-9]*' "$3" | head -n 1 | cut -d: -f2)
+echo '{"type": "started", "kind": "eval", "pid": 1}'
+echo "{\"type\": \"eval_row\", \"agent\": \"ART-IQN\", \"n_obs\": 6, \"episodes\": 10, \"success_rate\": 0.$seed}"
+echo '{"type": "done", "status": "succeeded"}')");
+  json sweep = Call("POST", "/api/v1/sweeps",
+                    {{"kind", "eval"},
+                     {"base", {{"iqn", "models/lab-iqn-s1.model"}, {"episodes", 10}}},
+                     {"grid", {{"seed", {1, 2, 4}}}}});
+  ASSERT_EQ(last_status_, 201) << sweep.dump();
+  WaitForSweep(sweep);
+  sweep = Call("GET", "/api/v1/sweeps/" + std::to_string(sweep["id"].get<int64_t>()));
+  const json& agg = sweep["aggregate"];
+  ASSERT_EQ(agg["cells"].size(), 1u) << agg.dump();
+  const json& cell = agg["cells"][0];
+  EXPECT_EQ(cell["values"], json::object());
+  EXPECT_EQ(cell["n"], 3);
+  ASSERT_EQ(cell["rows"].size(), 1u) << cell.dump();
+  EXPECT_EQ(cell["rows"][0]["agent"], "ART-IQN");
+  EXPECT_EQ(cell["rows"][0]["n_obs"], 6);
+  // 0.1, 0.2, 0.4: mean 7/30, sd 0.15275, half-width 4.3027 * 0.15275 / sqrt(3).
+  const json& rate = cell["rows"][0]["metrics"]["success_rate"];
+  EXPECT_NEAR(rate["mean"].get<double>(), 7.0 / 30.0, 1e-9);
+  EXPECT_NEAR(rate["sd"].get<double>(), 0.152753, 1e-6);
+  EXPECT_NEAR(rate["hi"].get<double>() - rate["mean"].get<double>(), 0.379462, 1e-5);
+  EXPECT_DOUBLE_EQ(cell["rows"][0]["metrics"]["episodes"]["mean"].get<double>(), 10.0);
+}
+
 TEST_F(SweepRoutesTest, ARefusedSweepQueuesNothing) {
   Open(kQuickChild, /*max_points=*/4);
   struct Case {
