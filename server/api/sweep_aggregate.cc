@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "engine/rl/eval_stats.h"
+#include "engine/rl/evaluator.h"
 
 namespace server {
 namespace {
@@ -73,16 +74,24 @@ std::vector<std::string> EvalMetricNames(const std::vector<AggregatePoint>& poin
   return names;
 }
 
-// One row per (agent, n_obs) of the cell's runs, in the order the first run lists them.
+// One row per (agent, n_obs) of the cell's runs, in Table II's order: its agents as the
+// evaluator lists them (any other after them), each by n_obs.
 json EvalCellRows(const std::vector<const AggregatePoint*>& runs,
                   const std::vector<std::string>& metric_names) {
-  std::vector<std::pair<std::string, json>> keys;  // (agent, n_obs) in first-seen order
+  std::vector<std::pair<std::string, json>> keys;  // (agent, n_obs)
   for (const AggregatePoint* p : runs)
     for (const json& row : p->eval_rows) {
       if (!row.is_object()) continue;
       std::pair<std::string, json> key = {row.value("agent", ""), row.value("n_obs", json())};
       if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(std::move(key));
     }
+  const std::vector<std::string> order = engine::Table2AgentNames(true, true);
+  const auto rank = [&order](const std::pair<std::string, json>& key) {
+    return std::make_pair(std::find(order.begin(), order.end(), key.first) - order.begin(),
+                          key.second.is_number() ? key.second.get<double>() : 0.0);
+  };
+  std::stable_sort(keys.begin(), keys.end(),
+                   [&rank](const auto& a, const auto& b) { return rank(a) < rank(b); });
   json rows = json::array();
   for (const auto& [agent, n_obs] : keys) {
     json metrics = json::object();

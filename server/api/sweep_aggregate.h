@@ -10,6 +10,7 @@
 //               "n": 1, "not_succeeded": 1,
 //               train: "metrics": {"success_rate": Stat, ...}
 //               eval:  "rows": [{"agent": "ART-IQN", "n_obs": 6, "metrics": {name: Stat}}]}]}
+//   (eval rows in Table II's order: its agents as the evaluator lists them, each by n_obs)
 //   Stat = {"n", "mean", "sd", "lo", "hi"}: n the succeeded runs that report the metric; mean
 //   null when n = 0; sd, lo and hi null when n < 2 (one seed has no interval).
 #pragma once

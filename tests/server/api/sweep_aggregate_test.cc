@@ -173,26 +173,29 @@ TEST(SweepAggregateTest, EvaluationsAggregateEveryNumericRowFieldPerAgentAndNObs
     p.values = {{"seed", seed}};
     p.run_id = 20 + seed;
     p.status = "succeeded";
-    // The DQN has no successful episode in seed 3: no navigation time there.
-    p.eval_rows = {row("ART-IQN", 6, art[seed - 1], 10.0 * seed),
+    // Listed out of Table II's order; the DQN has no successful episode in seed 3.
+    p.eval_rows = {row("ART-IQN", 12, 0.1, 1.0), row("ART-IQN", 6, art[seed - 1], 10.0 * seed),
                    row("DQN", 6, 0.1, seed == 3 ? json(nullptr) : json(4.0))};
     points.push_back(p);
   }
   const json agg = SweepAggregate("eval", {{"seed", {1, 2, 3}}}, points);
   EXPECT_EQ(agg["metrics"], json::array({"success_rate", "nav_time_s", "episodes"}));
   const json& rows = agg["cells"][0]["rows"];
-  ASSERT_EQ(rows.size(), 2u);
-  EXPECT_EQ(rows[0]["agent"], "ART-IQN");
-  EXPECT_EQ(rows[0]["n_obs"], 6);
-  const json& s = rows[0]["metrics"]["success_rate"];
+  ASSERT_EQ(rows.size(), 3u);
+  // Table II's order: the DQN before ART-IQN, each agent by n_obs.
+  EXPECT_EQ(rows[0]["agent"], "DQN");
+  EXPECT_EQ(rows[1]["agent"], "ART-IQN");
+  EXPECT_EQ(rows[1]["n_obs"], 6);
+  EXPECT_EQ(rows[2]["n_obs"], 12);
+  const json& s = rows[1]["metrics"]["success_rate"];
   EXPECT_NEAR(s["mean"].get<double>(), 0.5, 1e-12);
   EXPECT_NEAR(s["hi"].get<double>() - 0.5, 0.8957, 1e-4);
-  EXPECT_NEAR(rows[0]["metrics"]["nav_time_s"]["mean"].get<double>(), 20.0, 1e-12);
-  const json& dqn_nav = rows[1]["metrics"]["nav_time_s"];
+  EXPECT_NEAR(rows[1]["metrics"]["nav_time_s"]["mean"].get<double>(), 20.0, 1e-12);
+  const json& dqn_nav = rows[0]["metrics"]["nav_time_s"];
   EXPECT_EQ(dqn_nav["n"], 2);  // the null is left out
   EXPECT_DOUBLE_EQ(dqn_nav["mean"].get<double>(), 4.0);
   EXPECT_DOUBLE_EQ(dqn_nav["sd"].get<double>(), 0.0);
-  EXPECT_EQ(rows[1]["metrics"]["episodes"]["n"], 3);
+  EXPECT_EQ(rows[0]["metrics"]["episodes"]["n"], 3);
 }
 
 }  // namespace
