@@ -7,6 +7,8 @@ import { mountRun } from './views/run.js';
 import { mountReplay } from './views/replay.js';
 import { mountCompare } from './views/compare.js';
 import { mountScenarios } from './views/scenarios.js';
+import { mountSweeps } from './views/sweeps.js';
+import { mountSweep } from './views/sweep.js';
 import { loadApiSchema } from './api_schema.js';
 
 const id = (s) => (/^[1-9][0-9]{0,17}$/.test(s) ? Number(s) : null);
@@ -16,6 +18,8 @@ const routes = [
   { name: 'launch', match: (p) => (p.length === 1 && p[0] === 'launch' ? {} : null), mount: mountLaunch },
   { name: 'compare', match: (p) => (p.length === 1 && p[0] === 'compare' ? {} : null), mount: mountCompare },
   { name: 'scenarios', match: (p) => (p.length === 1 && p[0] === 'scenarios' ? {} : null), mount: mountScenarios },
+  { name: 'sweeps', match: (p) => (p.length === 1 && p[0] === 'sweeps' ? {} : null), mount: mountSweeps },
+  { name: 'sweeps', match: (p) => (p.length === 2 && p[0] === 'sweeps' && id(p[1]) ? { id: id(p[1]) } : null), mount: mountSweep },
   { name: 'runs', match: (p) => (p.length === 2 && p[0] === 'runs' && id(p[1]) ? { id: id(p[1]) } : null), mount: mountRun },
   {
     name: 'runs',

@@ -1,5 +1,6 @@
 // Hash routes, so every view has an address that can be bookmarked and shared:
 //   #/runs  #/launch[?kind=eval]  #/runs/ID  #/runs/ID/replay?episode=N  #/compare?runs=1,2
+//   #/sweeps  #/sweeps/ID[?x=&y=&metric=]
 // A view is a function mount(container, params) returning a cleanup function (or nothing).
 
 export function parseHash(hash) {
