@@ -1519,3 +1519,136 @@ step('the runs list filters, searches and deletes', async () => {
   await shot('runs');
   assertNoConsoleErrors();
 });
+
+// The numbers of a "mean [lo, hi]" cell as the page writes them; [mean] alone for one run.
+function statNumbers(text) {
+  return (text.match(/-?\d+(\.\d+)?(e[-+]?\d+)?/g) || []).map(Number);
+}
+// Four significant digits, as the page writes them.
+function near4(shown, exact) {
+  return Math.abs(shown - exact) <= 5e-4 * Math.abs(exact) + 1e-12;
+}
+
+// Last, so its runs do not change what the steps above count in the runs list.
+step('a sweep shows its runs live, its aggregate over seeds and a heat map over the axes the reader picks', async () => {
+  const page = state.page;
+  // Eight one-episode trainings: two seeds in each of four cells (far_start x n_step).
+  const launched = await api('/sweeps', { method: 'POST', body: { kind: 'train', name: 'web-sweep',
+    base: { preset: 'paper', frames: 1000, max_episodes: 1, threads: 1, heldout_every_frames: 0, learn_every_steps: 4 },
+    grid: { seed: [1, 2], far_start: [true, false], n_step: [1, 3] } } });
+  assert.equal(launched.status, 201, JSON.stringify(launched.body));
+  const id = launched.body.id;
+  const runIds = launched.body.points.map((p) => p.run_id);
+  assert.equal(runIds.length, 8);
+
+  await goto('#/sweeps');
+  const row = page.locator(`[data-testid=sweeps-table] tr[data-sweep="${id}"]`);
+  await row.waitFor();
+  const columns = await row.locator('td').evaluateAll((tds) => tds.map((td) => td.textContent));
+  assert.deepEqual(columns.slice(0, 5), [String(id), 'web-sweep', 'train', 'local', '8']);
+  assert.equal(await page.getAttribute('[data-nav=sweeps]', 'class'), 'active');
+  await page.click(`[data-testid=sweep-link-${id}]`);
+  assert.match(page.url(), new RegExp(`#/sweeps/${id}$`));
+
+  // The runs reach succeeded on the open page, without a reload.
+  const succeeded = () => page.locator('[data-testid=sweep-runs] tbody tr[data-status=succeeded]').count();
+  await page.locator('[data-testid=sweep-runs] tbody tr').first().waitFor();
+  const first = await succeeded();
+  assert.ok(first < 8, `all ${first} runs had succeeded before the page opened: nothing seen live`);
+  await page.evaluate(() => { window.sweepPageMark = true; });
+  await shot('sweep-running');
+  await page.locator('[data-testid=sweep-page][data-status=succeeded]').waitFor({ timeout: 90000 });
+  assert.equal(await succeeded(), 8);
+  assert.equal(await page.evaluate(() => window.sweepPageMark), true, 'the page was reloaded');
+  assert.match(await page.textContent(`[data-testid=sweep-status-${id}]`), /succeeded\s*8 succeeded/);
+
+  // The aggregate is the mean over each cell's two seeds with t_{0.975, 1} sd / sqrt(2), from
+  // the runs' own summaries; the page shows the API's numbers.
+  const { body: sweep } = await api(`/sweeps/${id}`);
+  const agg = sweep.aggregate;
+  assert.deepEqual(agg.axes, ['far_start', 'n_step']);
+  assert.equal(agg.cells.length, 4);
+  for (const [i, cell] of agg.cells.entries()) {
+    assert.equal(cell.n, 2);
+    const summaries = await Promise.all(cell.run_ids.map(async (r) => (await api(`/runs/${r}`)).body.summary));
+    const tr = page.locator(`[data-testid=aggregate-table] tbody tr[data-cell="${i}"]`);
+    assert.equal(await tr.locator('td[data-axis=far_start]').textContent(), String(cell.values.far_start));
+    assert.equal(await tr.locator('td[data-axis=n_step]').textContent(), String(cell.values.n_step));
+    assert.equal(await tr.locator('td[data-col=n]').textContent(), '2');
+    const links = await tr.locator('.run-links a').evaluateAll((as) => as.map((a) => a.getAttribute('href')));
+    assert.deepEqual(links, cell.run_ids.map((r) => `#/runs/${r}`));
+    for (const metric of ['success_rate', 'return', 'frames_per_s']) {
+      const [a, b] = summaries.map((s) => s[metric]);
+      const stat = cell.metrics[metric];
+      assert.ok(Math.abs(stat.mean - (a + b) / 2) < 1e-9, `${metric} mean ${stat.mean} of ${a}, ${b}`);
+      assert.ok(Math.abs(stat.hi - stat.mean - 12.7062 * Math.abs(a - b) / 2) < 1e-6 * (1 + Math.abs(a - b)), `${metric} interval`);
+      const shown = statNumbers(await tr.locator(`td[data-metric=${metric}]`).textContent());
+      assert.equal(shown.length, 3, `${metric}: mean [lo, hi]`);
+      [stat.mean, stat.lo, stat.hi].forEach((v, k) => assert.ok(near4(shown[k], v), `${metric}: shown ${shown[k]} for ${v}`));
+    }
+  }
+  await shot('sweep');
+
+  // The heat map: far_start across, n_step down, by default; each square one cell's mean.
+  const squares = () => page.locator('[data-testid=heatmap] td.heat-square').evaluateAll((tds) =>
+    tds.map((td) => ({ x: td.dataset.x, y: td.dataset.y, text: td.textContent })));
+  const cellOf = (values) => agg.cells.find((c) => Object.entries(values).every(([k, v]) => String(c.values[k]) === v));
+  const checkSquares = async (x, y, metric) => {
+    const got = await squares();
+    assert.equal(got.length, 4);
+    for (const sq of got) {
+      const mean = cellOf({ [x]: sq.x, [y]: sq.y }).metrics[metric].mean;
+      assert.ok(near4(Number(sq.text), mean), `${x}=${sq.x} ${y}=${sq.y}: ${sq.text} for ${metric} ${mean}`);
+    }
+    return got;
+  };
+  assert.equal(await page.inputValue('[data-testid=heat-x]'), 'far_start');
+  assert.equal(await page.inputValue('[data-testid=heat-y]'), 'n_step');
+  await checkSquares('far_start', 'n_step', 'success_rate');
+  // Swapped, on another metric: the same cells, transposed.
+  await page.selectOption('[data-testid=heat-metric]', 'frames_per_s');
+  await page.selectOption('[data-testid=heat-x]', 'n_step');
+  await page.selectOption('[data-testid=heat-y]', 'far_start');
+  const swapped = await checkSquares('n_step', 'far_start', 'frames_per_s');
+  assert.deepEqual(swapped.slice(0, 2).map((s) => s.y), ['true', 'true'], 'far_start down the side now');
+  assert.match(page.url(), /x=n_step&y=far_start&metric=frames_per_s/);
+  // Without a second axis a square is the mean of the cells' means over far_start.
+  await page.selectOption('[data-testid=heat-y]', '');
+  const marginal = await squares();
+  assert.equal(marginal.length, 2);
+  for (const sq of marginal) {
+    const cells = agg.cells.filter((c) => String(c.values.n_step) === sq.x);
+    const mean = cells.reduce((s, c) => s + c.metrics.frames_per_s.mean, 0) / cells.length;
+    assert.ok(near4(Number(sq.text), mean), `n_step=${sq.x}: ${sq.text} for ${mean}`);
+  }
+  await page.selectOption('[data-testid=heat-y]', 'far_start');
+  await shot('sweep-heatmap');
+
+  // A run of a cell, and back to the sweep as the reader left it (the address keeps the choice).
+  const cell0 = agg.cells[0];
+  await page.click(`[data-testid=cell-run-${cell0.run_ids[0]}]`);
+  assert.match(page.url(), new RegExp(`#/runs/${cell0.run_ids[0]}$`));
+  await page.locator('[data-testid=run-status] [data-status=succeeded]').waitFor();
+  await page.goBack();
+  await page.locator('[data-testid=heatmap]').waitFor();
+  assert.equal(await page.inputValue('[data-testid=heat-x]'), 'n_step');
+  assert.equal(await page.inputValue('[data-testid=heat-metric]'), 'frames_per_s');
+  // The sweep's compare link names all its runs; a cell's, its own.
+  assert.equal(await page.getAttribute('[data-testid=sweep-compare]', 'href'), `#/compare?runs=${runIds.join(',')}`);
+  await page.click('[data-testid=cell-compare-0]');
+  assert.match(page.url(), new RegExp(`#/compare\\?runs=${cell0.run_ids.join(',')}$`));
+  await page.locator('[data-plot="compare-return"]').waitFor();
+  const compared = await page.locator('table.grid:not(.config-table) tbody tr td:first-child a').evaluateAll((as) => as.map((a) => Number(a.textContent)));
+  assert.deepEqual(compared, cell0.run_ids);
+
+  // Both pages fit a phone without sideways scroll.
+  await page.setViewportSize({ width: 390, height: 844 });
+  for (const hash of ['#/sweeps', `#/sweeps/${id}`]) {
+    await goto(hash);
+    await page.waitForSelector('main#view > :not(p.muted)');
+    const m = await page.evaluate(() => ({ scroll: document.documentElement.scrollWidth, inner: window.innerWidth }));
+    assert.ok(m.scroll <= m.inner, `390x844 ${hash}: scrollWidth ${m.scroll} > ${m.inner}`);
+  }
+  await page.setViewportSize({ width: 1280, height: 800 });
+  assertNoConsoleErrors();
+});
