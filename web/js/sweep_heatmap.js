@@ -133,10 +133,11 @@ export function heatmapCard(initial, onChoice) {
     if (!axes.includes(choice.x)) choice.x = axes[0];
     if (choice.y && (!axes.includes(choice.y) || choice.y === choice.x)) choice.y = '';
     if (choice.y === undefined || choice.y === null) choice.y = axes.find((a) => a !== choice.x) || '';
-    if (!agg.metrics.includes(choice.metric)) choice.metric = agg.metrics[0];
+    if (!agg.metrics.includes(choice.metric)) choice.metric = agg.metrics[0];  // metrics is never empty here
     const rowKeys = [];
     for (const c of agg.cells) for (const r of c.rows || []) if (!rowKeys.includes(rowKey(r))) rowKeys.push(rowKey(r));
-    if (rowKeys.length && !rowKeys.includes(choice.row)) choice.row = rowKeys[0];
+    // ART-IQN at its first n_obs by default: the agent the lab is about.
+    if (rowKeys.length && !rowKeys.includes(choice.row)) choice.row = rowKeys.find((k) => k.startsWith('ART-IQN@')) || rowKeys[0];
     const xSel = select('heat-x', 'x axis', axes.map((a) => [a, a]), choice.x);
     const ySel = select('heat-y', 'y axis', [['', '(none)'], ...axes.filter((a) => a !== choice.x).map((a) => [a, a])], choice.y);
     const mSel = select('heat-metric', 'metric', agg.metrics.map((m) => [m, m]), choice.metric);
@@ -160,7 +161,8 @@ export function heatmapCard(initial, onChoice) {
     el,
     update(sweep) {
       const agg = sweep.aggregate;
-      el.hidden = !agg || agg.axes.length === 0 || agg.cells.length === 0;
+      // Nothing to map: a grid of seeds only, or an evaluation sweep before its first table.
+      el.hidden = !agg || agg.axes.length === 0 || agg.cells.length === 0 || agg.metrics.length === 0;
       if (el.hidden) return;
       const fresh = !last || last.aggregate.axes.join() !== agg.axes.join() || last.aggregate.metrics.join() !== agg.metrics.join();
       last = sweep;
