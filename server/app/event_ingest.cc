@@ -18,7 +18,8 @@ EventIngest::EventIngest(RunStore* store, WsHub* hub, int flush_interval_ms, siz
 
 EventIngest::~EventIngest() { Stop(); }
 
-int64_t EventIngest::Push(int64_t run_id, std::string type, std::string data_json, EventRow row) {
+int64_t EventIngest::Push(int64_t run_id, std::string type, std::string data_json, EventRow row,
+                          int64_t job_id, int64_t job_lines) {
   std::unique_lock<std::mutex> lock(mutex_);
   auto it = next_seq_.find(run_id);
   if (it == next_seq_.end()) {
@@ -29,7 +30,7 @@ int64_t EventIngest::Push(int64_t run_id, std::string type, std::string data_jso
   }
   const int64_t seq = ++it->second;
   queue_.push_back({run_id, StoredEvent{seq, std::move(type), UnixSeconds(), std::move(data_json),
-                                        std::move(row)}});
+                                        std::move(row), job_id, job_lines}});
   ++pushed_;
   if (queue_.size() >= batch_max_) cv_.notify_one();
   return seq;

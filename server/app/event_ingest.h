@@ -26,7 +26,9 @@ class EventIngest {
 
   // Queues one event (data_json a JSON object text; row what it adds to the store's tables).
   // Returns its seq.
-  int64_t Push(int64_t run_id, std::string type, std::string data_json, EventRow row = {});
+  // job_id / job_lines: a remote job's line count to store with it (StoredEvent).
+  int64_t Push(int64_t run_id, std::string type, std::string data_json, EventRow row = {},
+               int64_t job_id = 0, int64_t job_lines = 0);
   // Stores and publishes everything queued so far before returning.
   void Flush();
   void Stop();

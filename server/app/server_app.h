@@ -84,7 +84,9 @@ class ServerApp {
 
  private:
   void OnStarted(int64_t job_id, int64_t pid);
-  void OnLine(int64_t job_id, const std::string& line);  // server_app_events.cc, with its steps
+  // server_app_events.cc, with its steps. lines_after > 0: a remote job's line count once this
+  // line is stored (kept in the same transaction as its event).
+  void OnLine(int64_t job_id, const std::string& line, int64_t lines_after = 0);
   void OnFinished(int64_t job_id, job_protocol::JobStatus status, int exit_code,
                   const std::string& error);
   void PublishJobEvent(int64_t job_id, int64_t run_id, const std::string& type,
@@ -122,7 +124,10 @@ class ServerApp {
   std::unique_ptr<EventIngest> ingest_;
   std::unique_ptr<JobRunner> runner_;
   std::unique_ptr<SlurmExecutor> slurm_;  // only with --executor-config
-  std::mutex remote_lines_mu_;            // one remote batch at a time (a resend may overlap)
+  // One batch at a time per remote job (a resend may overlap the batch it repeats); jobs'
+  // batches go in parallel, so the ingest stores them in shared transactions.
+  std::mutex& RemoteLinesMutex(int64_t job_id);
+  std::map<int64_t, std::unique_ptr<std::mutex>> remote_lines_mu_;  // guarded by mutex_
   std::unique_ptr<WsServer> ws_;
   std::unique_ptr<HttpServer> http_;
   std::mutex mutex_;

@@ -22,7 +22,7 @@ double NumberOr(const json& e, const char* key, double fallback) {
 }
 }  // namespace
 
-void ServerApp::OnLine(int64_t job_id, const std::string& line) {
+void ServerApp::OnLine(int64_t job_id, const std::string& line, int64_t lines_after) {
   engine::StatusOr<JobEvent> parsed = ParseJobEvent(line);
   if (parsed.ok() && parsed->type == EventType::kHeartbeat) return;  // the runner saw it
   JobState state;
@@ -37,7 +37,8 @@ void ServerApp::OnLine(int64_t job_id, const std::string& line) {
                             "): " + line.substr(0, 200);
     std::fprintf(stderr, "artiqn serve: %s\n", why.c_str());
     const char* type = job_protocol::EventTypeName(EventType::kWarning);
-    ingest_->Push(state.run_id, type, json{{"type", type}, {"message", why}}.dump());
+    ingest_->Push(state.run_id, type, json{{"type", type}, {"message", why}}.dump(), {},
+                  lines_after > 0 ? job_id : 0, lines_after);
     return;
   }
   JobEvent& event = *parsed;
@@ -49,7 +50,8 @@ void ServerApp::OnLine(int64_t job_id, const std::string& line) {
     jobs_[job_id].reported_error = event.data["message"].get<std::string>();
   }
   RecordProgress(job_id, state, event);
-  ingest_->Push(state.run_id, event.type_name, event.data.dump(), std::move(event.row));
+  ingest_->Push(state.run_id, event.type_name, event.data.dump(), std::move(event.row),
+                lines_after > 0 ? job_id : 0, lines_after);
 }
 
 // A checkpoint or model file the job wrote into its own folder (or, for a remote job, uploaded

@@ -143,10 +143,17 @@ engine::Status ServerApp::SubmitToSlurm(int64_t job_id, int64_t run_id, json spe
   return engine::Status::Ok();
 }
 
+std::mutex& ServerApp::RemoteLinesMutex(int64_t job_id) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::unique_ptr<std::mutex>& m = remote_lines_mu_[job_id];
+  if (!m) m = std::make_unique<std::mutex>();
+  return *m;
+}
+
 engine::StatusOr<int64_t> ServerApp::IngestRemoteLines(int64_t job_id, int64_t first,
                                                        const std::vector<std::string>& lines,
                                                        const std::optional<RelayExit>& exit) {
-  std::lock_guard<std::mutex> one_batch(remote_lines_mu_);
+  std::lock_guard<std::mutex> one_batch(RemoteLinesMutex(job_id));
   int64_t received = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -161,11 +168,16 @@ engine::StatusOr<int64_t> ServerApp::IngestRemoteLines(int64_t job_id, int64_t f
                                               " are missing: send from line " +
                                               std::to_string(received));
   if (slurm_) slurm_->Heard(job_id);
-  for (size_t i = 0; i < lines.size(); ++i)
-    if (first + static_cast<int64_t>(i) >= received) OnLine(job_id, lines[i]);
+  // Each line's event carries the count it brings the job to, stored in the event's
+  // transaction: a server killed mid-batch counts exactly the lines it stored.
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const int64_t line_no = first + static_cast<int64_t>(i);
+    if (line_no >= received) OnLine(job_id, lines[i], line_no + 1);
+  }
   const int64_t taken = std::max(received, first + static_cast<int64_t>(lines.size()));
   if (taken > received) {
-    // Stored before the count is: a batch is acknowledged only once it is in the database.
+    // Acknowledged only once in the database. A heartbeat line stores no event; the count
+    // covers it too.
     ingest_->Flush();
     ENGINE_RETURN_IF_ERROR(store_->AdvanceLinesReceived(job_id, taken));
     std::lock_guard<std::mutex> lock(mutex_);

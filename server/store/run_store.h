@@ -80,6 +80,9 @@ struct StoredEvent {
   double t = 0.0;         // unix seconds; <= 0 on append means "now"
   std::string data_json;  // a JSON object
   EventRow row;           // on append: what it adds to the other tables; not read back
+  // On append, for a remote job's line: that job's lines_received becomes at least
+  // job_lines in the same transaction (so a line is stored and counted together, or neither).
+  int64_t job_id = 0, job_lines = 0;
 };
 
 struct MetricPoint {

@@ -2,6 +2,7 @@
 // eval_rows), and their readers. Runs, jobs, checkpoints and models are in run_store.cc.
 #include <algorithm>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -308,6 +309,7 @@ Status RunStore::AppendEvents(int64_t run_id, const std::vector<StoredEvent>& ev
     int64_t last_seq = *last;
     const double now = UnixNow();
     Batch batch(run_id);
+    std::map<int64_t, int64_t> lines_taken;  // remote job -> its lines, once these are stored
     for (size_t i = 0; i < events.size(); ++i) {
       const StoredEvent& e = events[i];
       auto where = [i](const char* field) { return "events[" + std::to_string(i) + "]." + field; };
@@ -323,8 +325,16 @@ Status RunStore::AppendEvents(int64_t run_id, const std::vector<StoredEvent>& ev
           batch.events.Add(tx, e.seq, e.type, e.t > 0.0 ? e.t : now, e.data_json));
       ENGINE_RETURN_IF_ERROR(StoreRow(tx, run_id, i, e, &batch));
       last_seq = e.seq;
+      if (e.job_id > 0) lines_taken[e.job_id] = std::max(lines_taken[e.job_id], e.job_lines);
     }
-    return batch.Flush(tx);
+    ENGINE_RETURN_IF_ERROR(batch.Flush(tx));
+    for (const auto& [job_id, lines] : lines_taken) {
+      StatusOr<int64_t> counted =
+          tx->Run("UPDATE jobs SET lines_received = MAX(lines_received, ?2) WHERE id = ?1",
+                  {job_id, lines});
+      if (!counted.ok()) return counted.status();
+    }
+    return Status::Ok();
   });
 }
 
