@@ -5,6 +5,7 @@
 #include "bench/bench.h"
 #include "bench/flight_bench.h"
 #include "bench/http_bench.h"
+#include "bench/remote_bench.h"
 #include "bench/store_bench.h"
 #include "bench/ws_bench.h"
 #include "cli/commands.h"
@@ -20,15 +21,16 @@ void AddBenchCommand(CLI::App* app, int* exit_code) {
   cmd->add_option(
          "--only", options->only,
          "env | sgemm | decide | learn | train | eval | store | ws | flight | http (default: all)")
-      ->check(CLI::IsMember(
-          {"env", "sgemm", "decide", "learn", "train", "eval", "store", "ws", "flight", "http"}));
+      ->check(CLI::IsMember({"env", "sgemm", "decide", "learn", "train", "eval", "store", "ws",
+                             "flight", "http", "remote"}));
   cmd->add_option("--train-frames", options->train_frames, "frames timed by the training bench")
       ->check(CLI::Range(500, 1000000));
   cmd->callback([options, json, exit_code] {
     options->progress = [](const std::string& line) { std::cerr << line << "\n"; };
     nlohmann::json result = nlohmann::json::object();
     const bool engine_only = options->only != "store" && options->only != "ws" &&
-                             options->only != "flight" && options->only != "http";
+                             options->only != "flight" && options->only != "http" &&
+                             options->only != "remote";
     if (engine_only) result = bench::RunBenchmarks(*options);
     if (options->only.empty() || options->only == "store") {
       // Batched transactions (the server's ingest) against one transaction per event.
@@ -59,6 +61,11 @@ void AddBenchCommand(CLI::App* app, int* exit_code) {
       // 256 idle keep-alive and 64 slowloris connections, a 2 s request-head deadline.
       result.update(bench::BenchHeldConnections(256, 64, 2.0));
       options->progress("http: done");
+    }
+    if (options->only.empty() || options->only == "remote") {
+      // 20 Slurm jobs posting at once, as a 20-run sweep's relays do.
+      result.update(bench::BenchRemoteIngest(20, options->quick ? 10 : 50, 50));
+      options->progress("remote: done");
     }
     std::cout << (*json ? result.dump() : result.dump(2)) << "\n";
     *exit_code = kExitOk;

@@ -77,6 +77,13 @@ void JobRelay::Add(const std::string& line) {
   }
   pending_.push_back(std::move(p));
   ++added_;
+  added_cv_.notify_one();
+}
+
+void JobRelay::WaitForLines(double max_s) {
+  std::unique_lock<std::mutex> lock(mu_);
+  added_cv_.wait_for(lock, std::chrono::duration<double>(max_s),
+                     [this] { return !pending_.empty(); });
 }
 
 engine::Status JobRelay::Download(const std::string& name, const std::string& path) {

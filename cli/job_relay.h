@@ -9,6 +9,7 @@
 #pragma once
 
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -55,6 +56,9 @@ class JobRelay {
   // wrong on kRetry / kRefused.
   Sent SendOnce(const std::optional<server::RelayExit>& exit, std::string* why);
   bool all_sent() const;
+  // Waits until a line is pending or `max_s` passed (what the sender does between batches, so a
+  // line leaves as soon as it is written).
+  void WaitForLines(double max_s);
   bool exit_delivered() const { return exit_delivered_; }
   // Seconds since the server last took a batch (or since the relay started).
   double seconds_since_contact() const;
@@ -70,6 +74,7 @@ class JobRelay {
   RelayOptions options_;
   std::unique_ptr<httplib::Client> client_;
   mutable std::mutex mu_;
+  std::condition_variable added_cv_;
   std::deque<Pending> pending_;  // guarded by mu_; front is line number `acked_`
   int64_t added_ = 0;            // guarded by mu_
   int64_t acked_ = 0;            // sending thread only

@@ -6,7 +6,6 @@
 // the relay sends what is left and exits with the child's code, so Slurm's state follows the
 // job's. A server that cannot be reached for --server-wait-s ends the job.
 #include <climits>
-#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -71,7 +70,6 @@ engine::Status FetchInputs(JobRelay* relay, const std::string& dir, json* spec) 
 // The child's end as the relay reports it.
 struct ChildEnd {
   std::mutex mu;
-  std::condition_variable cv;
   std::optional<RelayExit> exit;
 };
 
@@ -113,7 +111,6 @@ int RunRemoteJob(const RemoteJobOptions& o) {
                           const std::string& error) {
     std::lock_guard<std::mutex> lock(end.mu);
     end.exit = RelayExit{code, error};
-    end.cv.notify_all();
   };
   server::JobRunner runner(jo, cb);
   InstallStopSignals();
@@ -163,10 +160,9 @@ int RunRemoteJob(const RemoteJobOptions& o) {
       continue;
     }
     backoff_s = 0.25;
-    if (sent == JobRelay::Sent::kNothing) {
-      std::unique_lock<std::mutex> lock(end.mu);
-      end.cv.wait_for(lock, std::chrono::milliseconds(100));
-    }
+    // Nothing pending: wait for the job's next line (the loop looks at its end and at stop
+    // requests at least every 100 ms).
+    if (sent == JobRelay::Sent::kNothing) relay.WaitForLines(0.1);
   }
   runner.Shutdown();
   if (o.remove_work_dir) {

@@ -19,7 +19,7 @@
 // fd 2 and events leave by a private duplicate, so a stray print cannot corrupt the stream.
 //   {"type":"started","kind","pid"}                  always first ("kind" null if unreadable)
 //   {"type":"heartbeat","t":unix_seconds}            every heartbeat_s, from its own thread
-//   train: {"type":"episode", ...TrainEventJson} per episode;
+//   train: {"type":"episode", ...TrainEventJson, "unix_s"} per episode;
 //          {"type":"heldout", ...HeldoutEventJson} per held-out check;
 //          {"type":"checkpoint","frames","path"} per checkpoint, the bytes in
 //          out_dir/checkpoint-<frames>.ckpt (written atomically; the last one at the end or stop);
@@ -176,7 +176,10 @@ int RunTrainJob(const JobSpec& spec, EventWriter* out, const StopFlag& stop) {
 
   engine::TrainCallbacks callbacks;
   callbacks.on_episode = [out](const engine::TrainEvent& e) {
-    out->Write(json_out::TrainEventJson(e));
+    // When the job wrote it: how late the store and the dashboard see it is then measurable.
+    nlohmann::json event = json_out::TrainEventJson(e);
+    event["unix_s"] = UnixSeconds();
+    out->Write(event);
   };
   callbacks.on_heldout = [out](const engine::HeldoutEvent& e) {
     out->Write(json_out::HeldoutEventJson(e));

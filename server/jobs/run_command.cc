@@ -49,7 +49,8 @@ struct Pipe {
 }  // namespace
 
 engine::StatusOr<CommandResult> RunCommand(const std::vector<std::string>& argv,
-                                           const std::string& stdin_text, double timeout_s) {
+                                           const std::string& stdin_text, double timeout_s,
+                                           const std::vector<std::string>* env) {
   if (argv.empty()) return engine::Status::InvalidArgument("argv", "is empty");
   Pipe in, out, err;
   if (!in.OpenSocket() || !out.Open() || !err.Open())
@@ -71,8 +72,14 @@ engine::StatusOr<CommandResult> RunCommand(const std::vector<std::string>& argv,
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  std::vector<char*> envp;
+  if (env) {
+    for (const std::string& e : *env) envp.push_back(const_cast<char*>(e.c_str()));
+    envp.push_back(nullptr);
+  }
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, args[0], &actions, &attr, args.data(), environ);
+  const int rc =
+      posix_spawn(&pid, args[0], &actions, &attr, args.data(), env ? envp.data() : environ);
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
   if (rc != 0) return engine::Status::IoError("cannot run " + argv[0] + ": " + std::strerror(rc));

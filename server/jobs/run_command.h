@@ -18,8 +18,10 @@ struct CommandResult {
 };
 
 // IoError when the program cannot be started; a program that runs and fails is a result.
+// `env` ("NAME=value" entries): the command's whole environment; null: the server's.
 engine::StatusOr<CommandResult> RunCommand(const std::vector<std::string>& argv,
-                                           const std::string& stdin_text, double timeout_s);
+                                           const std::string& stdin_text, double timeout_s,
+                                           const std::vector<std::string>* env = nullptr);
 
 // The seam the Slurm executor is given (tests give it a scripted one).
 using CommandRunner = std::function<engine::StatusOr<CommandResult>(

@@ -8,6 +8,8 @@
 #include <thread>
 #include <vector>
 
+extern char** environ;
+
 namespace server {
 namespace {
 
@@ -199,11 +201,12 @@ SlurmExecutor::SlurmExecutor(SlurmExecutorOptions options, SlurmCallbacks callba
   impl_->options = std::move(options);
   impl_->callbacks = std::move(callbacks);
   const double timeout_s = impl_->options.command_timeout_s;
-  impl_->run =
-      run ? std::move(run)
-          : CommandRunner([timeout_s](const std::vector<std::string>& argv, const std::string& in) {
-              return RunCommand(argv, in, timeout_s);
-            });
+  auto env = std::make_shared<std::vector<std::string>>(SlurmEnvironment(environ));
+  impl_->run = run ? std::move(run)
+                   : CommandRunner([timeout_s, env](const std::vector<std::string>& argv,
+                                                    const std::string& in) {
+                       return RunCommand(argv, in, timeout_s, env.get());
+                     });
   impl_->watcher = std::thread([this] { impl_->Watch(); });
 }
 
@@ -249,9 +252,21 @@ bool SlurmExecutor::Cancel(int64_t job_id) {
 }
 
 void SlurmExecutor::Heard(int64_t job_id) {
-  std::lock_guard<std::mutex> lock(impl_->mu);
-  auto it = impl_->jobs.find(job_id);
-  if (it != impl_->jobs.end()) it->second.last_heard = Clock::now();
+  std::string started;
+  {
+    std::lock_guard<std::mutex> lock(impl_->mu);
+    auto it = impl_->jobs.find(job_id);
+    if (it == impl_->jobs.end()) return;
+    Impl::Tracked& t = it->second;
+    t.last_heard = Clock::now();
+    // Its lines arrived before squeue was asked again: it runs.
+    if (t.phase == SlurmPhase::kPending) {
+      t.phase = SlurmPhase::kRunning;
+      t.running_since = t.last_heard;
+      started = t.slurm_id;
+    }
+  }
+  if (!started.empty() && impl_->callbacks.on_running) impl_->callbacks.on_running(job_id, started);
 }
 
 void SlurmExecutor::RelayEnded(int64_t job_id, const RelayExit& exit) {

@@ -49,7 +49,8 @@ class SlurmExecutor {
   void Attach(int64_t job_id, const std::string& slurm_id, bool running);
   // scancel. False when the job is not tracked (unknown or already ended).
   bool Cancel(int64_t job_id);
-  // Something arrived from the job (a line, a heartbeat): it is alive.
+  // Something arrived from the job (a line, a heartbeat): it is alive, and running (reported
+  // now when squeue had not shown it yet).
   void Heard(int64_t job_id);
   // The job's own account of its end, sent with its last lines.
   void RelayEnded(int64_t job_id, const RelayExit& exit);

@@ -214,8 +214,8 @@ std::vector<std::string> SbatchArgv(const SlurmConfig& config, const SlurmSubmis
       // submits a new job instead (resume).
       "--no-requeue",
       "--job-name=" + SlurmJobName(job.run_id, job.job_id),
-      // Nothing of the server's environment (its admin token among it) goes to the node.
-      "--export=NONE",
+      // The job gets sbatch's environment, which SlurmEnvironment() scrubbed.
+      "--export=ALL",
       "--chdir=" + config.node_tmp_dir,
       "--output=" + config.node_tmp_dir + "/artiqn-job-" + std::to_string(job.job_id) + "-%j.log",
       "--cpus-per-task=" + std::to_string(cpus),
@@ -244,6 +244,19 @@ std::string BatchScript(const SlurmConfig& config, const SlurmSubmission& job) {
     << " remote-job --server " << ShellQuote(config.server_url) << " --job " << id
     << " --spec \"$dir/spec.json\" --work-dir \"$dir\" --remove-work-dir\n";
   return s.str();
+}
+
+std::vector<std::string> SlurmEnvironment(const char* const* environ_entries) {
+  static const char* kKept[] = {"PATH", "HOME", "USER", "LOGNAME", "SHELL", "LANG", "TZ", "TMPDIR"};
+  std::vector<std::string> out;
+  for (const char* const* e = environ_entries; e && *e; ++e) {
+    const std::string entry = *e;
+    const std::string name = entry.substr(0, entry.find('='));
+    bool keep = name.rfind("SLURM_", 0) == 0 || name.rfind("LC_", 0) == 0;
+    for (const char* k : kKept) keep = keep || name == k;
+    if (keep) out.push_back(entry);
+  }
+  return out;
 }
 
 StatusOr<std::string> ParseSbatchOutput(const std::string& stdout_text) {

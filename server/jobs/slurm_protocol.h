@@ -61,6 +61,12 @@ std::vector<std::string> SbatchArgv(const SlurmConfig& config, const SlurmSubmis
 // A /bin/sh script that writes the spec into a fresh node-local folder and execs
 // `artiqn remote-job`, the token in its environment (never on a command line).
 std::string BatchScript(const SlurmConfig& config, const SlurmSubmission& job);
+// The environment Slurm's commands run with, from the server's: Slurm's own variables
+// (SLURM_*), PATH, HOME, USER, LOGNAME, SHELL, LANG, LC_*, TZ and TMPDIR, nothing else. sbatch
+// passes it to the job (--export=ALL), so the admin token and the rest of the server's
+// environment never reach a node; --export=NONE would instead load the user's login
+// environment on the node, seconds per job (docs/slurm.md).
+std::vector<std::string> SlurmEnvironment(const char* const* environ_entries);
 // sbatch --parsable prints "ID" or "ID;CLUSTER".
 engine::StatusOr<std::string> ParseSbatchOutput(const std::string& stdout_text);
 

@@ -168,7 +168,7 @@ class SlurmE2eTest : public ::testing::Test {
         Call(*client_, "GET", "/api/v1/runs/" + std::to_string(run) + "/episodes?limit=1000").body;
     std::vector<json> out;
     for (json e : body.value("episodes", json::array())) {
-      for (const char* key : {"frames_per_s", "elapsed_s", "eta_s", "t", "created_at"})
+      for (const char* key : {"frames_per_s", "elapsed_s", "eta_s", "unix_s", "t", "created_at"})
         e.erase(key);
       out.push_back(e);
     }
@@ -243,6 +243,28 @@ TEST_F(SlurmE2eTest, ASweepOfFourTrainingsEndsAsTheSameSweepDoesLocally) {
   EXPECT_EQ(slurm_jobs, 4);
 }
 
+TEST_F(SlurmE2eTest, AnEvaluationOnSlurmFetchesItsModelsAndReportsAsTheLocalOneDoes) {
+  // Models stay on the server: the job downloads them (inputs) and checks their SHA-256.
+  auto eval = [&](const char* executor) {
+    const Reply r = Call(
+        *client_, "POST", "/api/v1/jobs",
+        std::string(R"({"kind": "eval", "executor": ")") + executor +
+            R"(", "config": {"iqn": "models/lab-iqn-s1.model", "dqn": "models/lab-dqn-s1.model", )"
+            R"("n_obs": [2], "episodes": 2, "seed": 5, "preset": "reference"}})");
+    EXPECT_EQ(r.status, 201) << r.text;
+    const json ended = WaitJob(r.body.value("id", int64_t{0}), 240);
+    EXPECT_EQ(ended["status"], "succeeded") << ended.dump();
+    return r.body.value("run_id", int64_t{0});
+  };
+  const int64_t local = eval("local"), slurm = eval("slurm");
+  const json a = Call(*client_, "GET", "/api/v1/runs/" + std::to_string(local) + "/report").body;
+  const json b = Call(*client_, "GET", "/api/v1/runs/" + std::to_string(slurm) + "/report").body;
+  ASSERT_TRUE(a.contains("eval")) << a.dump();
+  // IQN at 5 alphas, ART-IQN, Oracle, Reactive and DQN, at one n_obs.
+  ASSERT_EQ(a["eval"].size(), 9u) << a["eval"].dump();
+  EXPECT_EQ(a["eval"], b["eval"]);
+}
+
 TEST_F(SlurmE2eTest, ACancelMidFlightEndsCancelledInSlurmAndInTheStore) {
   const auto [job, run] = LaunchSlurmTraining(1000000);
   ASSERT_TRUE(WaitEpisodes(run, 2)) << RunOf(run).dump();
@@ -290,11 +312,12 @@ TEST_F(SlurmE2eTest, AJobWhoseHeartbeatsStopIsFailedAndCancelledInSlurm) {
 TEST_F(SlurmE2eTest, AServerKilledMidSweepReattachesAndLosesNoEvent) {
   const Reply r = Call(*client_, "POST", "/api/v1/sweeps",
                        R"({"kind": "train", "name": "restart", "executor": "slurm", "base": )" +
-                           TrainConfig(6000, 1) + R"(, "grid": {"seed": [1, 2]}})");
+                           TrainConfig(20000, 1) + R"(, "grid": {"seed": [1, 2]}})");
   ASSERT_EQ(r.status, 201) << r.text;
   const int64_t sweep = r.body["id"];
   const int64_t run = r.body["points"][0]["run_id"];
   ASSERT_TRUE(WaitEpisodes(run, 2)) << RunOf(run).dump();
+  ASSERT_EQ(RunOf(run)["status"], "running") << RunOf(run).dump();
   server_->Stop(SIGKILL);                                // a crash, mid-sweep
   std::this_thread::sleep_for(std::chrono::seconds(3));  // the jobs go on, and queue their lines
   StartServer();
@@ -319,7 +342,7 @@ TEST_F(SlurmE2eTest, AServerKilledMidSweepReattachesAndLosesNoEvent) {
       last_seq = (*m)["seq"];
       if ((*m)["type"] == "episode") ++episodes;
     }
-    EXPECT_EQ(episodes, eps.size()) << "run " << id;
+    EXPECT_EQ(episodes, eps.size()) << "run " << id << ", stream ended at seq " << last_seq;
   }
 }
 

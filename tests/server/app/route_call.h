@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <map>
 #include <regex>
 #include <string>
 #include <vector>
@@ -17,11 +18,14 @@ using server::Route;
 
 // "GET /api/v1/runs?kind=x" -> the response of the route that pattern and method match, or a
 // 404 / 405 as the server answers paths and methods it does not have.
+// `headers` by lower-case name, as the server passes them to routes.
 inline HttpResponse CallRoute(const std::vector<Route>& routes, const std::string& method,
-                              const std::string& target, const std::string& body = "") {
+                              const std::string& target, const std::string& body = "",
+                              const std::map<std::string, std::string>& headers = {}) {
   HttpRequest req;
   req.method = method;
   req.body = body;
+  req.headers = headers;
   const size_t q = target.find('?');
   req.path = target.substr(0, q);
   if (q != std::string::npos) {

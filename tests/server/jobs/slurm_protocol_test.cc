@@ -95,7 +95,7 @@ TEST(SbatchTest, TheCommandLineCarriesTheRunAndTheResourcesButNoSecret) {
   const std::vector<std::string> argv = SbatchArgv(Config(), job);
   EXPECT_EQ(argv[0], "/usr/bin/sbatch");
   for (const char* want :
-       {"--parsable", "--no-requeue", "--job-name=artiqn-run-7-job-9", "--export=NONE",
+       {"--parsable", "--no-requeue", "--job-name=artiqn-run-7-job-9", "--export=ALL",
         "--partition=debug", "--cpus-per-task=3", "--time=45", "--qos=short"})
     EXPECT_TRUE(Has(argv, want)) << want;
   EXPECT_FALSE(Has(argv, "--mem=0")) << "no memory asked: the partition's default";
@@ -103,6 +103,20 @@ TEST(SbatchTest, TheCommandLineCarriesTheRunAndTheResourcesButNoSecret) {
   // A job's own partition wins over the config's.
   job.resources.partition = "long";
   EXPECT_TRUE(Has(SbatchArgv(Config(), job), "--partition=long"));
+}
+
+TEST(SbatchTest, SlurmCommandsSeeSlurmsEnvironmentAndNotTheServers) {
+  const char* server_env[] = {"PATH=/usr/bin",
+                              "SLURM_CONF=/etc/slurm/slurm.conf",
+                              "ARTIQN_TOKEN=admin-secret",
+                              "HOME=/root",
+                              "LC_ALL=C.UTF-8",
+                              "AWS_SECRET_ACCESS_KEY=x",
+                              "SLURMISH=no",
+                              nullptr};
+  EXPECT_EQ(SlurmEnvironment(server_env),
+            (std::vector<std::string>{"PATH=/usr/bin", "SLURM_CONF=/etc/slurm/slurm.conf",
+                                      "HOME=/root", "LC_ALL=C.UTF-8"}));
 }
 
 TEST(SbatchTest, TheBatchScriptRunsUnderShAndHandsOverSpecAndToken) {
