@@ -116,6 +116,7 @@ StatusOr<SlurmConfig> ParseExecutorConfig(const std::string& json_text) {
   SlurmConfig c;
   bool have_slurm = false;
   for (const auto& [key, v] : doc.items()) {
+    if (key.empty()) return Bad("executor_config", "has an empty key");
     if (key != "slurm") return Bad(key, "unknown executor (the one there is: slurm)");
     have_slurm = true;
     if (!v.is_object()) return Bad("slurm", "must be a JSON object");

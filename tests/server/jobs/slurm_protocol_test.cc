@@ -51,6 +51,7 @@ TEST(SlurmConfigTest, ReadsEveryFieldAndNamesTheBadOne) {
        "slurm.sbatch_args[0]"},
       {R"({"slurm": {"server_url": "http://h:1", "nope": 1}})", "slurm.nope"},
       {R"(not json)", "executor_config"},
+      {R"({"": {"server_url": "http://h:1"}})", "executor_config"},  // found by the fuzzer
   };
   for (const auto& [text, field] : bad) {
     engine::StatusOr<SlurmConfig> r = ParseExecutorConfig(text);
