@@ -389,6 +389,7 @@ void ServerApp::OnFinished(int64_t job_id, JobStatus status, int exit_code,
         runner_error.rfind("exit code ", 0) == 0)
       error = reported;
   }
+  WriteUnwrittenProgress(job_id);  // the last episode's summary, whatever the end
   if (status == JobStatus::kSucceeded) {
     engine::StatusOr<RunRecord> run = store_->GetRun(run_id);
     if (run.ok()) (void)store_->SetRunProgress(run_id, 1.0, run->summary_json);

@@ -110,7 +110,15 @@ class ServerApp {
     bool finished = false;
     bool remote = false;         // runs elsewhere (Slurm) and reports over HTTP
     int64_t lines_received = 0;  // remote: lines taken so far
+    // Training progress is written at most every kProgressEvery_s (one UPDATE per episode
+    // capped the server at ~10k episodes/s); the newest not yet written waits here, for the
+    // next write or the job's end.
+    double unwritten_progress = -1.0;
+    std::string unwritten_summary;
+    double progress_written_at_s = 0.0;
   };
+  static constexpr double kProgressEvery_s = 0.1;
+  void WriteUnwrittenProgress(int64_t job_id);
   void KeepArtefact(int64_t job_id, const JobState& state, JobEvent* event);
   engine::StatusOr<std::string> CheckedUpload(int64_t job_id, JobEvent* event);
   void RecordProgress(int64_t job_id, const JobState& state, const JobEvent& event);

@@ -2,6 +2,7 @@
 // files are taken into the store, the run's progress follows it, and the ingest stores and
 // streams it.
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 
 #include "engine/blob.h"
@@ -16,6 +17,11 @@ using nlohmann::json;
 namespace {
 // The number at `key`, or `fallback` when it is missing or not a number: progress is
 // best-effort and a job's odd field must not stop its events.
+double SteadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
 double NumberOr(const json& e, const char* key, double fallback) {
   const auto it = e.find(key);
   return it != e.end() && it->is_number() ? it->get<double>() : fallback;
@@ -137,7 +143,16 @@ void ServerApp::RecordProgress(int64_t job_id, const JobState& state, const JobE
     (void)store_->SetRunProgress(run_id, progress, summary.dump());
   } else if (event.type == EventType::kEpisode) {
     const double progress = std::min(1.0, NumberOr(e, "frames", 0.0) / state.total_frames);
-    (void)store_->SetRunProgress(run_id, progress, e.dump());
+    const double now_s = SteadySeconds();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      JobState& s = jobs_[job_id];
+      s.unwritten_progress = progress;
+      s.unwritten_summary = e.dump();
+      if (now_s - s.progress_written_at_s < kProgressEvery_s) return;
+      s.progress_written_at_s = now_s;
+    }
+    WriteUnwrittenProgress(job_id);
   } else if (event.type == EventType::kEvalEpisode) {
     std::lock_guard<std::mutex> lock(mutex_);
     JobState& s = jobs_[job_id];
@@ -147,6 +162,21 @@ void ServerApp::RecordProgress(int64_t job_id, const JobState& state, const JobE
           run_id, std::min(1.0, static_cast<double>(done) / s.total_frames), e.dump());
     }
   }
+}
+
+void ServerApp::WriteUnwrittenProgress(int64_t job_id) {
+  int64_t run_id = 0;
+  double progress = -1.0;
+  std::string summary;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    JobState& s = jobs_[job_id];
+    run_id = s.run_id;
+    progress = s.unwritten_progress;
+    summary.swap(s.unwritten_summary);
+    s.unwritten_progress = -1.0;
+  }
+  if (progress >= 0.0) (void)store_->SetRunProgress(run_id, progress, summary);
 }
 
 }  // namespace server
