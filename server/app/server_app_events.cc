@@ -18,8 +18,7 @@ namespace {
 // The number at `key`, or `fallback` when it is missing or not a number: progress is
 // best-effort and a job's odd field must not stop its events.
 double SteadySeconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 double NumberOr(const json& e, const char* key, double fallback) {

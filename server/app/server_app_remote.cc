@@ -21,6 +21,9 @@ namespace {
 constexpr const char* kInputFields[][2] = {
     {"config", "iqn_model"}, {"config", "dqn_model"}, {"", "resume_checkpoint"}};
 
+// A checkpoint holds the replay buffer: large, but bounded; a runaway job must not fill the disk.
+constexpr int64_t kMaxUploadBytes = int64_t{32} << 30;
+
 int64_t FileSize(const std::string& path) {
   struct stat st {};
   return stat(path.c_str(), &st) == 0 ? static_cast<int64_t>(st.st_size) : 0;
@@ -198,6 +201,10 @@ engine::StatusOr<int64_t> ServerApp::AppendUpload(int64_t job_id, const std::str
   const std::string path = dir + "/" + name;
   const int64_t size = FileSize(path);
   *held = size;
+  if (size + static_cast<int64_t>(bytes.size()) > kMaxUploadBytes)
+    return engine::Status::InvalidArgument(
+        "body", "upload " + name + " would pass " + std::to_string(kMaxUploadBytes >> 30) +
+                    " GiB, the most a job may upload as one file");
   if (offset != size)
     return engine::Status::FailedPrecondition("upload " + name + " holds " + std::to_string(size) +
                                               " bytes; send from there");

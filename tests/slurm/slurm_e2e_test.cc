@@ -279,7 +279,20 @@ TEST_F(SlurmE2eTest, ACancelMidFlightEndsCancelledInSlurmAndInTheStore) {
   // The job checkpointed on its way out, and the checkpoint reached the store.
   const json files =
       Call(*client_, "GET", "/api/v1/runs/" + std::to_string(run) + "/artefacts").body;
-  EXPECT_TRUE(files["checkpoint"].is_object()) << files.dump();
+  ASSERT_TRUE(files["checkpoint"].is_object()) << files.dump();
+  const int64_t frames = files["checkpoint"]["frames"];
+  const size_t episodes = Episodes(run).size();
+  // Resumed, on Slurm again: the new job downloads that checkpoint and trains on from it.
+  const Reply resumed =
+      Call(*client_, "POST", "/api/v1/runs/" + std::to_string(run) + "/resume", "{}");
+  ASSERT_EQ(resumed.status, 201) << resumed.text;
+  const int64_t again = resumed.body["id"];
+  EXPECT_EQ(Job(again)["executor"], "slurm");
+  ASSERT_TRUE(WaitEpisodes(run, static_cast<int>(episodes) + 1)) << RunOf(run).dump();
+  const std::vector<json> eps = Episodes(run);
+  EXPECT_GT(eps[episodes]["frames"].get<int64_t>(), frames) << "it went on from the checkpoint";
+  Call(*client_, "POST", "/api/v1/jobs/" + std::to_string(again) + "/cancel", "{}");
+  EXPECT_EQ(WaitJob(again, 60)["status"], "cancelled");
 }
 
 TEST_F(SlurmE2eTest, KillNineOnTheNodeFailsTheRunWithSlurmsReason) {
