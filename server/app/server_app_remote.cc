@@ -102,10 +102,16 @@ void ServerApp::OnSlurmPending(int64_t job_id, const std::string& reason) {
 
 engine::Status ServerApp::SubmitToSlurm(int64_t job_id, int64_t run_id, json spec,
                                         const json& resources) {
+  // A job Slurm never took ends here, as any failed job does: stored, published, waited for.
   auto fail = [&](const engine::Status& why) {
     (void)store_->FinishJob(job_id, "failed", std::nullopt, why.message());
-    std::lock_guard<std::mutex> lock(mutex_);
-    jobs_[job_id].finished = true;
+    PublishJobEvent(job_id, run_id, "failed",
+                    {{"status", "failed"}, {"exit_code", -1}, {"error", why.message()}});
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      jobs_[job_id].finished = true;
+    }
+    job_done_cv_.notify_all();
     return why;
   };
   // What the server wrote into the job's folder travels as an input the job downloads; no

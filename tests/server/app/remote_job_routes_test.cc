@@ -197,5 +197,19 @@ TEST_F(RemoteJobRoutesTest, TheJobEndsWhenSlurmAndItsLastBatchSaySo) {
   EXPECT_EQ(last_status_, 409);
 }
 
+TEST_F(RemoteJobRoutesTest, AJobSbatchRefusesIsAFailedRunWithSbatchsWords) {
+  testing_util::WriteScript(dir_.path() + "/slurm", "sbatch",
+                            "echo 'sbatch: error: invalid partition specified: gpu' >&2; exit 1");
+  const json refused =
+      Call("POST", "/api/v1/jobs",
+           {{"kind", "train"}, {"executor", "slurm"}, {"config", {{"frames", 5}}}});
+  EXPECT_EQ(last_status_, 409) << last_body_;
+  EXPECT_NE(last_body_.find("invalid partition specified: gpu"), std::string::npos) << last_body_;
+  const json runs = Call("GET", "/api/v1/runs?status=failed");
+  ASSERT_EQ(runs["runs"].size(), 1u) << runs.dump();
+  EXPECT_NE(runs["runs"][0]["error"].get<std::string>().find("invalid partition"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace server
