@@ -73,6 +73,9 @@ void JobRelay::Add(const std::string& line) {
         engine::StatusOr<std::vector<uint8_t>> bytes = engine::ReadFileBytes(from);
         if (bytes.ok() && engine::WriteFileAtomic(to, *bytes).ok()) p.staged_path = to;
       }
+      // The job writes each checkpoint under a new name and never reads one back: the staged
+      // copy is the only one needed (a long training would otherwise fill the node's disk).
+      if (!p.staged_path.empty()) std::remove(from.c_str());
     }
   }
   pending_.push_back(std::move(p));

@@ -132,3 +132,7 @@ target_compile_definitions(slurm_e2e_test PRIVATE ARTIQN_BINARY="$<TARGET_FILE:a
 add_dependencies(slurm_e2e_test artiqn)
 add_test(NAME slurm_e2e COMMAND slurm_e2e_test)
 set_tests_properties(slurm_e2e PROPERTIES LABELS slurm TIMEOUT 900)
+# The three longest tests mostly wait (on Slurm's scheduler, a time limit, a radio link's
+# timeouts): started first, they overlap the unit tests instead of ending the run in a tail of
+# their own (a fresh build has no timing history for ctest to order by).
+set_tests_properties(cflib_client slurm_cluster slurm_e2e PROPERTIES COST 1000)

@@ -121,6 +121,14 @@ void GetRunRoute(RunStore* store, const HttpRequest& req, HttpResponse* res) {
   json j = RunJson(*run);
   auto keys = store->MetricKeys(id);
   j["metric_keys"] = keys.ok() ? json(*keys) : json::array();
+  // Where its newest job runs: "local", or "slurm" with Slurm's job id.
+  engine::StatusOr<JobRecord> job = store->LatestJob(id);
+  if (job.ok()) {
+    j["job_id"] = job->id;
+    j["executor"] = job->executor;
+    if (job->executor == "slurm")
+      j["slurm_job_id"] = job->external_id.empty() ? json(nullptr) : json(job->external_id);
+  }
   Ok(res, j);
 }
 

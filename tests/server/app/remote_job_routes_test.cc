@@ -108,6 +108,10 @@ class RemoteJobRoutesTest : public ::testing::Test {
 
 TEST_F(RemoteJobRoutesTest, OnlyTheJobsOwnTokenIsTaken) {
   EXPECT_EQ(Call("GET", "/api/v1/jobs/" + std::to_string(job_))["slurm_job_id"], "41");
+  const json run = Call("GET", "/api/v1/runs/" + std::to_string(run_));
+  EXPECT_EQ(run["executor"], "slurm");
+  EXPECT_EQ(run["slurm_job_id"], "41");
+  EXPECT_EQ(run["job_id"], job_);
   for (const std::string& bearer :
        {std::string(), std::string("wrong"), std::string("admin-token"), token_ + "x"}) {
     Lines(0, {Episode(1)}, bearer);
