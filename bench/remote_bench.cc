@@ -184,6 +184,7 @@ json BenchRemoteIngest(int jobs, int batches, int lines_per_batch) {
         error.empty() ? LaunchJobs(&app, jobs, &error) : std::vector<int64_t>{};
     const std::map<int64_t, std::string> tokens = Tokens(dir + "/slurm");
     std::vector<std::string> bodies;
+    bodies.reserve(static_cast<size_t>(batches));
     for (int b = 0; b < batches; ++b)
       bodies.push_back(Batch(static_cast<int64_t>(b) * lines_per_batch, lines_per_batch));
     const double events = static_cast<double>(jobs) * batches * lines_per_batch;

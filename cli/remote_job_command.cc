@@ -56,7 +56,7 @@ engine::Status FetchInputs(JobRelay* relay, const std::string& dir, json* spec) 
   for (const json& name : inputs) {
     if (!name.is_string()) return engine::Status::InvalidArgument("inputs", "must hold names");
     const std::string n = name.get<std::string>();
-    const std::string path = dir + "/" + n;
+    const std::string path = (std::filesystem::path(dir) / n).string();
     ENGINE_RETURN_IF_ERROR(relay->Download(n, path));
     for (json* holder : {spec->contains("config") ? &(*spec)["config"] : nullptr, spec}) {
       if (!holder || !holder->is_object()) continue;
