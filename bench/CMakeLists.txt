@@ -6,7 +6,8 @@
 # compiles fast.
 find_package(Boost 1.74 REQUIRED)
 add_library(artiqn_bench STATIC env_bench.cc nn_bench.cc loop_bench.cc store_bench.cc
-                                ws_bench.cc flight_bench.cc http_bench.cc remote_bench.cc)
+                                ws_bench.cc flight_bench.cc http_bench.cc remote_bench.cc
+                                loopback.cc)
 target_include_directories(artiqn_bench PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(artiqn_bench PUBLIC engine artiqn_store artiqn_jobs artiqn_ws artiqn_flight
                                    artiqn_server

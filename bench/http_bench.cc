@@ -14,6 +14,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include "bench/loopback.h"
 #include "server/http/http_server.h"
 
 namespace bench {
@@ -26,21 +27,6 @@ const std::string kRequest = "GET /health HTTP/1.1\r\nHost: localhost\r\n\r\n";
 
 double SecondsSince(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
-int Connect(int port) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) {
-    close(fd);
-    return -1;
-  }
-  timeval tv{10, 0};  // a broken server must not hang the benchmark
-  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
-  return fd;
 }
 
 // One keep-alive GET and its whole answer (the route's body is small: one read is the head and
@@ -131,7 +117,7 @@ nlohmann::json BenchHeldConnections(int idle, int slowloris, double deadline_s) 
   std::vector<Held> held;
   for (int i = 0; i < idle + slowloris; ++i) {
     const Clock::time_point before_accept = Clock::now();
-    const int fd = Connect(http.port());
+    const int fd = ConnectLoopback(http.port(), 10);
     const bool trickles = i >= idle;
     const bool ok =
         fd >= 0 && (trickles ? send(fd, "GET /health HTTP/1.1\r\nX-Slow: ", 30, MSG_NOSIGNAL) == 30
@@ -148,7 +134,7 @@ nlohmann::json BenchHeldConnections(int idle, int slowloris, double deadline_s) 
   std::vector<double> ms;
   for (int i = 0; i < 20; ++i) {
     const Clock::time_point t0 = Clock::now();
-    const int fd = Connect(http.port());
+    const int fd = ConnectLoopback(http.port(), 10);
     const bool ok = fd >= 0 && OneRequest(fd);
     ms.push_back(ok ? SecondsSince(t0) * 1000 : 1e9);
     if (fd >= 0) close(fd);

@@ -16,6 +16,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "bench/loopback.h"
 #include "server/api/job_spec.h"
 #include "server/app/server_app.h"
 
@@ -114,21 +115,6 @@ bool Post(int fd, const std::string& path, const std::string& token, const std::
   return got.rfind("HTTP/1.1 200", 0) == 0;
 }
 
-int Connect(int port) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) {
-    close(fd);
-    return -1;
-  }
-  timeval tv{30, 0};
-  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
-  return fd;
-}
-
 std::vector<int64_t> LaunchJobs(server::ServerApp* app, int n, std::string* error) {
   std::vector<int64_t> ids;
   for (int i = 0; i < n; ++i) {
@@ -197,7 +183,7 @@ json BenchRemoteIngest(int jobs, int batches, int lines_per_batch) {
         threads.emplace_back([&, i] {
           const int64_t job = http_jobs[i];
           const std::string path = "/api/v1/jobs/" + std::to_string(job) + "/lines";
-          const int fd = Connect(app.http_port());
+          const int fd = ConnectLoopback(app.http_port(), 30);
           for (const std::string& body : bodies) {
             const Clock::time_point s = Clock::now();
             if (fd < 0 || !Post(fd, path, tokens.count(job) ? tokens.at(job) : "", body)) {

@@ -18,18 +18,4 @@ inline std::string Sha256Hex(const std::string& data) {
 }
 bool SameDigest(const std::string& a, const std::string& b);
 
-// SHA-256 fed in pieces (an upload, a file read in chunks).
-class Sha256Stream {
- public:
-  Sha256Stream();
-  ~Sha256Stream();
-  Sha256Stream(const Sha256Stream&) = delete;
-  Sha256Stream& operator=(const Sha256Stream&) = delete;
-  void Update(const void* data, size_t size);
-  std::string HexDigest();  // once; the stream is spent afterwards
-
- private:
-  void* ctx_;  // EVP_MD_CTX
-};
-
 }  // namespace server
